@@ -27,22 +27,27 @@ CFLAGS ?= -O3 -g
 # No errno from sqrt and no FP traps let loops vectorise; no FMA contraction keeps every
 # CPU-specific clone of a kernel bit-identical. Results are unchanged (no fast-math).
 MATHFLAGS := -fno-math-errno -fno-trapping-math -ffp-contract=off
-# NLopt (design optimization, csrc/bb_design.c) is found with pkg-config.
+# NLopt (design optimization, csrc/opt/bb_opt.c) is found with pkg-config.
 NLOPT_CFLAGS := $(shell pkg-config --cflags nlopt 2>/dev/null)
 NLOPT_LIBS := $(shell pkg-config --libs nlopt 2>/dev/null || echo -lnlopt)
 BB_CFLAGS := -std=c99 $(WARN) -Werror -fPIC -Iinclude -Icsrc $(NLOPT_CFLAGS) $(MATHFLAGS) $(CFLAGS)
 LDLIBS := $(NLOPT_LIBS) -lm
 
-LIB_SRC := $(sort $(wildcard csrc/bb_*.c))
-LIB_HDR := $(wildcard include/biobiped/*.h) csrc/bb_internal.h
+# The C layers are folders: core (kernel) <- sim (simulator) <- opt (optimizers); pyext and
+# tools use them all. Header dependencies come from the compiler (-MMD), so any edit rebuilds.
+LAYERS := core sim opt
+LIB_SRC := $(sort $(foreach d,$(LAYERS),$(wildcard csrc/$(d)/*.c)))
+LIB_HDR := $(wildcard include/biobiped/*.h) $(foreach d,$(LAYERS),$(wildcard csrc/$(d)/*.h))
 LIB_OBJ := $(patsubst csrc/%.c,$(BUILD)/obj/%.o,$(LIB_SRC))
+DEPFLAGS = -MMD -MP -MF $@.d
 # C programs (csrc/tools/NAME.c -> build/NAME), linking only libbiobiped.
 PROG_SRC := $(sort $(wildcard csrc/tools/*.c))
 PROG_BIN := $(patsubst csrc/tools/%.c,$(BUILD)/%,$(PROG_SRC))
-TEST_SRC := $(sort $(wildcard tests/c/test_*.c))
-TEST_HDR := $(wildcard tests/c/*.h)
+# Tests mirror the layers: tests/c/LAYER/test_NAME.c -> build/tests/LAYER/test_NAME.
+TEST_SRC := $(sort $(foreach d,$(LAYERS),$(wildcard tests/c/$(d)/test_*.c)))
 TEST_BIN := $(patsubst tests/c/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 ASAN_BIN := $(patsubst tests/c/%.c,$(BUILD)/asan/%,$(TEST_SRC))
+TEST_CFLAGS := -Wno-missing-prototypes -Itests/c
 SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 
 .PHONY: all lib programs test test-c test-asan test-valgrind test-python python demo install examples \
@@ -54,12 +59,12 @@ lib: $(BUILD)/libbiobiped.a $(BUILD)/libbiobiped.so
 
 programs: $(PROG_BIN)
 
-$(BUILD)/%: csrc/tools/%.c $(BUILD)/libbiobiped.a $(LIB_HDR)
-	$(CC) $(BB_CFLAGS) $< -o $@ $(BUILD)/libbiobiped.a $(LDLIBS)
+$(BUILD)/%: csrc/tools/%.c $(BUILD)/libbiobiped.a
+	$(CC) $(BB_CFLAGS) $(DEPFLAGS) $< -o $@ $(BUILD)/libbiobiped.a $(LDLIBS)
 
-$(BUILD)/obj/%.o: csrc/%.c $(LIB_HDR)
+$(BUILD)/obj/%.o: csrc/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(BB_CFLAGS) -c $< -o $@
+	$(CC) $(BB_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
 $(BUILD)/libbiobiped.a: $(LIB_OBJ)
 	@rm -f $@
@@ -69,13 +74,13 @@ $(BUILD)/libbiobiped.so: $(LIB_OBJ)
 	$(CC) -shared -Wl,-soname,libbiobiped.so.0 -o $@ $^ $(LDLIBS)
 
 # C unit tests link the static library; the sanitizer build compiles everything afresh.
-$(BUILD)/tests/%: tests/c/%.c $(TEST_HDR) $(BUILD)/libbiobiped.a
+$(BUILD)/tests/%: tests/c/%.c $(BUILD)/libbiobiped.a
 	@mkdir -p $(dir $@)
-	$(CC) $(BB_CFLAGS) -Wno-missing-prototypes $< -o $@ $(BUILD)/libbiobiped.a $(LDLIBS)
+	$(CC) $(BB_CFLAGS) $(TEST_CFLAGS) $(DEPFLAGS) $< -o $@ $(BUILD)/libbiobiped.a $(LDLIBS)
 
-$(BUILD)/asan/%: tests/c/%.c $(TEST_HDR) $(LIB_SRC) $(LIB_HDR)
+$(BUILD)/asan/%: tests/c/%.c $(LIB_SRC)
 	@mkdir -p $(dir $@)
-	$(CC) $(BB_CFLAGS) -Wno-missing-prototypes -O1 $(SAN) $< $(LIB_SRC) -o $@ $(LDLIBS)
+	$(CC) $(BB_CFLAGS) $(TEST_CFLAGS) -O1 $(SAN) $(DEPFLAGS) $< $(LIB_SRC) -o $@ $(LDLIBS)
 
 test-c: $(TEST_BIN)
 	@for t in $(TEST_BIN); do echo "== $$t"; $$t || exit 1; done
@@ -139,6 +144,9 @@ bench-curves: python
 
 bench-hop: python
 	$(PY) benchmarks/bench_hop.py
+
+# Header dependencies written by -MMD (absent on a clean tree).
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
 
 clean:
 	rm -rf $(BUILD) python/biobiped/*.so *.egg-info python/*.egg-info

@@ -1,12 +1,13 @@
 """Build script of biobiped: the Python package and its C extension biobiped._core.
 
-The extension compiles the library sources in csrc/ together with the binding sources in
+The extension compiles the library sources in csrc/{core,sim,opt}/ together with the binding sources in
 csrc/pyext/, so the Python package needs no installed libbiobiped. NLopt, used by the design
 optimization, is found with pkg-config when the library has it.
 """
 import glob
 import shutil
 import subprocess
+import sysconfig
 
 import numpy
 from setuptools import Extension, setup
@@ -22,10 +23,13 @@ def pkg_config(*args):
     return out.stdout.split()
 
 
-lib_sources = sorted(glob.glob("csrc/bb_*.c"))
+lib_sources = sorted(glob.glob("csrc/core/*.c") + glob.glob("csrc/sim/*.c") + glob.glob("csrc/opt/*.c"))
 ext_sources = sorted(glob.glob("csrc/pyext/*.c"))
-headers = sorted(glob.glob("include/biobiped/*.h") + glob.glob("csrc/*.h") + glob.glob("csrc/pyext/*.h"))
+headers = sorted(glob.glob("include/biobiped/*.h") + glob.glob("csrc/*/*.h"))
 
+# The Makefile's WARN.
+WARN = ["-Wall", "-Wextra", "-Wshadow", "-Wconversion", "-Wstrict-prototypes",
+        "-Wmissing-prototypes", "-pedantic"]
 macros = [("NPY_NO_DEPRECATED_API", "NPY_1_7_API_VERSION")]
 # NLopt as the Makefile finds it: pkg-config when it knows the library, else plain -lnlopt.
 nlopt_l = pkg_config("--libs-only-l", "nlopt") or ["-lnlopt"]
@@ -43,9 +47,12 @@ ext = Extension(
     # Same flags as the Makefile: no errno from sqrt and no FP traps let the kernels
     # vectorise; no FMA contraction keeps the CPU-specific clones bit-identical. Python's own
     # CFLAGS carry -fwrapv, which blocks vectorising the grid loops (1.6x slower): undo it.
+    # The Makefile's warnings, as errors: Python's and numpy's headers are system headers here
+    # (-isystem), so only our own code is held to them.
     extra_compile_args=["-O3", "-fno-wrapv", "-fno-math-errno", "-fno-trapping-math",
-                        "-ffp-contract=off", "-Wall",
-                        "-Wno-missing-field-initializers"],
+                        "-ffp-contract=off", *WARN, "-Werror",
+                        "-isystem", sysconfig.get_paths()["include"],
+                        "-isystem", numpy.get_include()],
     depends=headers,
 )
 

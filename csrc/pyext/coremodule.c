@@ -36,6 +36,8 @@ static struct PyModuleDef core_module = {
     "C core of biobiped: the actuator models, legs, presets (see biobiped's public API).", -1,
     core_methods, NULL, NULL, NULL, NULL};
 
+PyMODINIT_FUNC PyInit__core(void); /* the module's one exported symbol */
+
 PyMODINIT_FUNC PyInit__core(void) {
   PyObject *m;
   import_array();

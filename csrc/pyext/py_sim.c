@@ -177,19 +177,21 @@ static int set_double_item(PyObject *d, const char *k, double v) {
   return bbpy_set_item(d, k, PyFloat_FromDouble(v));
 }
 
-static PyObject *matrix23(const double a[BB_NLEG][BB_NJOINT]) {
+/* A (2, 3) array from a leg x joint table, given by its first element (C99 does not convert
+ * double (*)[3] to const double (*)[3] implicitly). */
+static PyObject *matrix23(const double *a) {
   const npy_intp dims[2] = {BB_NLEG, BB_NJOINT};
-  return bbpy_array_copy(2, dims, &a[0][0]);
+  return bbpy_array_copy(2, dims, a);
 }
 
-static PyObject *imatrix23(const int a[BB_NLEG][BB_NJOINT]) {
+static PyObject *imatrix23(const int *a) {
   npy_intp dims[2] = {BB_NLEG, BB_NJOINT};
   PyArrayObject *o = (PyArrayObject *)PyArray_SimpleNew(2, dims, NPY_BOOL);
   int l, j;
   if (o)
     for (l = 0; l < BB_NLEG; l++)
       for (j = 0; j < BB_NJOINT; j++)
-        ((npy_bool *)PyArray_DATA(o))[l * BB_NJOINT + j] = (npy_bool)(a[l][j] != 0);
+        ((npy_bool *)PyArray_DATA(o))[l * BB_NJOINT + j] = (npy_bool)(a[l * BB_NJOINT + j] != 0);
   return (PyObject *)o;
 }
 
@@ -200,7 +202,7 @@ PyObject *bbpy_metrics_dict(const bb_sim_metrics *me) {
       bbpy_set_item(d, "nsteps", PyLong_FromLong(me->nsteps)) < 0 ||
       bbpy_set_item(d, "nrejected", PyLong_FromLong(me->nrejected)) < 0 ||
       bbpy_set_item(d, "nrhs", PyLong_FromLong(me->nrhs)) < 0 ||
-      bbpy_set_item(d, "energy_motors", matrix23(me->energy)) < 0 ||
+      bbpy_set_item(d, "energy_motors", matrix23(&me->energy[0][0])) < 0 ||
       bbpy_set_item(d, "energy_joint", Py_BuildValue("(ddd)", me->energy_joint[0],
                                                       me->energy_joint[1], me->energy_joint[2])) < 0 ||
       set_double_item(d, "energy_leg", me->energy_leg) < 0 ||
@@ -212,8 +214,8 @@ PyObject *bbpy_metrics_dict(const bb_sim_metrics *me) {
       bbpy_set_item(d, "nflights", PyLong_FromLong(me->nflights)) < 0 ||
       set_double_item(d, "peak_grf", me->peak_grf) < 0 ||
       set_double_item(d, "mean_peak_grf", me->mean_peak_grf) < 0 ||
-      bbpy_set_item(d, "max_voltage_motors", matrix23(me->max_voltage)) < 0 ||
-      bbpy_set_item(d, "time_at_limit", matrix23(me->time_at_limit)) < 0 ||
+      bbpy_set_item(d, "max_voltage_motors", matrix23(&me->max_voltage[0][0])) < 0 ||
+      bbpy_set_item(d, "time_at_limit", matrix23(&me->time_at_limit[0][0])) < 0 ||
       set_double_item(d, "max_voltage", me->max_abs_voltage) < 0 ||
       set_double_item(d, "max_command_voltage", me->max_command_voltage) < 0 ||
       set_double_item(d, "standing_height", me->standing_height) < 0) {
@@ -345,10 +347,10 @@ static PyObject *sim_run(PyObject *self, PyObject *args, PyObject *kwds) {
       bbpy_set_item(result, "code", PyUnicode_FromString(bb_result_name(rc))) < 0 ||
       bbpy_set_item(result, "message", PyUnicode_FromString(msg)) < 0 ||
       bbpy_set_item(result, "metrics", bbpy_metrics_dict(&me)) < 0 ||
-      bbpy_set_item(result, "theta_stretched", matrix23(m.theta_stretched)) < 0 ||
-      bbpy_set_item(result, "theta_bent", matrix23(m.theta_bent)) < 0 ||
-      bbpy_set_item(result, "clamped_stretched", imatrix23(m.clamped_stretched)) < 0 ||
-      bbpy_set_item(result, "clamped_bent", imatrix23(m.clamped_bent)) < 0)
+      bbpy_set_item(result, "theta_stretched", matrix23(&m.theta_stretched[0][0])) < 0 ||
+      bbpy_set_item(result, "theta_bent", matrix23(&m.theta_bent[0][0])) < 0 ||
+      bbpy_set_item(result, "clamped_stretched", imatrix23(&m.clamped_stretched[0][0])) < 0 ||
+      bbpy_set_item(result, "clamped_bent", imatrix23(&m.clamped_bent[0][0])) < 0)
     goto fail;
   {
     const npy_intp n = m.nstate;

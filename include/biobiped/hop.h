@@ -28,7 +28,8 @@
 
 #include <stddef.h>
 
-#include "design.h"
+#include "grad.h"
+#include "opt.h"
 #include "sim.h"
 
 #ifdef __cplusplus

@@ -254,7 +254,7 @@ int bb_sim_derivative(const bb_sim_model *m, double t, const double *x, double *
 
 /* Mechanical energy of the links and rotors: kinetic + gravitational + elastic (every
  * structure's spring) + contact springs [J]. Conserved by a passive, frictionless,
- * contact-free, undamped model (tests/c/test_sim_dynamics.c). */
+ * contact-free, undamped model (tests/c/sim/test_sim.c). */
 double bb_sim_mechanical_energy(const bb_sim_model *m, const double *x);
 
 #ifdef __cplusplus

@@ -2,7 +2,7 @@
 designs (each evaluation a simulation), motor set-points, and any design problem given as a
 Python function.
 
-The optimizer layer lives in C (``include/biobiped/design.h``, docs/design.md); this module
+The optimizer layer lives in C (``include/biobiped/opt.h``, docs/design.md); this module
 checks arguments, converts them and builds result objects.
 
 >>> import numpy as np

@@ -1,7 +1,7 @@
 """BioBiped1's structures and the paper's Table III experiments.
 
 The numbers the paper leaves open (fixed points, pulley radius, directions of the attachment
-bars, segment lengths) are chosen once, in the C library (``csrc/bb_preset.c``), and documented
+bars, segment lengths) are chosen once, in the C library (``csrc/core/bb_preset.c``), and documented
 with their source or reasoning in ``docs/parameters.md``. This module reads them from there:
 
 >>> import biobiped

@@ -1,7 +1,7 @@
 """The hop-energy problem (biobiped.design.optimize_hop_energy, ``optimize hop-energy``).
 
 Each evaluation is a simulation, so the runs here are short (3 s simulated, a few dozen
-evaluations); the C test tests/c/test_hop.c checks the evaluation against a hand-edited model.
+evaluations); the C test tests/c/opt/test_hop.c checks the evaluation against a hand-edited model.
 """
 import json
 import math

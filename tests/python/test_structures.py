@@ -1,6 +1,6 @@
 """The Python structures against the plain-numpy reference, and the evaluate() contract.
 
-Mirrors csrc/bb_tendon.c and csrc/pyext/py_engine.c: agreement with tests/python/reference.py
+Mirrors csrc/core/bb_tendon.c and csrc/pyext/py_engine.c: agreement with tests/python/reference.py
 over random geometries, broadcasting and input kinds, out=/outputs=, errors, leaks, the GIL.
 """
 import gc

@@ -1,6 +1,0 @@
-/*
- * Scalar entry points of the kernel's math helpers (see bb_math.h).
- */
-#include "bb_math.h"
-
-void bbu_sincos(double x, double *s, double *c) { bbu_sincos_fast(x, s, c); }

@@ -1,0 +1,66 @@
+/*
+ * Tests of csrc/bb_math.c: the vectorised sine and cosine against libm.
+ */
+#include <float.h>
+#include <string.h>
+
+#include "core/bb_math.h"
+#include "bb_test.h"
+
+/* Distance in units in the last place of the reference value. */
+static double ulps(double got, double want) {
+  const double u = fabs(nextafter(want, INFINITY) - want);
+  return fabs(got - want) / u;
+}
+
+static void test_sincos_accuracy(void) {
+  enum { N = 200000 };
+  static double x[N], s[N], c[N];
+  bbt_rng r = {21};
+  double worst = 0.0, worst_x = 0.0;
+  int i;
+  for (i = 0; i < N; i++) {
+    /* Mostly joint angles, some large arguments, some exact multiples of pi/4. */
+    if (i % 4 == 0)
+      x[i] = bbt_uniform(&r, -1e5, 1e5);
+    else if (i % 4 == 1)
+      x[i] = (double)(i % 997 - 498) * 0.78539816339744830962;
+    else
+      x[i] = bbt_uniform(&r, -7.0, 7.0);
+  }
+  bbu_sincos_n(N, x, s, c);
+  for (i = 0; i < N; i++) {
+    const double es = ulps(s[i], sin(x[i])), ec = ulps(c[i], cos(x[i]));
+    const double e = es > ec ? es : ec;
+    BB_CHECK_MSG(e <= 2.0, "x = %.17g: sin %.17g (libm %.17g), cos %.17g (libm %.17g)", x[i],
+                 s[i], sin(x[i]), c[i], cos(x[i]));
+    if (e > worst) {
+      worst = e;
+      worst_x = x[i];
+    }
+  }
+  printf("  %d arguments: largest difference from libm %.2f ulp (at x = %.6g)\n", N, worst,
+         worst_x);
+}
+
+static void test_sincos_special(void) {
+  double x[6] = {0.0, -0.0, 1e300, INFINITY, NAN, 3e5}, s[6], c[6];
+  bbu_sincos_n(6, x, s, c);
+  BB_CHECK(s[0] == 0.0 && c[0] == 1.0);
+  BB_CHECK(s[1] == 0.0 && c[1] == 1.0);
+  BB_CHECK(s[2] == sin(1e300) && c[2] == cos(1e300));
+  BB_CHECK(isnan(s[3]) && isnan(c[3]) && isnan(s[4]) && isnan(c[4]));
+  BB_CHECK(s[5] == sin(3e5) && c[5] == cos(3e5));
+  /* The scalar form is the same function. */
+  {
+    double s1, c1;
+    bbu_sincos(0.7, &s1, &c1);
+    BB_CHECK(fabs(s1 - sin(0.7)) <= DBL_EPSILON && fabs(c1 - cos(0.7)) <= DBL_EPSILON);
+  }
+}
+
+int main(void) {
+  BB_RUN(test_sincos_accuracy);
+  BB_RUN(test_sincos_special);
+  return bbt_summary("test_math");
+}

@@ -1,0 +1,451 @@
+/*
+ * Tests of the simulator (csrc/bb_sim_*.c), by identities rather than stored numbers:
+ *  - a passive, frictionless, contact-free, undamped model conserves its mechanical energy;
+ *  - the integrators converge at their order; halving the tolerance or the step changes every
+ *    Table V figure by less than 0.5 %; the integrators agree with each other;
+ *  - a robot standing still on the ground carries its weight: total GRF = m g;
+ *  - mirror-symmetric legs stay symmetric in synchronous hopping;
+ *  - divergence, step limits and interruption stop a run with a code and a message.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "sim/bb_sim_internal.h"
+#include "bb_test.h"
+
+#define DEG (3.14159265358979323846 / 180.0)
+
+static bb_sim_model model(int experiment) {
+  bb_sim_model m;
+  char msg[512];
+  BB_CHECK(bb_sim_default(&m, experiment, NULL, msg, sizeof msg) == BB_OK);
+  return m;
+}
+
+static void setup_ok(bb_sim_model *m) {
+  char msg[512];
+  int rc = bb_sim_setup(m, msg, sizeof msg);
+  BB_CHECK_MSG(rc == BB_OK, "setup: %s", msg);
+}
+
+static void test_fields_and_channels(void) {
+  int i, j, n = bb_sim_nfield(), nc = bb_sim_nchannel();
+  char a[64], b[64];
+  BB_CHECK(n > 40);
+  for (i = 0; i < n; i++) {
+    const bb_sim_field *f = bb_sim_field_at(i);
+    BB_CHECK(f != NULL && bb_sim_field_find(f->name) == f && strlen(f->doc) > 10);
+  }
+  BB_CHECK(bb_sim_field_at(n) == NULL && bb_sim_field_find("nope") == NULL);
+  BB_CHECK(nc > 100);
+  for (i = 0; i < nc; i++) {
+    const char *unit = NULL;
+    BB_CHECK(bb_sim_channel(i, a, sizeof a, &unit) == BB_OK && unit != NULL);
+    for (j = i + 1; j < nc; j++) {
+      bb_sim_channel(j, b, sizeof b, NULL);
+      BB_CHECK_MSG(strcmp(a, b) != 0, "duplicate channel %s", a);
+    }
+  }
+  BB_CHECK(bb_sim_channel(nc, a, sizeof a, NULL) == BB_ERR_RANGE);
+}
+
+static void test_validation(void) {
+  bb_sim_model m = model(3);
+  char msg[512];
+  m.motor_kt[1][2] = -1.0;
+  BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE);
+  BB_CHECK_MSG(strncmp(msg, "motor_kt[1][2]: must be > 0", 27) == 0, "got '%s'", msg);
+  m = model(3);
+  m.ground_friction = NAN;
+  BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_NONFINITE);
+  BB_CHECK(strstr(msg, "ground_friction") != NULL);
+  m = model(3);
+  m.motor_efficiency[0][0] = 1.5;
+  BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE && strstr(msg, "(0, 1]"));
+  m = model(4);
+  m.shank_length[0] = 0.3; /* no longer matches the GAS offset */
+  BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_INVALID);
+  BB_CHECK(strstr(msg, "legs[0].gas.offset") != NULL);
+  m = model(3);
+  m.legs[1].vas.k = -3.0;
+  BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_NEGATIVE);
+  BB_CHECK_MSG(strncmp(msg, "legs[1].vas.k", 13) == 0, "got '%s'", msg);
+  m = model(3);
+  m.integrator = 7;
+  BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE);
+  m = model(1);
+  m.trunk_height = 0.0;
+  BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE);
+  BB_CHECK(bb_sim_default(&m, 5, NULL, msg, sizeof msg) == BB_ERR_RANGE);
+  /* A run needs a set-up model. */
+  m = model(3);
+  BB_CHECK(bb_sim_run(&m, NULL, 1.0, NULL, NULL, NULL, NULL, NULL, msg, sizeof msg) ==
+           BB_ERR_INVALID);
+  setup_ok(&m);
+  BB_CHECK(bb_sim_run(&m, NULL, -1.0, NULL, NULL, NULL, NULL, NULL, msg, sizeof msg) ==
+           BB_ERR_RANGE);
+}
+
+/* The set-points hold each posture in tendon equilibrium: zero torque on every joint, unless
+ * flagged as clamped (then the u-SEA tendon is just unloaded). */
+static void test_setpoints(void) {
+  int e, l, j, p;
+  for (e = 0; e <= 4; e++) {
+    bb_sim_model m = model(e);
+    setup_ok(&m);
+    for (l = 0; l < BB_NLEG; l++)
+      for (p = 0; p < 2; p++) {
+        const double *q = p ? m.posture_bent[l] : m.posture_stretched[l];
+        const double *th = p ? m.theta_bent[l] : m.theta_stretched[l];
+        const int *cl = p ? m.clamped_bent[l] : m.clamped_stretched[l];
+        bb_leg_out o;
+        bb_leg_eval(&m.legs[l], q, th, NULL, NULL, &o);
+        for (j = 0; j < BB_NJOINT; j++) {
+          if (cl[j])
+            BB_CHECK(o.tau_struct_motor[j == 1 ? BB_VAS : BB_SOL] == 0.0);
+          else
+            BB_CHECK_MSG(fabs(o.tau_joint[j]) < 1e-9, "exp %d leg %d posture %d joint %d: %g",
+                         e, l, p, j, o.tau_joint[j]);
+        }
+        /* The default postures keep the u-SEA motors wound: theta > 0. */
+        BB_CHECK(th[BB_KNEE] > 0.0 && th[BB_ANKLE] >= 0.0);
+      }
+  }
+}
+
+/* A u-SEA without a pulley (r_m = 0) produces no torque at any motor angle: the set-up fails
+ * and names the leg and the structure, instead of falling back to the "just taut" angle
+ * -elongation / r_m (not finite). A u-SEA without stiffness still falls back (to a finite
+ * angle), as before. */
+static void test_setpoint_without_pulley(void) {
+  static const int js[2] = {BB_KNEE, BB_ANKLE};
+  static const char *const names[2] = {"vas", "sol"};
+  bb_sim_model m;
+  double x[BB_SIM_MAXSTATE];
+  char msg[512], where[64];
+  int i, l, j, rc;
+  for (i = 0; i < 2; i++) {
+    m = model(4);
+    for (l = 0; l < BB_NLEG; l++) {
+      if (js[i] == BB_KNEE)
+        m.legs[l].vas.r_m = 0.0;
+      else
+        m.legs[l].sol.r_m = 0.0;
+    }
+    rc = bb_sim_setup(&m, msg, sizeof msg);
+    BB_CHECK_MSG(rc == BB_ERR_INVALID, "%s.r_m = 0: rc %d", names[i], rc);
+    snprintf(where, sizeof where, "posture_stretched[0][%d]", js[i]);
+    BB_CHECK_MSG(strncmp(msg, where, strlen(where)) == 0, "got '%s'", msg);
+    snprintf(where, sizeof where, ": %s: ", names[i]);
+    BB_CHECK_MSG(strstr(msg, where) != NULL && strstr(msg, "produces no torque") != NULL,
+                 "got '%s'", msg);
+    BB_CHECK(!m.ready && bb_sim_nstate(&m) == 0);
+    BB_CHECK(bb_sim_initial_state(&m, x, msg, sizeof msg) == BB_ERR_INVALID);
+    for (l = 0; l < BB_NLEG; l++)
+      for (j = 0; j < BB_NJOINT; j++)
+        BB_CHECK(isfinite(m.theta_stretched[l][j]) && isfinite(m.theta_bent[l][j]));
+  }
+  m = model(4);
+  for (l = 0; l < BB_NLEG; l++) m.legs[l].vas.k = 0.0;
+  setup_ok(&m);
+  BB_CHECK(m.clamped_stretched[0][BB_KNEE] && m.clamped_bent[1][BB_KNEE]);
+  BB_CHECK(bb_sim_initial_state(&m, x, msg, sizeof msg) == BB_OK);
+  for (i = 0; i < m.nstate; i++) BB_CHECK_MSG(isfinite(x[i]), "x[%d] = %g", i, x[i]);
+}
+
+/* A passive, frictionless, contact-free, undamped model with every spring attached. */
+static bb_sim_model passive_model(void) {
+  bb_sim_model m = model(0);
+  int l, j;
+  m.trunk_mode = BB_TRUNK_FIXED;
+  m.trunk_height = 0.8;
+  m.ground_enabled = 0;
+  for (l = 0; l < BB_NLEG; l++) {
+    m.legs[l].glil.d = 0.0;
+    for (j = 0; j < BB_NJOINT; j++) {
+      m.kp[l][j] = m.kd[l][j] = 0.0;    /* no voltage */
+      m.motor_kv[l][j] = 0.0;           /* and no back-EMF: the winding carries no current */
+      m.motor_damping[l][j] = m.motor_coulomb[l][j] = 0.0;
+      m.joint_damping[l][j] = m.joint_coulomb[l][j] = 0.0;
+      m.motor_efficiency[l][j] = 1.0;
+    }
+  }
+  m.gear_model = BB_GEAR_PAPER;
+  return m;
+}
+
+static void test_energy_conservation(void) {
+  int integ;
+  for (integ = 0; integ < 2; integ++) {
+    bb_sim_model m = passive_model();
+    double x0[BB_SIM_MAXSTATE], x1[BB_SIM_MAXSTATE], e0, e1;
+    char msg[512];
+    int rc, i;
+    m.integrator = integ == 0 ? BB_INT_DP5 : BB_INT_ROSW;
+    m.rtol = 1e-10;
+    m.atol = 1e-12;
+    setup_ok(&m);
+    BB_CHECK(bb_sim_initial_state(&m, x0, msg, sizeof msg) == BB_OK);
+    /* Start away from equilibrium, with every spring and rotor moving (the u-SEA motors wound
+     * up far enough not to reach theta = 0, where |theta| makes the force direction jump). */
+    for (i = 0; i < m.nq; i++) x0[m.nq + i] = 0.8 * sin(1.0 + i);
+    for (i = 0; i < BB_NMOTOR; i++) {
+      x0[2 * m.nq + i] += i % 3 ? 0.4 : 0.2 * cos(2.0 + i);
+      x0[2 * m.nq + 6 + i] = 0.5 * sin(3.0 + i);
+    }
+    e0 = bb_sim_mechanical_energy(&m, x0);
+    rc = bb_sim_run(&m, x0, 2.0, NULL, NULL, x1, NULL, NULL, msg, sizeof msg);
+    BB_CHECK_MSG(rc == BB_OK, "%s", msg);
+    e1 = bb_sim_mechanical_energy(&m, x1);
+    BB_CHECK_MSG(fabs(e1 - e0) <= 1e-6 * fabs(e0), "%s: E %.12g -> %.12g (%.3g relative)",
+                 integ ? "ROSW" : "DP5", e0, e1, fabs(e1 - e0) / fabs(e0));
+    printf("  %s: energy %.9f J -> %.9f J over 2 s (relative drift %.2e)\n",
+           integ ? "ROS34PW2" : "DP5", e0, e1, fabs(e1 - e0) / fabs(e0));
+    /* It is not a trivial motion: the joints moved. */
+    BB_CHECK(fabs(x1[bbs_q(&m, 0, 1)] - x0[bbs_q(&m, 0, 1)]) > 1e-3);
+  }
+}
+
+/* Observed order of a fixed-step integrator on a smooth model: the passive model with only
+ * the hip b-SEAs (tendons going slack would make the dynamics only piecewise smooth). */
+static double observed_order(int integrator, double h) {
+  bb_sim_model m = passive_model();
+  m.legs[0].enabled = m.legs[1].enabled = BB_MASK(BB_GLIL);
+  double x0[BB_SIM_MAXSTATE], xa[BB_SIM_MAXSTATE], xb[BB_SIM_MAXSTATE], xr[BB_SIM_MAXSTATE];
+  double ea = 0, eb = 0;
+  char msg[512];
+  int i;
+  m.integrator = integrator;
+  setup_ok(&m);
+  bb_sim_initial_state(&m, x0, msg, sizeof msg);
+  for (i = 0; i < m.nq; i++) x0[m.nq + i] = 0.5 * sin(1.0 + i);
+  m.h_fixed = h / 8;
+  bb_sim_run(&m, x0, 0.2, NULL, NULL, xr, NULL, NULL, msg, sizeof msg);
+  m.h_fixed = h;
+  bb_sim_run(&m, x0, 0.2, NULL, NULL, xa, NULL, NULL, msg, sizeof msg);
+  m.h_fixed = h / 2;
+  bb_sim_run(&m, x0, 0.2, NULL, NULL, xb, NULL, NULL, msg, sizeof msg);
+  for (i = 0; i < 2 * m.nq; i++) {
+    ea = fmax(ea, fabs(xa[i] - xr[i]));
+    eb = fmax(eb, fabs(xb[i] - xr[i]));
+  }
+  return log2(ea / eb);
+}
+
+static void test_integrator_order(void) {
+  const double p_rosw = observed_order(BB_INT_ROSW_FIXED, 2e-3);
+  const double p_rk4 = observed_order(BB_INT_RK4, 1e-3);
+  printf("  observed order: ROS34PW2 %.2f (3), RK4 %.2f (4)\n", p_rosw, p_rk4);
+  BB_CHECK(p_rosw > 2.6 && p_rosw < 3.6);
+  BB_CHECK(p_rk4 > 3.6 && p_rk4 < 4.6);
+}
+
+static bb_sim_metrics run(bb_sim_model m, double duration) {
+  bb_sim_metrics me;
+  char msg[512];
+  int rc;
+  setup_ok(&m);
+  rc = bb_sim_run(&m, NULL, duration, NULL, &me, NULL, NULL, NULL, msg, sizeof msg);
+  BB_CHECK_MSG(rc == BB_OK, "%s", msg);
+  return me;
+}
+
+static double rel(double a, double b) { return fabs(a - b) / fmax(fabs(b), 1e-9); }
+
+/* The defaults are converged: halving the tolerance (adaptive) or the step (fixed) changes
+ * each Table V figure by less than 0.5 %, and the two integrators agree. */
+static void test_convergence(void) {
+  int e, j;
+  double worst_a = 0, worst_f = 0, worst_x = 0;
+  for (e = 1; e <= 4; e++) {
+    bb_sim_model m = model(e), half;
+    bb_sim_metrics a, a2, f, f2;
+    double fa[4], fa2[4], ff[4], ff2[4];
+    a = run(m, 10.0);
+    half = m;
+    half.rtol = m.rtol / 2;
+    a2 = run(half, 10.0);
+    m.integrator = BB_INT_ROSW_FIXED;
+    m.h_fixed = 1e-3;
+    f = run(m, 10.0);
+    half = m;
+    half.h_fixed = m.h_fixed / 2;
+    f2 = run(half, 10.0);
+    for (j = 0; j < 3; j++) {
+      fa[j] = a.energy_joint[j];
+      fa2[j] = a2.energy_joint[j];
+      ff[j] = f.energy_joint[j];
+      ff2[j] = f2.energy_joint[j];
+    }
+    fa[3] = a.energy_leg;
+    fa2[3] = a2.energy_leg;
+    ff[3] = f.energy_leg;
+    ff2[3] = f2.energy_leg;
+    for (j = 0; j < 4; j++) {
+      BB_CHECK_MSG(rel(fa[j], fa2[j]) < 0.005, "exp %d figure %d adaptive %g vs %g", e, j, fa[j],
+                   fa2[j]);
+      BB_CHECK_MSG(rel(ff[j], ff2[j]) < 0.005, "exp %d figure %d fixed %g vs %g", e, j, ff[j],
+                   ff2[j]);
+      BB_CHECK_MSG(rel(fa[j], ff2[j]) < 0.01, "exp %d figure %d adaptive %g vs fixed %g", e, j,
+                   fa[j], ff2[j]);
+      worst_a = fmax(worst_a, rel(fa[j], fa2[j]));
+      worst_f = fmax(worst_f, rel(ff[j], ff2[j]));
+      worst_x = fmax(worst_x, rel(fa[j], ff2[j]));
+    }
+    if (e >= 3) {
+      BB_CHECK(rel(a.duty_factor[0], a2.duty_factor[0]) < 0.005);
+      BB_CHECK(rel(a.ground_clearance[0], a2.ground_clearance[0]) < 0.005);
+    }
+  }
+  printf("  largest change of a Table V figure: halving rtol %.3f %%, halving h %.3f %%; "
+         "adaptive vs fixed %.3f %%\n", 100 * worst_a, 100 * worst_f, 100 * worst_x);
+}
+
+/* Standing still (no motion asked for) on the ground, the feet carry the weight. */
+static void test_standing(void) {
+  bb_sim_model m = model(3);
+  bb_sim_output out;
+  double buf[4 * 400];
+  double *row, grf, weight;
+  size_t nw = 0, rows;
+  double *all;
+  char msg[512];
+  int rc, l, s, ig = -1, i, nc = bb_sim_nchannel();
+  (void)buf;
+  m.period = 1e9; /* the desired motion stays at the stretched posture */
+  setup_ok(&m);
+  rows = 11;
+  all = malloc(rows * (size_t)nc * sizeof(double));
+  out.rate = 1.0;
+  out.buffer = all;
+  out.capacity = rows;
+  out.nwritten = &nw;
+  rc = bb_sim_run(&m, NULL, 10.0, &out, NULL, NULL, NULL, NULL, msg, sizeof msg);
+  BB_CHECK_MSG(rc == BB_OK, "%s", msg);
+  BB_CHECK(nw == rows);
+  for (i = 0; i < nc; i++) {
+    char name[64];
+    bb_sim_channel(i, name, sizeof name, NULL);
+    if (!strcmp(name, "grf_total")) ig = i;
+  }
+  weight = m.trunk_mass;
+  for (l = 0; l < BB_NLEG; l++)
+    for (s = 0; s < BB_NSEG; s++) weight += m.seg_mass[l][s];
+  weight *= m.gravity;
+  row = all + (rows - 1) * (size_t)nc;
+  grf = row[ig];
+  BB_CHECK_MSG(fabs(grf - weight) <= 1e-3 * weight, "GRF %g N vs weight %g N", grf, weight);
+  printf("  standing: total GRF %.4f N, weight %.4f N (%.2e relative)\n", grf, weight,
+         fabs(grf - weight) / weight);
+  free(all);
+}
+
+/* Synchronous hopping with identical legs: the legs stay identical. */
+static void test_symmetry(void) {
+  bb_sim_model m = model(4);
+  double x[BB_SIM_MAXSTATE];
+  char msg[512];
+  int j, rc;
+  double worst = 0.0;
+  setup_ok(&m);
+  rc = bb_sim_run(&m, NULL, 3.0, NULL, NULL, x, NULL, NULL, msg, sizeof msg);
+  BB_CHECK_MSG(rc == BB_OK, "%s", msg);
+  for (j = 0; j < BB_NJOINT; j++) {
+    worst = fmax(worst, fabs(x[bbs_q(&m, 0, j)] - x[bbs_q(&m, 1, j)]));
+    worst = fmax(worst, fabs(x[bbs_thd(&m, 0, j)] - x[bbs_thd(&m, 1, j)]));
+  }
+  BB_CHECK_MSG(worst <= 1e-12, "legs differ by %g", worst);
+  /* With a phase offset they do not. */
+  m.phase[1] = 0.5;
+  setup_ok(&m);
+  rc = bb_sim_run(&m, NULL, 1.0, NULL, NULL, x, NULL, NULL, msg, sizeof msg);
+  BB_CHECK_MSG(rc == BB_OK, "%s", msg);
+  BB_CHECK(fabs(x[bbs_q(&m, 0, 1)] - x[bbs_q(&m, 1, 1)]) > 1e-3);
+}
+
+static int stop_at_half(void *ctx, double t, double t_end) {
+  (void)ctx;
+  return t > 0.5 * t_end;
+}
+
+static void test_failures(void) {
+  bb_sim_model m = model(3);
+  bb_sim_metrics me;
+  double x[BB_SIM_MAXSTATE];
+  char msg[512];
+  int rc;
+  /* An explicit step far beyond stability diverges, with when and where. */
+  m.integrator = BB_INT_RK4;
+  m.h_fixed = 0.02;
+  setup_ok(&m);
+  rc = bb_sim_run(&m, NULL, 5.0, NULL, &me, x, NULL, NULL, msg, sizeof msg);
+  BB_CHECK(rc == BB_ERR_DIVERGED);
+  BB_CHECK_MSG(strstr(msg, "diverged at t = ") != NULL && strstr(msg, "[") != NULL, "'%s'", msg);
+  BB_CHECK(me.t_end < 5.0);
+  /* A step budget. */
+  m = model(3);
+  m.max_steps = 100;
+  setup_ok(&m);
+  rc = bb_sim_run(&m, NULL, 5.0, NULL, &me, NULL, NULL, NULL, msg, sizeof msg);
+  BB_CHECK(rc == BB_ERR_STEPSIZE && strstr(msg, "max_steps") != NULL);
+  /* A smallest step the problem needs to go below. */
+  m = model(3);
+  m.h_min = 4e-3;
+  m.h_max = 5e-3;
+  setup_ok(&m);
+  rc = bb_sim_run(&m, NULL, 5.0, NULL, &me, NULL, NULL, NULL, msg, sizeof msg);
+  BB_CHECK(rc == BB_ERR_STEPSIZE && strstr(msg, "h_min") != NULL);
+  /* Interruption by the progress callback. */
+  m = model(1);
+  setup_ok(&m);
+  rc = bb_sim_run(&m, NULL, 2.0, NULL, &me, x, stop_at_half, NULL, msg, sizeof msg);
+  BB_CHECK(rc == BB_ERR_INTERRUPTED && me.t_end > 0.9 && me.t_end < 1.2);
+  BB_CHECK(strstr(msg, "interrupted at t = ") != NULL);
+}
+
+/* Outputs: the sampled time series line up with the metrics, and capacity is respected. */
+static void test_outputs(void) {
+  bb_sim_model m = model(3);
+  bb_sim_metrics me;
+  const int nc = bb_sim_nchannel();
+  double *buf = malloc(2001 * (size_t)nc * sizeof(double));
+  size_t nw = 0;
+  bb_sim_output out;
+  char msg[512], name[64];
+  int rc, i, ie = -1, it = -1;
+  setup_ok(&m);
+  out.rate = 1000.0;
+  out.buffer = buf;
+  out.capacity = 2001;
+  out.nwritten = &nw;
+  rc = bb_sim_run(&m, NULL, 2.0, &out, &me, NULL, NULL, NULL, msg, sizeof msg);
+  BB_CHECK_MSG(rc == BB_OK, "%s", msg);
+  BB_CHECK(nw == 2001);
+  for (i = 0; i < nc; i++) {
+    bb_sim_channel(i, name, sizeof name, NULL);
+    if (!strcmp(name, "energy[0][knee]")) ie = i;
+    if (!strcmp(name, "t")) it = i;
+  }
+  BB_CHECK(buf[it] == 0.0 && fabs(buf[2000 * (size_t)nc + (size_t)it] - 2.0) < 1e-12);
+  BB_CHECK_CLOSE(buf[2000 * (size_t)nc + (size_t)ie], me.energy[0][BB_KNEE], 1e-9, me.energy[0][1]);
+  /* A short buffer is filled, not overrun. */
+  out.capacity = 10;
+  rc = bb_sim_run(&m, NULL, 2.0, &out, &me, NULL, NULL, NULL, msg, sizeof msg);
+  BB_CHECK(rc == BB_OK && nw == 10);
+  free(buf);
+}
+
+int main(void) {
+  BB_RUN(test_fields_and_channels);
+  BB_RUN(test_validation);
+  BB_RUN(test_setpoints);
+  BB_RUN(test_setpoint_without_pulley);
+  BB_RUN(test_energy_conservation);
+  BB_RUN(test_integrator_order);
+  BB_RUN(test_convergence);
+  BB_RUN(test_standing);
+  BB_RUN(test_symmetry);
+  BB_RUN(test_failures);
+  BB_RUN(test_outputs);
+  return bbt_summary("test_sim");
+}
