@@ -31,7 +31,8 @@ typedef enum bbtResult {
   BB_ERR_INTERRUPTED = -9, /* a progress callback asked the run to stop */
   BB_ERR_NOSOLUTION = -10, /* an equation (for example a motor set-point) has no solution */
   BB_ERR_OPTIMIZER = -11,  /* the optimizer (NLopt) failed; see the message it returned */
-  BB_ERR_INVALID = -12     /* an argument is inconsistent with another or with the model */
+  BB_ERR_INVALID = -12     /* an argument is inconsistent with another or with the model; also
+                              the one code for an object used before its set-up succeeded */
 } bbtResult;
 
 /* A short English description of a result code; never NULL, static storage. */

@@ -11,22 +11,22 @@
 #include <stdint.h>
 #include <stdio.h>
 
-static int bbt_checks = 0, bbt_failures = 0, bbt_tests = 0, bbt_failed_tests = 0;
+static int tst_checks = 0, tst_failures = 0, tst_tests = 0, tst_failed_tests = 0;
 
 #define BB_CHECK(cond)                                                                         \
   do {                                                                                         \
-    bbt_checks++;                                                                              \
+    tst_checks++;                                                                              \
     if (!(cond)) {                                                                             \
-      bbt_failures++;                                                                          \
+      tst_failures++;                                                                          \
       fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);                \
     }                                                                                          \
   } while (0)
 
 #define BB_CHECK_MSG(cond, ...)                                                                \
   do {                                                                                         \
-    bbt_checks++;                                                                              \
+    tst_checks++;                                                                              \
     if (!(cond)) {                                                                             \
-      bbt_failures++;                                                                          \
+      tst_failures++;                                                                          \
       fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #cond);                \
       fprintf(stderr, __VA_ARGS__);                                                            \
       fprintf(stderr, "\n");                                                                   \
@@ -40,11 +40,11 @@ static int bbt_checks = 0, bbt_failures = 0, bbt_tests = 0, bbt_failed_tests = 0
 
 #define BB_RUN(fn)                                                                             \
   do {                                                                                         \
-    int before_ = bbt_failures;                                                                \
-    bbt_tests++;                                                                               \
+    int before_ = tst_failures;                                                                \
+    tst_tests++;                                                                               \
     fn();                                                                                      \
-    if (bbt_failures != before_) {                                                             \
-      bbt_failed_tests++;                                                                      \
+    if (tst_failures != before_) {                                                             \
+      tst_failed_tests++;                                                                      \
       fprintf(stderr, "FAILED %s\n", #fn);                                                     \
     } else {                                                                                   \
       printf("ok %s\n", #fn);                                                                  \
@@ -52,18 +52,18 @@ static int bbt_checks = 0, bbt_failures = 0, bbt_tests = 0, bbt_failed_tests = 0
   } while (0)
 
 /* Print the summary line and return the process exit status. */
-static int bbt_summary(const char *suite) {
-  printf("%s: %d checks\n", suite, bbt_checks);
-  printf("%d passed, %d failed\n", bbt_tests - bbt_failed_tests, bbt_failed_tests);
-  return bbt_failures ? 1 : 0;
+static int tst_summary(const char *suite) {
+  printf("%s: %d checks\n", suite, tst_checks);
+  printf("%d passed, %d failed\n", tst_tests - tst_failed_tests, tst_failed_tests);
+  return tst_failures ? 1 : 0;
 }
 
 /* A small deterministic generator (SplitMix64) so that every run checks the same points. */
-typedef struct bbt_rng {
+typedef struct tst_rng {
   uint64_t s;
-} bbt_rng;
+} tst_rng;
 
-static inline double bbt_uniform(bbt_rng *r, double lo, double hi) {
+static inline double tst_uniform(tst_rng *r, double lo, double hi) {
   uint64_t z = (r->s += 0x9E3779B97F4A7C15ULL);
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;

@@ -42,13 +42,13 @@ static void check_fd(double an, double fd, double scale, double *worst) {
 }
 
 static void test_mono_fd(void) {
-  bbt_rng r = {21};
+  tst_rng r = {21};
   int i, p, checked = 0;
   for (i = 0; i < NCONF; i++) {
     const int motor = i % 2;
     const bb_mono m = random_mono(&r, motor);
-    const double q = bbt_uniform(&r, -PI, PI);
-    const double th = motor ? bbt_uniform(&r, -2 * PI, 2 * PI) : 0.0;
+    const double q = tst_uniform(&r, -PI, PI);
+    const double th = motor ? tst_uniform(&r, -2 * PI, 2 * PI) : 0.0;
     const double R = hypot(m.fixed[0], m.fixed[1]) + hypot(m.attach[0], m.attach[1]);
     const double T = m.k * R * R; /* a torque scale [N m] */
     bb_mono_out o;
@@ -85,11 +85,11 @@ static void test_mono_fd(void) {
 }
 
 static void test_biart_fd(void) {
-  bbt_rng r = {22};
+  tst_rng r = {22};
   int i, p, k, checked = 0;
   for (i = 0; i < NCONF; i++) {
     const bb_biart b = random_biart(&r);
-    const double q1 = bbt_uniform(&r, -PI, PI), q2 = bbt_uniform(&r, -PI, PI);
+    const double q1 = tst_uniform(&r, -PI, PI), q2 = tst_uniform(&r, -PI, PI);
     const double R = hypot(b.fixed[0], b.fixed[1]) + hypot(b.offset[0], b.offset[1]) +
                      hypot(b.attach[0], b.attach[1]);
     const double T = b.k * R * R;
@@ -135,12 +135,12 @@ static void test_biart_fd(void) {
 
 /* Slack: every derivative exactly zero; taut: the values are the evaluation's. */
 static void test_slack_and_values(void) {
-  bbt_rng r = {23};
+  tst_rng r = {23};
   int i, p, slack_m = 0, slack_b = 0;
   for (i = 0; i < NCONF / 2; i++) {
     const bb_mono m = random_mono(&r, i % 2);
     const bb_biart b = random_biart(&r);
-    const double q = bbt_uniform(&r, -PI, PI), th = bbt_uniform(&r, -1.0, 1.0);
+    const double q = tst_uniform(&r, -PI, PI), th = tst_uniform(&r, -1.0, 1.0);
     bb_mono_out om, em;
     bb_mono_grad gm;
     bb_biart_out ob, eb;
@@ -173,7 +173,7 @@ static void test_slack_and_values(void) {
 }
 
 static void test_names_and_accessors(void) {
-  bbt_rng r = {24};
+  tst_rng r = {24};
   bb_mono m = random_mono(&r, 1);
   bb_biart b = random_biart(&r);
   int p;
@@ -203,5 +203,5 @@ int main(void) {
   BB_RUN(test_biart_fd);
   BB_RUN(test_slack_and_values);
   BB_RUN(test_names_and_accessors);
-  return bbt_summary("test_grad");
+  return tst_summary("test_grad");
 }

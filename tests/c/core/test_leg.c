@@ -19,7 +19,7 @@ static bb_leg all_structures(void) {
 /* The total is the sum of what each structure's own kernel gives. */
 static void test_sum_of_structures(void) {
   bb_leg leg = all_structures();
-  bbt_rng r = {11};
+  tst_rng r = {11};
   int i;
   for (i = 0; i < 2000; i++) {
     double q[3], th[3], qd[3], td[3], tj[3] = {0, 0, 0}, tm[3] = {0, 0, 0};
@@ -28,13 +28,13 @@ static void test_sum_of_structures(void) {
     bb_mono_out m;
     bb_biart_out b;
     int j;
-    q[0] = bbt_uniform(&r, -0.5, 0.8);
-    q[1] = bbt_uniform(&r, -1.6, 0.1);
-    q[2] = bbt_uniform(&r, -0.7, 0.6);
+    q[0] = tst_uniform(&r, -0.5, 0.8);
+    q[1] = tst_uniform(&r, -1.6, 0.1);
+    q[2] = tst_uniform(&r, -0.7, 0.6);
     for (j = 0; j < 3; j++) {
-      th[j] = bbt_uniform(&r, 0.0, 2.5);
-      qd[j] = bbt_uniform(&r, -5, 5);
-      td[j] = bbt_uniform(&r, -5, 5);
+      th[j] = tst_uniform(&r, 0.0, 2.5);
+      qd[j] = tst_uniform(&r, -5, 5);
+      td[j] = tst_uniform(&r, -5, 5);
     }
     bb_leg_eval(&leg, q, th, qd, td, &o);
     bb_bsea_eval(&leg.glil, q[0], th[0], qd[0], td[0], &bs);
@@ -80,7 +80,7 @@ static void test_sum_of_structures(void) {
 /* Jacobians against central differences; the paper's sums are the row sums. */
 static void test_jacobian(void) {
   bb_leg leg = all_structures();
-  bbt_rng r = {12};
+  tst_rng r = {12};
   const double h = 1e-6;
   int i, checked = 0;
   leg.glil.d = 0.0;
@@ -88,10 +88,10 @@ static void test_jacobian(void) {
     double x[6], xp[6], xm[6];
     bb_leg_out o, op, om;
     int j, c, near_kink = 0;
-    x[0] = bbt_uniform(&r, -0.5, 0.8);
-    x[1] = bbt_uniform(&r, -1.6, 0.1);
-    x[2] = bbt_uniform(&r, -0.7, 0.6);
-    for (j = 3; j < 6; j++) x[j] = bbt_uniform(&r, 0.05, 2.5);
+    x[0] = tst_uniform(&r, -0.5, 0.8);
+    x[1] = tst_uniform(&r, -1.6, 0.1);
+    x[2] = tst_uniform(&r, -0.7, 0.6);
+    for (j = 3; j < 6; j++) x[j] = tst_uniform(&r, 0.05, 2.5);
     bb_leg_eval(&leg, x, x + 3, NULL, NULL, &o);
     /* Skip configurations within reach of a slack boundary. */
     for (c = 0; c < 6 && !near_kink; c++) {
@@ -162,7 +162,7 @@ static void test_disabled_and_errors(void) {
 static void test_setpoint(void) {
   bb_preset p;
   bb_leg leg;
-  bbt_rng r = {13};
+  tst_rng r = {13};
   char msg[256];
   int i, solved = 0, refused = 0;
   bb_preset_default(&p);
@@ -171,10 +171,10 @@ static void test_setpoint(void) {
     double q[3], th[3] = {0.0, 0.0, 0.0}, target;
     int j = i % 3, rc;
     bb_leg_out o;
-    q[0] = bbt_uniform(&r, -0.2, 0.6);
-    q[1] = bbt_uniform(&r, -1.5, -0.05);
-    q[2] = bbt_uniform(&r, -0.6, 0.5);
-    target = (i % 4 == 0) ? 0.0 : bbt_uniform(&r, -40.0, 40.0);
+    q[0] = tst_uniform(&r, -0.2, 0.6);
+    q[1] = tst_uniform(&r, -1.5, -0.05);
+    q[2] = tst_uniform(&r, -0.6, 0.5);
+    target = (i % 4 == 0) ? 0.0 : tst_uniform(&r, -40.0, 40.0);
     rc = bb_leg_setpoint(&leg, j, q, target, &th[j], msg, sizeof msg);
     if (rc == BB_ERR_NOSOLUTION) {
       refused++;
@@ -196,8 +196,8 @@ static void test_setpoint(void) {
     int j = 1 + i % 2;
     one.enabled = BB_MASK(BB_VAS) | BB_MASK(BB_SOL);
     q[0] = 0.0;
-    q[1] = bbt_uniform(&r, -1.0, -0.05); /* VAS slack at theta = 0 (rest at -60 deg) */
-    q[2] = bbt_uniform(&r, -0.6, 0.0);   /* SOL slack at theta = 0 (rest at 3 deg) */
+    q[1] = tst_uniform(&r, -1.0, -0.05); /* VAS slack at theta = 0 (rest at -60 deg) */
+    q[2] = tst_uniform(&r, -0.6, 0.0);   /* SOL slack at theta = 0 (rest at 3 deg) */
     BB_CHECK(bb_leg_setpoint(&one, j, q, 0.0, &th[j], msg, sizeof msg) == BB_OK);
     bb_mono_eval(j == 1 ? &one.vas : &one.sol, q[j], th[j], &m);
     BB_CHECK_CLOSE(m.elongation, 0.0, 1e-12, 1.0);
@@ -220,5 +220,5 @@ int main(void) {
   BB_RUN(test_sum_of_structures);
   BB_RUN(test_jacobian);
   BB_RUN(test_disabled_and_errors);
-  return bbt_summary("test_leg");
+  return tst_summary("test_leg");
 }

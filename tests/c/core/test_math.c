@@ -16,17 +16,17 @@ static double ulps(double got, double want) {
 static void test_sincos_accuracy(void) {
   enum { N = 200000 };
   static double x[N], s[N], c[N];
-  bbt_rng r = {21};
+  tst_rng r = {21};
   double worst = 0.0, worst_x = 0.0;
   int i;
   for (i = 0; i < N; i++) {
     /* Mostly joint angles, some large arguments, some exact multiples of pi/4. */
     if (i % 4 == 0)
-      x[i] = bbt_uniform(&r, -1e5, 1e5);
+      x[i] = tst_uniform(&r, -1e5, 1e5);
     else if (i % 4 == 1)
       x[i] = (double)(i % 997 - 498) * 0.78539816339744830962;
     else
-      x[i] = bbt_uniform(&r, -7.0, 7.0);
+      x[i] = tst_uniform(&r, -7.0, 7.0);
   }
   bbu_sincos_n(N, x, s, c);
   for (i = 0; i < N; i++) {
@@ -62,5 +62,5 @@ static void test_sincos_special(void) {
 int main(void) {
   BB_RUN(test_sincos_accuracy);
   BB_RUN(test_sincos_special);
-  return bbt_summary("test_math");
+  return tst_summary("test_math");
 }

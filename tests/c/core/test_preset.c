@@ -87,5 +87,5 @@ int main(void) {
   BB_RUN(test_attachment_points);
   BB_RUN(test_table3);
   BB_RUN(test_signs);
-  return bbt_summary("test_preset");
+  return tst_summary("test_preset");
 }

@@ -39,12 +39,12 @@ static void mono_reference(const bb_mono *m, double q, double theta, double *Ax,
 }
 
 static void test_mono_cross_product(void) {
-  bbt_rng r = {1};
+  tst_rng r = {1};
   int i, taut = 0;
   for (i = 0; i < NCONF; i++) {
     const int motor = i % 2;
     const bb_mono m = random_mono(&r, motor);
-    const double q = bbt_uniform(&r, -PI, PI), th = motor ? bbt_uniform(&r, -2 * PI, 2 * PI) : 0.0;
+    const double q = tst_uniform(&r, -PI, PI), th = motor ? tst_uniform(&r, -2 * PI, 2 * PI) : 0.0;
     double Ax, Ay, Fx, Fy, dl, tau_x, scale, rel;
     bb_mono_out o;
     bb_mono_eval(&m, q, th, &o);
@@ -78,13 +78,13 @@ static void test_mono_cross_product(void) {
 }
 
 static void test_mono_derivatives(void) {
-  bbt_rng r = {2};
+  tst_rng r = {2};
   int i, checked = 0;
   const double h = 1e-6;
   double worst = 0.0;
   for (i = 0; i < NCONF; i++) {
     const bb_mono m = random_mono(&r, 1);
-    const double q = bbt_uniform(&r, -PI, PI), th = bbt_uniform(&r, -2 * PI, 2 * PI);
+    const double q = tst_uniform(&r, -PI, PI), th = tst_uniform(&r, -2 * PI, 2 * PI);
     bb_mono_out o, qp, qm, tp, tm;
     double fd[4], an[4], sc[4];
     int j;
@@ -123,11 +123,11 @@ static void test_mono_derivatives(void) {
 }
 
 static void test_mono_slack_and_rest(void) {
-  bbt_rng r = {3};
+  tst_rng r = {3};
   int i, slack = 0;
   for (i = 0; i < NCONF; i++) {
     const bb_mono m = random_mono(&r, i % 2);
-    const double q = bbt_uniform(&r, -PI, PI), th = bbt_uniform(&r, -1.0, 1.0);
+    const double q = tst_uniform(&r, -PI, PI), th = tst_uniform(&r, -1.0, 1.0);
     bb_mono_out o;
     bb_mono_eval(&m, q, th, &o);
     if (o.elongation <= 0.0) {
@@ -144,12 +144,12 @@ static void test_mono_slack_and_rest(void) {
 }
 
 static void test_biart_cross_product(void) {
-  bbt_rng r = {4};
+  tst_rng r = {4};
   int i, taut = 0;
   double worst = 0.0;
   for (i = 0; i < NCONF; i++) {
     const bb_biart b = random_biart(&r);
-    const double q1 = bbt_uniform(&r, -PI, PI), q2 = bbt_uniform(&r, -PI, PI);
+    const double q1 = tst_uniform(&r, -PI, PI), q2 = tst_uniform(&r, -PI, PI);
     /* Independent geometry in the proximal frame: A = R(q1) r12 + R(q1 + q2) a. */
     const double c1 = cos(q1), s1 = sin(q1), c12 = cos(q1 + q2), s12 = sin(q1 + q2);
     const double Bx = c1 * b.offset[0] - s1 * b.offset[1], By = s1 * b.offset[0] + c1 * b.offset[1];
@@ -205,13 +205,13 @@ static void test_biart_cross_product(void) {
 }
 
 static void test_biart_derivatives(void) {
-  bbt_rng r = {5};
+  tst_rng r = {5};
   const double h = 1e-6;
   int i, checked = 0;
   double worst = 0.0;
   for (i = 0; i < NCONF; i++) {
     const bb_biart b = random_biart(&r);
-    const double q1 = bbt_uniform(&r, -PI, PI), q2 = bbt_uniform(&r, -PI, PI);
+    const double q1 = tst_uniform(&r, -PI, PI), q2 = tst_uniform(&r, -PI, PI);
     bb_biart_out o, p1, m1, p2, m2;
     double sc;
     int a, c;
@@ -245,15 +245,15 @@ static void test_biart_derivatives(void) {
 }
 
 static void test_bsea(void) {
-  bbt_rng r = {6};
+  tst_rng r = {6};
   int i;
   for (i = 0; i < NCONF; i++) {
     bb_bsea s;
     bb_bsea_out o;
-    const double q = bbt_uniform(&r, -3, 3), th = bbt_uniform(&r, -3, 3);
-    const double qd = bbt_uniform(&r, -10, 10), td = bbt_uniform(&r, -10, 10);
-    s.k = bbt_uniform(&r, 0, 1000);
-    s.d = bbt_uniform(&r, 0, 10);
+    const double q = tst_uniform(&r, -3, 3), th = tst_uniform(&r, -3, 3);
+    const double qd = tst_uniform(&r, -10, 10), td = tst_uniform(&r, -10, 10);
+    s.k = tst_uniform(&r, 0, 1000);
+    s.d = tst_uniform(&r, 0, 10);
     BB_CHECK(bb_bsea_setup(&s, NULL, 0) == BB_OK);
     bb_bsea_eval(&s, q, th, qd, td, &o);
     /* Virtual work of V = k (theta - q)^2 / 2 plus the damper. */
@@ -264,7 +264,7 @@ static void test_bsea(void) {
 }
 
 static void test_grid_matches_scattered(void) {
-  bbt_rng r = {7};
+  tst_rng r = {7};
   enum { NQ = 37, NT = 300 }; /* NT > block size: exercises the blocked path */
   static double q[NQ], th[NT], g1[NQ * NT], g2[NQ * NT], s1[NQ * NT], qq[NQ * NT], tt[NQ * NT];
   static double b1[NQ * NT], b2[NQ * NT], b3[NQ * NT];
@@ -273,8 +273,8 @@ static void test_grid_matches_scattered(void) {
   bb_mono_arrays mo;
   bb_biart_arrays bo;
   int i, j, same = 1;
-  for (i = 0; i < NQ; i++) q[i] = bbt_uniform(&r, -PI, PI);
-  for (j = 0; j < NT; j++) th[j] = bbt_uniform(&r, -2, 2);
+  for (i = 0; i < NQ; i++) q[i] = tst_uniform(&r, -PI, PI);
+  for (j = 0; j < NT; j++) th[j] = tst_uniform(&r, -2, 2);
   for (i = 0; i < NQ; i++)
     for (j = 0; j < NT; j++) {
       qq[i * NT + j] = q[i];
@@ -417,5 +417,5 @@ int main(void) {
   BB_RUN(test_setup_errors);
   printf("largest cross-product error %.3g (bound 1e-12), largest FD error %.3g (bound 1e-6)\n",
          max_rel_cross, max_rel_fd);
-  return bbt_summary("test_tendon");
+  return tst_summary("test_tendon");
 }

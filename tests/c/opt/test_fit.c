@@ -215,7 +215,7 @@ static void test_fit_gradient(void) {
                               BB_MONO_R_M};
   const double lo[5] = {1000.0, 0.01, 0.01, -1.6, 0.005}, hi[5] = {50000.0, 0.08, 0.08, 0.5, 0.05};
   const double truth[5] = {11000.0, 0.052, 0.031, -0.95, 0.024};
-  bbt_rng r = {41};
+  tst_rng r = {41};
   bb_fit f = usea_fit(vary, 5, lo, hi);
   double worst = 0.0;
   int t, j;
@@ -228,7 +228,7 @@ static void test_fit_gradient(void) {
     double x[5], g[5], c[2], cg[10], fv;
     for (j = 0; j < 5; j++) {
       const double pad = 0.01 * (hi[j] - lo[j]);
-      x[j] = bbt_uniform(&r, lo[j] + pad, hi[j] - pad);
+      x[j] = tst_uniform(&r, lo[j] + pad, hi[j] - pad);
     }
     BB_CHECK(bb_fit_eval(5, x, &fv, g, 2, c, cg, &f) == BB_OK);
     for (j = 0; j < 5; j++) {
@@ -258,7 +258,7 @@ static void test_fit_gradient(void) {
  * the same with and without the gradient. */
 static int same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
 
-static void check_values_paths(bb_fit *f, bbt_rng *r, const char *what) {
+static void check_values_paths(bb_fit *f, tst_rng *r, const char *what) {
   double y[NQ * 2 * 3], x[BB_FIT_MAXVARY], g[BB_FIT_MAXVARY];
   size_t i, j, same = 0, total = 0;
   int t;
@@ -268,7 +268,7 @@ static void check_values_paths(bb_fit *f, bbt_rng *r, const char *what) {
     bb_mono m;
     bb_biart b;
     double fg, fn;
-    for (j = 0; j < f->nvary; j++) x[j] = bbt_uniform(r, f->lower[j], f->upper[j]);
+    for (j = 0; j < f->nvary; j++) x[j] = tst_uniform(r, f->lower[j], f->upper[j]);
     BB_CHECK(bb_fit_values(f, x, y) == BB_OK);
     BB_CHECK(bb_fit_apply(f, x, &m, &b, NULL, 0) == BB_OK);
     for (i = 0; i < f->npoint; i++) {
@@ -309,7 +309,7 @@ static void test_values_match_gradient_path(void) {
   static const int vb[4] = {BB_BIART_K, BB_BIART_ATTACH_X, BB_BIART_ATTACH_Y, BB_BIART_Q0_2};
   const double lb[4] = {1000.0, -0.08, -0.05, -1.0}, hb[4] = {30000.0, -0.01, 0.01, 0.6};
   static const int quantity[3] = {BB_FIT_TAU_JOINT, BB_FIT_TAU_MOTOR, BB_FIT_STIFFNESS};
-  bbt_rng r = {7};
+  tst_rng r = {7};
   bb_preset pre;
   bb_fit f;
   size_t i, j, n = 0;
@@ -429,7 +429,7 @@ static void test_near_invalid_geometry(void) {
   /* |attach| up to rp (1 - 2e-6): just inside the refused region's edge. */
   const double side = rp * (1.0 - 2e-6) / sqrt(2.0);
   const double lo[3] = {1000.0, 0.0, 0.0}, hi[3] = {50000.0, side, side};
-  bbt_rng r = {43};
+  tst_rng r = {43};
   bb_fit f = usea_fit(vary, 3, lo, hi);
   bb_opt_problem p;
   bb_opt *o;
@@ -442,9 +442,9 @@ static void test_near_invalid_geometry(void) {
   target[0] = 20.0;
   BB_CHECK_MSG(bb_fit_setup(&f, msg, sizeof msg) == BB_OK, "%s", msg);
   for (t = 0; t < 2000; t++) {
-    x[0] = bbt_uniform(&r, lo[0], hi[0]);
-    x[1] = t % 3 ? bbt_uniform(&r, lo[1], hi[1]) : hi[1];
-    x[2] = t % 3 ? bbt_uniform(&r, lo[2], hi[2]) : hi[2];
+    x[0] = tst_uniform(&r, lo[0], hi[0]);
+    x[1] = t % 3 ? tst_uniform(&r, lo[1], hi[1]) : hi[1];
+    x[2] = t % 3 ? tst_uniform(&r, lo[2], hi[2]) : hi[2];
     BB_CHECK(bb_fit_eval(3, x, &fv, g, 0, NULL, NULL, &f) == BB_OK);
     BB_CHECK(isfinite(fv) && isfinite(g[0]) && isfinite(g[1]) && isfinite(g[2]));
   }
@@ -535,5 +535,5 @@ int main(void) {
   BB_RUN(test_near_invalid_geometry);
   BB_RUN(test_attach_radius_constraint);
   BB_RUN(test_apply);
-  return bbt_summary("test_fit");
+  return tst_summary("test_fit");
 }

@@ -252,5 +252,5 @@ int main(void) {
   BB_RUN(test_eval_is_the_simulation);
   BB_RUN(test_failed_design_is_infeasible);
   BB_RUN(test_optimization_improves_and_holds);
-  return bbt_summary("test_hop");
+  return tst_summary("test_hop");
 }

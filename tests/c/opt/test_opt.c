@@ -507,7 +507,7 @@ static void test_setpoint_cross_check(void) {
   static const char *const names[1] = {"theta"};
   bb_preset pre;
   bb_leg leg;
-  bbt_rng r = {31};
+  tst_rng r = {31};
   int i, compared = 0;
   double worst = 0.0;
   bb_preset_default(&pre);
@@ -521,10 +521,10 @@ static void test_setpoint_cross_check(void) {
     char msg[256];
     sp.leg = &leg;
     sp.joint = i % 3;
-    sp.q[0] = bbt_uniform(&r, -0.2, 0.6);
-    sp.q[1] = bbt_uniform(&r, -1.4, -0.1);
-    sp.q[2] = bbt_uniform(&r, -0.5, 0.4);
-    sp.target = bbt_uniform(&r, -30.0, 30.0);
+    sp.q[0] = tst_uniform(&r, -0.2, 0.6);
+    sp.q[1] = tst_uniform(&r, -1.4, -0.1);
+    sp.q[2] = tst_uniform(&r, -0.5, 0.4);
+    sp.target = tst_uniform(&r, -30.0, 30.0);
     if (bb_leg_setpoint(&leg, sp.joint, sp.q, sp.target, &closed, msg, sizeof msg) != BB_OK)
       continue;
     /* Search an asymmetric bracket up to 1.8 rad wide around the answer, cut just above the
@@ -574,5 +574,5 @@ int main(void) {
   BB_RUN(test_seed);
   BB_RUN(test_refusals);
   BB_RUN(test_setpoint_cross_check);
-  return bbt_summary("test_design");
+  return tst_summary("test_design");
 }

@@ -447,5 +447,5 @@ int main(void) {
   BB_RUN(test_symmetry);
   BB_RUN(test_failures);
   BB_RUN(test_outputs);
-  return bbt_summary("test_sim");
+  return tst_summary("test_sim");
 }
