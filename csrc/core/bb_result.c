@@ -15,7 +15,7 @@ const char *bb_result_string(int code) {
   case BB_ERR_NONFINITE: return "a parameter is NaN or infinite";
   case BB_ERR_NEGATIVE: return "a parameter that must be non-negative is negative";
   case BB_ERR_GEOMETRY: return "impossible geometry (a tendon can reach zero length)";
-  case BB_ERR_RANGE: return "a count, index or option is out of range";
+  case BB_ERR_RANGE: return "a count, index, option or parameter is out of range";
   case BB_ERR_NOMEM: return "out of memory";
   case BB_ERR_DIVERGED: return "the simulation diverged (non-finite or runaway state)";
   case BB_ERR_STEPSIZE: return "the integrator step size fell below its minimum";

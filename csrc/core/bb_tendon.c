@@ -34,77 +34,92 @@ static int check_finite(const char *name, double v, char *errbuf, size_t errlen)
   return BB_OK;
 }
 
-static int check_nonneg(const char *name, double v, char *errbuf, size_t errlen) {
+/* A finite value in [0, hi] (unit for the message). */
+static int check_nonneg(const char *name, double v, double hi, const char *unit, char *errbuf,
+                        size_t errlen) {
   int rc = check_finite(name, v, errbuf, errlen);
   if (rc) return rc;
   if (v < 0.0)
     return bbu_error(BB_ERR_NEGATIVE, errbuf, errlen, "%s: must be >= 0 (got %g)", name, v);
+  if (v > hi)
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be <= %g %s (got %g)", name, hi,
+                     unit, v);
   return BB_OK;
 }
 
-static int check_vec(const char *name, const double v[2], char *errbuf, size_t errlen) {
+/* A point with finite components at most BB_MAX_LENGTH from its joint; *r receives |v|. */
+static int check_point(const char *name, const double v[2], double *r, char *errbuf,
+                       size_t errlen) {
   if (!bbu_finite(v[0]) || !bbu_finite(v[1]))
     return bbu_error(BB_ERR_NONFINITE, errbuf, errlen, "%s: both components must be finite",
                      name);
+  *r = hypot(v[0], v[1]);
+  if (!(*r <= BB_MAX_LENGTH))
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen,
+                     "%s: must lie within %g m of the joint axis (got |%s| = %g m)", name,
+                     BB_MAX_LENGTH, name, *r);
+  return BB_OK;
+}
+
+static int check_angle(const char *name, double v, char *errbuf, size_t errlen) {
+  int rc = check_finite(name, v, errbuf, errlen);
+  if (rc) return rc;
+  if (!(fabs(v) <= BB_MAX_REST_ANGLE))
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen,
+                     "%s: must be within +-2 pi rad, one turn either way (got %g)", name, v);
   return BB_OK;
 }
 
 int bb_bsea_setup(bb_bsea *s, char *errbuf, size_t errlen) {
   int rc;
   if (s == NULL) return bbu_error(BB_ERR_NULL, errbuf, errlen, "bsea: NULL structure");
-  if ((rc = check_nonneg("k", s->k, errbuf, errlen))) return rc;
-  if ((rc = check_nonneg("d", s->d, errbuf, errlen))) return rc;
+  if ((rc = check_nonneg("k", s->k, BB_MAX_STIFFNESS, "N m/rad", errbuf, errlen))) return rc;
+  if ((rc = check_nonneg("d", s->d, BB_MAX_DAMPING, "N m s/rad", errbuf, errlen))) return rc;
   return BB_OK;
 }
 
-/* Relative margin below which two radii count as equal: the tendon would pass within
- * 1e-9 of a radius of the joint axis and its length would vanish. */
-#define BB_GEOM_EPS 1e-9
-
 int bb_mono_setup(bb_mono *s, char *errbuf, size_t errlen) {
   int rc;
-  double rp, ra;
+  double rp = 0.0, ra = 0.0;
   if (s == NULL) return bbu_error(BB_ERR_NULL, errbuf, errlen, "mono: NULL structure");
-  if ((rc = check_nonneg("k", s->k, errbuf, errlen))) return rc;
-  if ((rc = check_nonneg("r_m", s->r_m, errbuf, errlen))) return rc;
-  if ((rc = check_vec("fixed", s->fixed, errbuf, errlen))) return rc;
-  if ((rc = check_vec("attach", s->attach, errbuf, errlen))) return rc;
-  if ((rc = check_finite("q0", s->q0, errbuf, errlen))) return rc;
-  /* The shortest possible tendon length is ||P| - |a||: demand it be positive. */
-  rp = hypot(s->fixed[0], s->fixed[1]);
-  ra = hypot(s->attach[0], s->attach[1]);
-  if (fabs(rp - ra) <= BB_GEOM_EPS * (rp + ra) || rp + ra == 0.0)
+  if ((rc = check_nonneg("k", s->k, BB_MAX_STIFFNESS, "N/m", errbuf, errlen))) return rc;
+  if ((rc = check_nonneg("r_m", s->r_m, BB_MAX_PULLEY, "m", errbuf, errlen))) return rc;
+  if ((rc = check_point("fixed", s->fixed, &rp, errbuf, errlen))) return rc;
+  if ((rc = check_point("attach", s->attach, &ra, errbuf, errlen))) return rc;
+  if ((rc = check_angle("q0", s->q0, errbuf, errlen))) return rc;
+  /* The shortest tendon length, ||P| - |a||, reached where A passes through the line of P. */
+  if (!(fabs(rp - ra) >= BB_MIN_LENGTH))
     return bbu_error(BB_ERR_GEOMETRY, errbuf, errlen,
-                     "fixed, attach: |fixed| (%g m) and |attach| (%g m) must differ, or the "
-                     "tendon reaches zero length at some joint angle",
-                     rp, ra);
+                     "fixed, attach: |fixed| (%g m) and |attach| (%g m) must differ by at least "
+                     "%g m, the shortest tendon length, or the tendon comes near zero length "
+                     "at some joint angle",
+                     rp, ra, BB_MIN_LENGTH);
   s->length0 = mono_length(s, s->q0);
   return BB_OK;
 }
 
 int bb_biart_setup(bb_biart *s, char *errbuf, size_t errlen) {
   int rc;
-  double rp, ra, d, gap;
+  double rp = 0.0, ra = 0.0, d = 0.0, gap;
   if (s == NULL) return bbu_error(BB_ERR_NULL, errbuf, errlen, "biart: NULL structure");
-  if ((rc = check_nonneg("k", s->k, errbuf, errlen))) return rc;
-  if ((rc = check_vec("fixed", s->fixed, errbuf, errlen))) return rc;
-  if ((rc = check_vec("offset", s->offset, errbuf, errlen))) return rc;
-  if ((rc = check_vec("attach", s->attach, errbuf, errlen))) return rc;
-  if ((rc = check_vec("q0", s->q0, errbuf, errlen))) return rc;
+  if ((rc = check_nonneg("k", s->k, BB_MAX_STIFFNESS, "N/m", errbuf, errlen))) return rc;
+  if ((rc = check_point("fixed", s->fixed, &rp, errbuf, errlen))) return rc;
+  if ((rc = check_point("offset", s->offset, &d, errbuf, errlen))) return rc;
+  if ((rc = check_point("attach", s->attach, &ra, errbuf, errlen))) return rc;
+  if ((rc = check_angle("q0[0]", s->q0[0], errbuf, errlen))) return rc;
+  if ((rc = check_angle("q0[1]", s->q0[1], errbuf, errlen))) return rc;
   /* In the middle frame P' runs on a circle of radius |P| about joint 1 and r12 + E on a
-   * circle of radius |a| about joint 2: the tendon length is the distance between two points
-   * of these circles and vanishes somewhere iff the circles touch or intersect. */
-  rp = hypot(s->fixed[0], s->fixed[1]);
-  ra = hypot(s->attach[0], s->attach[1]);
-  d = hypot(s->offset[0], s->offset[1]);
+   * circle of radius |a| about joint 2, independently: the shortest tendon length is the
+   * distance between the two circles (zero where they touch or intersect). */
   gap = d - rp - ra;
   if (fabs(rp - ra) - d > gap) gap = fabs(rp - ra) - d;
-  if (gap <= BB_GEOM_EPS * (rp + ra + d))
+  if (!(gap >= BB_MIN_LENGTH))
     return bbu_error(BB_ERR_GEOMETRY, errbuf, errlen,
-                     "fixed, offset, attach: the tendon can reach zero length (|fixed| = %g m, "
-                     "|offset| = %g m, |attach| = %g m); need |offset| > |fixed| + |attach| or "
-                     "||fixed| - |attach|| > |offset|",
-                     rp, d, ra);
+                     "fixed, offset, attach: the tendon comes near zero length (|fixed| = %g m, "
+                     "|offset| = %g m, |attach| = %g m); its shortest length must be at least "
+                     "%g m: |offset| >= |fixed| + |attach| + %g m or "
+                     "||fixed| - |attach|| >= |offset| + %g m",
+                     rp, d, ra, BB_MIN_LENGTH, BB_MIN_LENGTH, BB_MIN_LENGTH);
   s->length0 = biart_length(s, s->q0[0], s->q0[1]);
   return BB_OK;
 }

@@ -24,7 +24,7 @@ typedef enum bbtResult {
   BB_ERR_NONFINITE = -2,   /* a parameter is NaN or infinite */
   BB_ERR_NEGATIVE = -3,    /* a parameter that must be >= 0 (stiffness, radius, ...) is not */
   BB_ERR_GEOMETRY = -4,    /* a tendon can reach zero length, or another impossible geometry */
-  BB_ERR_RANGE = -5,       /* a count, index or option is outside its allowed range */
+  BB_ERR_RANGE = -5,       /* a count, index, option or parameter is outside its range */
   BB_ERR_NOMEM = -6,       /* memory allocation failed */
   BB_ERR_DIVERGED = -7,    /* a simulation produced a non-finite or runaway state */
   BB_ERR_STEPSIZE = -8,    /* the adaptive integrator needed a step below its minimum */

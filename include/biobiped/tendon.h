@@ -73,12 +73,33 @@ typedef struct bb_biart {
   double length0; /* L(q10, q20) [m] */
 } bb_biart;
 
-/* Validate a structure and fill its derived fields. Rules: every parameter finite; k, d and r_m
- * >= 0; the tendon has positive length at every joint configuration (for a monoarticular tendon
- * |fixed| != |attach|; for a biarticular one the circles that P and A can reach, seen from the
- * middle segment, do not touch), so no evaluation can divide by zero. On failure returns a
- * negative code and, if errbuf is not NULL, writes a NUL-terminated message of at most errlen
- * bytes naming the parameter and the rule. The structure is left unchanged on failure. */
+/* The ranges set-up accepts (docs/parameters.md, "Valid ranges"). They are wide enough for any
+ * physical leg and narrow enough that evaluation cannot overflow or divide by zero: */
+#define BB_MIN_LENGTH 1e-7     /* shortest tendon length at any configuration [m] */
+#define BB_MAX_LENGTH 10.0     /* largest |fixed|, |attach|, |offset| [m] */
+#define BB_MAX_STIFFNESS 1e9   /* largest k [N/m] (b-SEA: [N m/rad]) */
+#define BB_MAX_DAMPING 1e6     /* largest b-SEA damping d [N m s/rad] */
+#define BB_MAX_PULLEY 1.0      /* largest pulley radius r_m [m] */
+#define BB_MAX_REST_ANGLE 6.283185307179586 /* largest |q0| [rad]: one turn either way */
+/* The inputs for which a structure that passed set-up gives finite outputs. Tendons take any
+ * finite joint angle (q, q1, q2 enter only through their sine and cosine); motor angles theta
+ * and the b-SEA's q need |angle| <= BB_MAX_ANGLE, its rates |rate| <= BB_MAX_RATE. Beyond these
+ * the arithmetic is the same, but a product may overflow to infinity. */
+#define BB_MAX_ANGLE 1e5 /* [rad] */
+#define BB_MAX_RATE 1e5  /* [rad/s] */
+
+/* Validate a structure and fill its derived fields. Rules: every parameter finite; k in
+ * [0, BB_MAX_STIFFNESS]; the b-SEA's d in [0, BB_MAX_DAMPING]; r_m in [0, BB_MAX_PULLEY];
+ * |fixed|, |attach| and |offset| at most BB_MAX_LENGTH; every rest angle in
+ * [-BB_MAX_REST_ANGLE, BB_MAX_REST_ANGLE]; and the tendon at least BB_MIN_LENGTH long at every
+ * joint configuration, so no evaluation can divide by zero. A monoarticular tendon's shortest
+ * length is ||fixed| - |attach||; a biarticular one's is the distance between the circles that
+ * P and A run on, seen from the middle segment: |offset| - |fixed| - |attach| when that is
+ * positive, else ||fixed| - |attach|| - |offset|. Codes: BB_ERR_NONFINITE, BB_ERR_NEGATIVE (a
+ * stiffness, damping or radius below 0), BB_ERR_RANGE (a parameter above its range),
+ * BB_ERR_GEOMETRY (a tendon shorter than BB_MIN_LENGTH). On failure returns the negative code
+ * and, if errbuf is not NULL, writes a NUL-terminated message of at most errlen bytes naming
+ * the parameter and the rule. The structure is left unchanged on failure. */
 int bb_bsea_setup(bb_bsea *s, char *errbuf, size_t errlen);
 int bb_mono_setup(bb_mono *s, char *errbuf, size_t errlen);
 int bb_biart_setup(bb_biart *s, char *errbuf, size_t errlen);

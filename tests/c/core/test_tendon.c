@@ -6,8 +6,13 @@
  *  - closed-form derivatives match central finite differences away from the slack boundary;
  *  - the slack region gives exact zeros and dl = 0 at the rest configuration;
  *  - |moment arm| equals the lever length; mixed partials of the biarticular torques agree;
- *  - grids and scattered evaluation give the same numbers; set-up rejects bad parameters.
+ *  - grids and scattered evaluation give the same numbers; set-up rejects bad parameters;
+ *  - set-up accepts each parameter range up to its limit and refuses it just beyond, and a
+ *    sweep over the extremes of every valid parameter and input (subnormal to 10 m, stiffness
+ *    to 1e9, joint angles to DBL_MAX, motor angles to BB_MAX_ANGLE) gives finite outputs
+ *    within their physical bounds on all three evaluation paths.
  */
+#include <float.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -406,6 +411,406 @@ static void test_setup_errors(void) {
   BB_CHECK(strcmp(bb_result_string(12345), "unknown result code") == 0);
 }
 
+/* ---- parameter ranges: set-up refuses what could overflow or divide by zero ---------------- */
+
+/* Accepted at each limit, refused just beyond it, with the code and the parameter named. */
+static void test_setup_ranges(void) {
+  char msg[256];
+  const bb_mono m0 = {15000.0, 0.03, {0.035, 0.15}, {0.05, 0.05}, -1.0, 0.0};
+  const bb_biart b0 = {8000.0, {-0.03, 0.02}, {0.0, -0.27}, {-0.034, -0.012}, {-0.8, -0.17}, 0.0};
+  const double up = 1.0 + 1e-15; /* just beyond a limit (one or a few ulp) */
+  bb_mono m;
+  bb_biart b;
+  bb_bsea s;
+#define EXPECT(call, code, name)                                                               \
+  do {                                                                                         \
+    msg[0] = '\0';                                                                             \
+    BB_CHECK_MSG((call) == (code) && (code == BB_OK || strstr(msg, name) != NULL),           \
+                 "expected %s naming '%s', got '%s'", bb_result_name(code), name, msg);       \
+  } while (0)
+  /* Stiffness, pulley radius, damping. */
+  m = m0, m.k = BB_MAX_STIFFNESS;
+  EXPECT(bb_mono_setup(&m, msg, sizeof msg), BB_OK, "");
+  m = m0, m.k = BB_MAX_STIFFNESS * up;
+  EXPECT(bb_mono_setup(&m, msg, sizeof msg), BB_ERR_RANGE, "k:");
+  m = m0, m.k = 1e308; /* the issue's USEA(r_m=1e308) and BSEA(k=1e308) */
+  EXPECT(bb_mono_setup(&m, msg, sizeof msg), BB_ERR_RANGE, "k:");
+  m = m0, m.r_m = BB_MAX_PULLEY;
+  EXPECT(bb_mono_setup(&m, msg, sizeof msg), BB_OK, "");
+  m = m0, m.r_m = 1e308;
+  EXPECT(bb_mono_setup(&m, msg, sizeof msg), BB_ERR_RANGE, "r_m:");
+  m = m0, m.r_m = BB_MAX_PULLEY * up;
+  EXPECT(bb_mono_setup(&m, msg, sizeof msg), BB_ERR_RANGE, "r_m:");
+  s.k = BB_MAX_STIFFNESS, s.d = BB_MAX_DAMPING;
+  EXPECT(bb_bsea_setup(&s, msg, sizeof msg), BB_OK, "");
+  s.k = 1e308;
+  EXPECT(bb_bsea_setup(&s, msg, sizeof msg), BB_ERR_RANGE, "k:");
+  s.k = 280.0, s.d = BB_MAX_DAMPING * up;
+  EXPECT(bb_bsea_setup(&s, msg, sizeof msg), BB_ERR_RANGE, "d:");
+  b = b0, b.k = BB_MAX_STIFFNESS * up;
+  EXPECT(bb_biart_setup(&b, msg, sizeof msg), BB_ERR_RANGE, "k:");
+  /* Lengths: 10 m from the joint axis, not more. */
+  m = m0, m.fixed[0] = BB_MAX_LENGTH, m.fixed[1] = 0.0;
+  EXPECT(bb_mono_setup(&m, msg, sizeof msg), BB_OK, "");
+  m.fixed[0] = BB_MAX_LENGTH * up;
+  EXPECT(bb_mono_setup(&m, msg, sizeof msg), BB_ERR_RANGE, "fixed:");
+  m = m0, m.attach[0] = -8.0, m.attach[1] = 6.0 * up;
+  EXPECT(bb_mono_setup(&m, msg, sizeof msg), BB_ERR_RANGE, "attach:");
+  m = m0, m.fixed[0] = m.fixed[1] = 1.7e308; /* |fixed| overflows: refused, not NaN */
+  EXPECT(bb_mono_setup(&m, msg, sizeof msg), BB_ERR_RANGE, "fixed:");
+  b = b0, b.offset[1] = -BB_MAX_LENGTH * up;
+  EXPECT(bb_biart_setup(&b, msg, sizeof msg), BB_ERR_RANGE, "offset:");
+  /* Rest angles: one turn either way. */
+  m = m0, m.q0 = -BB_MAX_REST_ANGLE;
+  EXPECT(bb_mono_setup(&m, msg, sizeof msg), BB_OK, "");
+  m.q0 = BB_MAX_REST_ANGLE * up;
+  EXPECT(bb_mono_setup(&m, msg, sizeof msg), BB_ERR_RANGE, "q0:");
+  b = b0, b.q0[1] = -1e300;
+  EXPECT(bb_biart_setup(&b, msg, sizeof msg), BB_ERR_RANGE, "q0[1]:");
+  b = b0, b.q0[0] = NAN;
+  EXPECT(bb_biart_setup(&b, msg, sizeof msg), BB_ERR_NONFINITE, "q0[0]:");
+  /* The shortest tendon length: BB_MIN_LENGTH is accepted, less is refused. */
+  m = m0, m.fixed[0] = 0.1, m.fixed[1] = 0.0, m.attach[0] = 0.0;
+  m.attach[1] = 0.1 - 1.01 * BB_MIN_LENGTH;
+  EXPECT(bb_mono_setup(&m, msg, sizeof msg), BB_OK, "");
+  m.attach[1] = 0.1 - 0.99 * BB_MIN_LENGTH;
+  EXPECT(bb_mono_setup(&m, msg, sizeof msg), BB_ERR_GEOMETRY, "fixed, attach");
+  b = b0, b.fixed[0] = 0.03, b.fixed[1] = 0.0, b.attach[0] = 0.02, b.attach[1] = 0.0;
+  b.offset[0] = 0.0, b.offset[1] = 0.05 + 1.01 * BB_MIN_LENGTH;
+  EXPECT(bb_biart_setup(&b, msg, sizeof msg), BB_OK, "");
+  b.offset[1] = 0.05 + 0.99 * BB_MIN_LENGTH;
+  EXPECT(bb_biart_setup(&b, msg, sizeof msg), BB_ERR_GEOMETRY, "zero length");
+  b.offset[1] = 0.01 - 1.01 * BB_MIN_LENGTH; /* the other branch: |fixed| - |attach| > |offset| */
+  EXPECT(bb_biart_setup(&b, msg, sizeof msg), BB_OK, "");
+  b.offset[1] = 0.01 - 0.99 * BB_MIN_LENGTH;
+  EXPECT(bb_biart_setup(&b, msg, sizeof msg), BB_ERR_GEOMETRY, "zero length");
+  /* Issue 10's geometries whose length underflowed to zero and gave NaN. */
+  m = m0, m.k = 1e4, m.r_m = 0.01, m.q0 = 0.0;
+  m.fixed[0] = m.fixed[1] = 0.0, m.attach[0] = 1e-200, m.attach[1] = 0.0;
+  EXPECT(bb_mono_setup(&m, msg, sizeof msg), BB_ERR_GEOMETRY, "fixed, attach");
+  m.r_m = 0.0, m.fixed[0] = 1e-170, m.attach[0] = 0.0, m.attach[1] = 2e-170;
+  EXPECT(bb_mono_setup(&m, msg, sizeof msg), BB_ERR_GEOMETRY, "fixed, attach");
+  b = b0, b.fixed[0] = 1e-200, b.fixed[1] = 0.0;
+  b.offset[0] = b.offset[1] = b.attach[0] = b.attach[1] = 0.0;
+  EXPECT(bb_biart_setup(&b, msg, sizeof msg), BB_ERR_GEOMETRY, "zero length");
+  /* A refused structure is left unchanged. */
+  m = m0, m.length0 = 123.0, m.k = 2e9;
+  BB_CHECK(bb_mono_setup(&m, NULL, 0) == BB_ERR_RANGE && m.length0 == 123.0 && m.k == 2e9);
+#undef EXPECT
+}
+
+/* Every output finite and within its physical bound at one monoarticular point. Bounds:
+ * L <= |P| + |a| and L >= BB_MIN_LENGTH (to rounding), |m| = |lever| <= min(|P|, |a|) (the
+ * distance from the axis to the tendon line), |F| <= k (L + |theta| r_m), |tau_J| <= |F| |m|,
+ * |tau_M| = r_m |F|. rel: rounding allowance relative to the largest length. */
+static int mono_out_ok(const bb_mono *m, double th, const bb_mono_out *o) {
+  const double rp = hypot(m->fixed[0], m->fixed[1]), ra = hypot(m->attach[0], m->attach[1]);
+  const double big = rp > ra ? rp : ra, small = rp < ra ? rp : ra, tol = 1e-6 * big;
+  const double v[14] = {o->length,        o->elongation,        o->force,
+                        o->lever[0],      o->lever[1],          o->lever_length,
+                        o->moment_arm,    o->tau_joint,         o->tau_motor,
+                        o->dtau_joint_dq, o->dtau_joint_dtheta, o->dtau_motor_dq,
+                        o->dtau_motor_dtheta, o->length - m->length0};
+  const double fmax = m->k * (rp + ra + fabs(th) * m->r_m) * (1.0 + 1e-12);
+  int j;
+  for (j = 0; j < 14; j++)
+    if (!isfinite(v[j])) return 0;
+  return o->length <= rp + ra + tol && o->length >= 0.5 * BB_MIN_LENGTH &&
+         fabs(o->moment_arm) <= small + tol && o->lever_length <= small + tol &&
+         o->force <= fmax && fabs(o->tau_joint) <= fmax * (small + tol) &&
+         fabs(o->tau_motor) <= m->r_m * fmax && (o->elongation > 0.0 || o->force == 0.0);
+}
+
+static int biart_out_ok(const bb_biart *b, const bb_biart_out *o) {
+  const double rp = hypot(b->fixed[0], b->fixed[1]), ra = hypot(b->attach[0], b->attach[1]);
+  const double rd = hypot(b->offset[0], b->offset[1]), lmax = rp + ra + rd;
+  const double tol = 1e-6 * lmax, fmax = b->k * lmax * (1.0 + 1e-12);
+  int i, j;
+  if (!isfinite(o->length) || !isfinite(o->elongation) || !isfinite(o->force)) return 0;
+  for (i = 0; i < 2; i++) {
+    if (!isfinite(o->lever_length[i]) || !isfinite(o->moment_arm[i]) ||
+        !isfinite(o->tau_joint[i]) || !isfinite(o->lever[i][0]) || !isfinite(o->lever[i][1]))
+      return 0;
+    for (j = 0; j < 2; j++)
+      if (!isfinite(o->stiffness[i][j])) return 0;
+  }
+  /* Joint 1's lever is at most |A| <= |r12| + |a|, joint 2's at most |a|. */
+  return o->length <= lmax + tol && o->length >= 0.5 * BB_MIN_LENGTH && o->force <= fmax &&
+         fabs(o->moment_arm[0]) <= rd + ra + tol && fabs(o->moment_arm[1]) <= ra + tol &&
+         fabs(o->tau_joint[0]) <= fmax * (rd + ra + tol) &&
+         fabs(o->tau_joint[1]) <= fmax * (ra + tol);
+}
+
+/* Extreme but valid inputs: joint angles may be any finite value, motor angles up to
+ * BB_MAX_ANGLE. The sweep adds the angles where a tendon is at its shortest. */
+static const double sweep_q[] = {0.0, 5e-324, -5e-324, 1e-300, -1e-300, 1e-8, -1e-8, 1.0, -1.0,
+                                 PI / 2, -PI / 2, PI, -PI, 2 * PI, 1e5, -1e5, 1e10, -1e10,
+                                 1e300, -1e300, DBL_MAX, -DBL_MAX};
+static const double sweep_th[] = {0.0, 5e-324, -5e-324, 1e-300, 1.0, -1.0, PI, -PI, 1e3,
+                                  BB_MAX_ANGLE, -BB_MAX_ANGLE};
+#define NSQ (sizeof sweep_q / sizeof sweep_q[0])
+#define NST (sizeof sweep_th / sizeof sweep_th[0])
+#define NSQX (NSQ + 3) /* + the shortest-length angle and its neighbours */
+/* The biarticular sweep (two joint angles) takes a subset of the joint angles. */
+static const double sweep_qb[] = {0.0, 5e-324, -1e-300, 1e-8, 1.0, -PI / 2, PI, 1e5, -1e10,
+                                  1e300, -DBL_MAX};
+#define NBQ (sizeof sweep_qb / sizeof sweep_qb[0])
+#define NBQX (NBQ + 3)
+
+/* Every output of the array kernels, into rows of buf. */
+static void mono_arrays_all(bb_mono_arrays *a, double (*buf)[NSQX * NST]) {
+  a->length = buf[0], a->elongation = buf[1], a->force = buf[2], a->lever_x = buf[3];
+  a->lever_y = buf[4], a->lever_length = buf[5], a->moment_arm = buf[6], a->tau_joint = buf[7];
+  a->tau_motor = buf[8], a->dtau_joint_dq = buf[9], a->dtau_joint_dtheta = buf[10];
+  a->dtau_motor_dq = buf[11], a->dtau_motor_dtheta = buf[12];
+}
+
+static void biart_arrays_all(bb_biart_arrays *a, double (*buf)[NBQX * NBQX]) {
+  a->length = buf[0], a->elongation = buf[1], a->force = buf[2], a->lever_length1 = buf[3];
+  a->lever_length2 = buf[4], a->moment_arm1 = buf[5], a->moment_arm2 = buf[6];
+  a->tau_joint1 = buf[7], a->tau_joint2 = buf[8], a->stiffness11 = buf[9];
+  a->stiffness12 = buf[10], a->stiffness22 = buf[11];
+}
+
+/* Points of every scale: radii from 0 and subnormal up to BB_MAX_LENGTH in two directions,
+ * and mixed-scale components. */
+static int sweep_points(double pts[][2]) {
+  static const double radii[] = {0.0, 5e-324, 1e-300, 1e-7, 2.5e-7, 1e-3, 0.0364, 0.15, 1.0,
+                                 BB_MAX_LENGTH};
+  static const double dirs[] = {0.0, 2.5};
+  int n = 0;
+  size_t i, j;
+  for (i = 0; i < sizeof radii / sizeof radii[0]; i++)
+    for (j = 0; j < 2; j++) {
+      pts[n][0] = radii[i] * cos(dirs[j]);
+      pts[n][1] = radii[i] * sin(dirs[j]);
+      n++;
+    }
+  pts[n][0] = BB_MAX_LENGTH, pts[n][1] = 1e-300, n++;
+  pts[n][0] = -5e-324, pts[n][1] = 0.5, n++;
+  pts[n][0] = 6.0, pts[n][1] = -8.0, n++; /* |.| = 10 m exactly */
+  return n;
+}
+
+/* Parameter sets at and inside the limits (k, r_m, q0). */
+static const double sweep_par[][3] = {{BB_MAX_STIFFNESS, BB_MAX_PULLEY, BB_MAX_REST_ANGLE},
+                                      {BB_MAX_STIFFNESS, 0.0, -BB_MAX_REST_ANGLE},
+                                      {5e-324, 5e-324, 0.0},
+                                      {15000.0, 0.042, 1e-300},
+                                      {0.0, BB_MAX_PULLEY, -1.0},
+                                      {BB_MAX_STIFFNESS, 5e-324, PI}};
+#define NSP (sizeof sweep_par / sizeof sweep_par[0])
+
+/* Every valid monoarticular tendon of the sweep, through all three evaluation paths. */
+static void sweep_mono(const bb_mono *m, int *bad) {
+  static double qs[NSQX], qq[NSQX * NST], tt[NSQX * NST], out[13][NSQX * NST];
+  static double grid[13][NSQX * NST];
+  double qstar = atan2(m->fixed[1], m->fixed[0]) - atan2(m->attach[1], m->attach[0]);
+  bb_mono_arrays a, g;
+  size_t i, j, k;
+  memcpy(qs, sweep_q, sizeof sweep_q);
+  qs[NSQ] = qstar, qs[NSQ + 1] = nextafter(qstar, 10.0), qs[NSQ + 2] = qstar - 1e-9;
+  mono_arrays_all(&a, out);
+  mono_arrays_all(&g, grid);
+  for (i = 0; i < NSQX; i++)
+    for (j = 0; j < NST; j++) {
+      bb_mono_out o;
+      qq[i * NST + j] = qs[i];
+      tt[i * NST + j] = sweep_th[j];
+      bb_mono_eval(m, qs[i], sweep_th[j], &o);
+      if (!mono_out_ok(m, sweep_th[j], &o) && (*bad)++ < 5)
+        fprintf(stderr, "  mono k=%g r_m=%g P=(%g,%g) a=(%g,%g) q0=%g at q=%g theta=%g: L=%g "
+                "F=%g tau=%g dtau/dq=%g\n", m->k, m->r_m, m->fixed[0], m->fixed[1],
+                m->attach[0], m->attach[1], m->q0, qs[i], sweep_th[j], o.length, o.force,
+                o.tau_joint, o.dtau_joint_dq);
+    }
+  bb_mono_eval_n(m, NSQX * NST, qq, 1, tt, 1, &a);
+  bb_mono_eval_grid(m, NSQX, qs, 1, NST, sweep_th, 1, NST, 1, &g);
+  for (k = 0; k < 13; k++)
+    for (i = 0; i < NSQX * NST; i++)
+      if ((!isfinite(out[k][i]) || !isfinite(grid[k][i])) && (*bad)++ < 5)
+        fprintf(stderr, "  mono arrays: output %zu not finite at q=%g theta=%g\n", k, qq[i],
+                tt[i]);
+  bb_mono_eval_grid(m, NSQX, qs, 1, NST, sweep_th, 1, 1, NSQX, &g); /* transposed */
+  for (k = 0; k < 13; k++)
+    for (i = 0; i < NSQX * NST; i++)
+      if (!isfinite(grid[k][i]) && (*bad)++ < 5)
+        fprintf(stderr, "  mono transposed grid: output %zu not finite\n", k);
+}
+
+static void test_extremes_finite_mono(void) {
+  static double pts[32][2];
+  const int np = sweep_points(pts);
+  int ip, ia, bad = 0, accepted = 0, refused = 0;
+  size_t s;
+  for (ip = 0; ip < np; ip++)
+    for (ia = 0; ia < np + 2; ia++)
+      for (s = 0; s < NSP; s++) {
+        bb_mono m;
+        m.k = sweep_par[s][0];
+        m.r_m = sweep_par[s][1];
+        m.q0 = sweep_par[s][2];
+        m.fixed[0] = pts[ip][0];
+        m.fixed[1] = pts[ip][1];
+        if (ia < np) {
+          m.attach[0] = pts[ia][0];
+          m.attach[1] = pts[ia][1];
+        } else {
+          /* Right at the minimum length, on either side of the fixed point's radius. */
+          const double rp = hypot(pts[ip][0], pts[ip][1]);
+          const double ra = ia == np ? rp + 1.01 * BB_MIN_LENGTH : rp - 1.01 * BB_MIN_LENGTH;
+          m.attach[0] = 0.0;
+          m.attach[1] = ra;
+        }
+        if (bb_mono_setup(&m, NULL, 0) != BB_OK) {
+          refused++;
+          continue;
+        }
+        accepted++;
+        sweep_mono(&m, &bad);
+      }
+  BB_CHECK_MSG(bad == 0, "%d non-finite or out-of-bound outputs", bad);
+  BB_CHECK(accepted > 1000 && refused > 100);
+  printf("  mono: %d valid structures at the extremes (%d refused), %zu x %zu inputs each, "
+         "3 evaluation paths: %d outputs not finite or out of bounds\n",
+         accepted, refused, NSQX, NST, bad);
+}
+
+/* Biarticular points: fewer radii (three points per structure). */
+static int sweep_points_biart(double pts[][2]) {
+  static const double radii[] = {0.0, 5e-324, 2.5e-7, 0.03, 0.27, BB_MAX_LENGTH};
+  static const double dirs[] = {0.0, 2.5};
+  int n = 0;
+  size_t i, j;
+  for (i = 0; i < sizeof radii / sizeof radii[0]; i++)
+    for (j = 0; j < 2; j++) {
+      pts[n][0] = radii[i] * cos(dirs[j]);
+      pts[n][1] = radii[i] * sin(dirs[j]);
+      n++;
+    }
+  pts[n][0] = BB_MAX_LENGTH, pts[n][1] = 1e-300, n++;
+  return n;
+}
+
+static void test_extremes_finite_biart(void) {
+  static double pts[16][2], qs[NBQX], q2s[NBQX], qq[NBQX * NBQX], pp[NBQX * NBQX];
+  static double out[12][NBQX * NBQX], grid[12][NBQX * NBQX];
+  static const double ks[] = {BB_MAX_STIFFNESS, 5e-324, 0.0, 8000.0};
+  static const double q0s[][2] = {{BB_MAX_REST_ANGLE, -BB_MAX_REST_ANGLE}, {0.0, 1e-300},
+                                  {-0.8, -0.17}};
+  const int np = sweep_points_biart(pts);
+  int ip, io, ia, bad = 0, accepted = 0, refused = 0;
+  size_t i, j, k, s;
+  bb_biart_arrays a, g;
+  biart_arrays_all(&a, out);
+  biart_arrays_all(&g, grid);
+  for (ip = 0; ip < np; ip++)
+    for (io = 0; io < np; io++)
+      for (ia = 0; ia < np + 1; ia++)
+        for (s = 0; s < 4; s++) {
+          bb_biart b;
+          b.k = ks[s];
+          b.q0[0] = q0s[s % 3][0];
+          b.q0[1] = q0s[s % 3][1];
+          b.fixed[0] = pts[ip][0];
+          b.fixed[1] = pts[ip][1];
+          b.offset[0] = pts[io][0];
+          b.offset[1] = pts[io][1];
+          if (ia < np) {
+            b.attach[0] = pts[ia][0];
+            b.attach[1] = pts[ia][1];
+          } else {
+            /* The circles BB_MIN_LENGTH apart, outside each other. */
+            const double rp = hypot(pts[ip][0], pts[ip][1]), rd = hypot(pts[io][0], pts[io][1]);
+            b.attach[0] = rd - rp - 1.01 * BB_MIN_LENGTH;
+            b.attach[1] = 0.0;
+          }
+          if (bb_biart_setup(&b, NULL, 0) != BB_OK) {
+            refused++;
+            continue;
+          }
+          accepted++;
+          /* The shortest length: P' along r12 (q1 = angle(P) - angle(r12)), E against it. */
+          memcpy(qs, sweep_qb, sizeof sweep_qb);
+          memcpy(q2s, sweep_qb, sizeof sweep_qb);
+          qs[NBQ] = atan2(b.fixed[1], b.fixed[0]) - atan2(b.offset[1], b.offset[0]);
+          q2s[NBQ] = atan2(-b.offset[1], -b.offset[0]) - atan2(b.attach[1], b.attach[0]);
+          qs[NBQ + 1] = q2s[NBQ + 1] = PI / 4;
+          qs[NBQ + 2] = nextafter(qs[NBQ], 10.0), q2s[NBQ + 2] = q2s[NBQ] + PI;
+          for (i = 0; i < NBQX; i++)
+            for (j = 0; j < NBQX; j++) {
+              bb_biart_out o;
+              qq[i * NBQX + j] = qs[i];
+              pp[i * NBQX + j] = q2s[j];
+              bb_biart_eval(&b, qs[i], q2s[j], &o);
+              if (!biart_out_ok(&b, &o) && bad++ < 5)
+                fprintf(stderr, "  biart k=%g P=(%g,%g) r12=(%g,%g) a=(%g,%g) at (%g, %g): "
+                        "L=%g F=%g tau=(%g,%g)\n", b.k, b.fixed[0], b.fixed[1], b.offset[0],
+                        b.offset[1], b.attach[0], b.attach[1], qs[i], q2s[j], o.length,
+                        o.force, o.tau_joint[0], o.tau_joint[1]);
+            }
+          bb_biart_eval_n(&b, NBQX * NBQX, qq, 1, pp, 1, &a);
+          bb_biart_eval_grid(&b, NBQX, qs, 1, NBQX, q2s, 1, NBQX, 1, &g);
+          for (k = 0; k < 12; k++)
+            for (i = 0; i < NBQX * NBQX; i++)
+              if ((!isfinite(out[k][i]) || !isfinite(grid[k][i])) && bad++ < 5)
+                fprintf(stderr, "  biart arrays: output %zu not finite\n", k);
+          bb_biart_eval_grid(&b, NBQX, qs, 1, NBQX, q2s, 1, 1, NBQX, &g);
+          for (k = 0; k < 12; k++)
+            for (i = 0; i < NBQX * NBQX; i++)
+              if (!isfinite(grid[k][i]) && bad++ < 5)
+                fprintf(stderr, "  biart transposed grid: output %zu not finite\n", k);
+        }
+  BB_CHECK_MSG(bad == 0, "%d non-finite or out-of-bound outputs", bad);
+  BB_CHECK(accepted > 1000 && refused > 1000);
+  printf("  biarticular: %d valid structures at the extremes (%d refused), %zu x %zu inputs "
+         "each, 3 evaluation paths: %d outputs not finite or out of bounds\n",
+         accepted, refused, NBQX, NBQX, bad);
+}
+
+static void test_extremes_finite_bsea(void) {
+  static const double ks[] = {0.0, 5e-324, 280.0, BB_MAX_STIFFNESS};
+  static const double ds[] = {0.0, 5e-324, 0.2, BB_MAX_DAMPING};
+  static const double ang[] = {0.0, 5e-324, -1e-300, 1.0, -PI, BB_MAX_ANGLE, -BB_MAX_ANGLE};
+  static const double rate[] = {0.0, -5e-324, 1.0, BB_MAX_RATE, -BB_MAX_RATE};
+  enum { NA = sizeof ang / sizeof ang[0], NR = sizeof rate / sizeof rate[0] };
+  static double q[NA * NA * NR * NR], th[NA * NA * NR * NR], qd[NA * NA * NR * NR],
+      td[NA * NA * NR * NR], o4[4][NA * NA * NR * NR];
+  size_t a, b, c, d, n, ik, id;
+  int bad = 0;
+  for (ik = 0; ik < 4; ik++)
+    for (id = 0; id < 4; id++) {
+      bb_bsea s;
+      bb_bsea_arrays ar;
+      double bound;
+      s.k = ks[ik];
+      s.d = ds[id];
+      BB_CHECK(bb_bsea_setup(&s, NULL, 0) == BB_OK);
+      bound = (s.k * 2 * BB_MAX_ANGLE + s.d * 2 * BB_MAX_RATE) * (1 + 1e-12);
+      n = 0;
+      for (a = 0; a < NA; a++)
+        for (b = 0; b < NA; b++)
+          for (c = 0; c < NR; c++)
+            for (d = 0; d < NR; d++) {
+              bb_bsea_out o;
+              q[n] = ang[a], th[n] = ang[b], qd[n] = rate[c], td[n] = rate[d];
+              bb_bsea_eval(&s, q[n], th[n], qd[n], td[n], &o);
+              if (!(fabs(o.tau_joint) <= bound && isfinite(o.tau_motor) &&
+                    isfinite(o.dtau_joint_dq) && isfinite(o.dtau_joint_dtheta)))
+                bad++;
+              n++;
+            }
+      ar.tau_joint = o4[0], ar.tau_motor = o4[1], ar.dtau_joint_dq = o4[2];
+      ar.dtau_joint_dtheta = o4[3];
+      bb_bsea_eval_n(&s, n, q, 1, th, 1, qd, 1, td, 1, &ar);
+      for (a = 0; a < n; a++)
+        if (!(fabs(o4[0][a]) <= bound && isfinite(o4[1][a]) && isfinite(o4[2][a]) &&
+              isfinite(o4[3][a])))
+          bad++;
+    }
+  BB_CHECK_MSG(bad == 0, "%d non-finite b-SEA outputs", bad);
+}
+
 int main(void) {
   BB_RUN(test_mono_cross_product);
   BB_RUN(test_mono_derivatives);
@@ -415,6 +820,10 @@ int main(void) {
   BB_RUN(test_bsea);
   BB_RUN(test_grid_matches_scattered);
   BB_RUN(test_setup_errors);
+  BB_RUN(test_setup_ranges);
+  BB_RUN(test_extremes_finite_mono);
+  BB_RUN(test_extremes_finite_biart);
+  BB_RUN(test_extremes_finite_bsea);
   printf("largest cross-product error %.3g (bound 1e-12), largest FD error %.3g (bound 1e-6)\n",
          max_rel_cross, max_rel_fd);
   return tst_summary("test_tendon");
