@@ -3,8 +3,14 @@
  * Table V row beside the paper's, for users who work in C. Links only libbiobiped.
  *
  *   biobiped-hop --experiment N [--duration S] [--integrator rosw|rosw-fixed|dp5|rk4]
- *                [--rtol R] [--step H] [--header]
+ *                [--rtol R] [--step H] [--no-header] [--csv | --json]
+ *
+ * Output: a labelled table by default (--no-header drops the column labels; --header, the old
+ * opt-in, is still accepted); --csv the same rows as comma-separated values with a header
+ * line; --json one object with the key names of `biobiped hop --json` (SI units in the key
+ * names, full precision, null for what a run does not have).
  */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,10 +26,15 @@ static const double paper[5][6] = {{0, 0, 0, 0, 0, 0},
                                    {42.8959, 46.5979, 10.1847, 99.6787, 0.30, 0.13},
                                    {54.2539, 49.5667, 8.4033, 112.2286, 0.29, 0.14}};
 
+static const char *const joint_key[BB_NJOINT] = {"hip", "knee", "ankle"};
+
+enum { FMT_TEXT, FMT_CSV, FMT_JSON };
+
 static void usage(FILE *f) {
   fprintf(f, "usage: biobiped-hop --experiment N [--duration S] [--integrator rosw|rosw-fixed|"
-             "dp5|rk4] [--rtol R] [--step H] [--header]\n"
-             "  N: 1..4 (Table III) or 0 (all structures); S: simulated seconds (default 10)\n");
+             "dp5|rk4] [--rtol R] [--step H] [--no-header] [--csv | --json]\n"
+             "  N: 1..4 (Table III) or 0 (all structures); S: simulated seconds (default 10)\n"
+             "  prints a labelled table (--no-header: without the labels), CSV or JSON\n");
 }
 
 static int parse_double(const char *opt, const char *s, double *v) {
@@ -39,9 +50,119 @@ static int parse_double(const char *opt, const char *s, double *v) {
 /* Processor time [s] (C99 has no wall clock; a run is one busy thread, so they agree). */
 static double wall(void) { return (double)clock() / CLOCKS_PER_SEC; }
 
+/* The duty factor and ground clearance of a run: the means over the legs. */
+static double mean2(const double v[BB_NLEG]) { return 0.5 * (v[0] + v[1]); }
+
+static void print_text(const bb_sim_metrics *me, int experiment, double rtf, int header) {
+  if (header)
+    printf("%-4s %-6s %9s %9s %9s %9s %6s %9s   %s\n", "exp", "", "hip [J]", "knee [J]",
+           "ankle [J]", "leg [J]", "duty", "clear [m]", "(simulated s per CPU s)");
+  printf("%-4d %-6s %9.2f %9.2f %9.2f %9.2f %6.3f %9.3f   (%.0fx, %ld steps)\n", experiment,
+         "ours", me->energy_joint[BB_HIP], me->energy_joint[BB_KNEE], me->energy_joint[BB_ANKLE],
+         me->energy_leg, mean2(me->duty_factor), mean2(me->ground_clearance), rtf, me->nsteps);
+  if (experiment >= 1) {
+    const double *p = paper[experiment];
+    printf("%-4d %-6s %9.2f %9.2f %9.2f %9.2f", experiment, "paper", p[0], p[1], p[2], p[3]);
+    if (p[4] > 0)
+      printf(" %6.2f %9.2f\n", p[4], p[5]);
+    else
+      printf(" %6s %9s\n", "-", "-");
+  }
+}
+
+/* A number for CSV and JSON: shortest round-trip form; non-finite values as `none`. */
+static void put_num(double v, const char *none) {
+  if (isfinite(v))
+    printf("%.17g", v);
+  else
+    printf("%s", none);
+}
+
+/* One row per source (ours, paper); empty fields where a source has no value. Columns as the
+ * JSON keys. */
+static void print_csv(const bb_sim_model *m, const bb_sim_metrics *me, int experiment, double rtf,
+                      int header) {
+  const int ground = m->ground_enabled != 0;
+  int j;
+  if (header)
+    printf("experiment,source,hip_J,knee_J,ankle_J,leg_J,duty_factor,ground_clearance_m,"
+           "hop_height_m,steps,realtime_factor\n");
+  printf("%d,ours", experiment);
+  for (j = 0; j < BB_NJOINT; j++) {
+    putchar(',');
+    put_num(me->energy_joint[j], "");
+  }
+  putchar(',');
+  put_num(me->energy_leg, "");
+  printf(",");
+  if (ground) put_num(mean2(me->duty_factor), "");
+  printf(",");
+  if (ground) put_num(mean2(me->ground_clearance), "");
+  printf(",");
+  if (ground) put_num(me->hop_height, "");
+  printf(",%ld,", me->nsteps);
+  put_num(rtf, "");
+  putchar('\n');
+  if (experiment >= 1) {
+    const double *p = paper[experiment];
+    printf("%d,paper", experiment);
+    for (j = 0; j < 4; j++) printf(",%.7g", p[j]);
+    if (p[4] > 0)
+      printf(",%.7g,%.7g,,,\n", p[4], p[5]);
+    else
+      printf(",,,,,\n");
+  }
+}
+
+static void print_json(const bb_sim_model *m, const bb_sim_metrics *me, int experiment,
+                       double duration, double rtf) {
+  const int ground = m->ground_enabled != 0;
+  int j;
+  printf("{\n \"experiment\": %d,\n \"duration_s\": ", experiment);
+  put_num(duration, "null");
+  printf(",\n \"simulated_s\": ");
+  put_num(me->t_end, "null");
+  printf(",\n \"energy_J\": {");
+  for (j = 0; j < BB_NJOINT; j++) {
+    printf("\"%s\": ", joint_key[j]);
+    put_num(me->energy_joint[j], "null");
+    printf(", ");
+  }
+  printf("\"leg\": ");
+  put_num(me->energy_leg, "null");
+  printf("},\n \"duty_factor\": ");
+  put_num(ground ? mean2(me->duty_factor) : NAN, "null");
+  printf(",\n \"ground_clearance_m\": ");
+  put_num(ground ? mean2(me->ground_clearance) : NAN, "null");
+  printf(",\n \"hop_height_m\": ");
+  put_num(ground ? me->hop_height : NAN, "null");
+  printf(",\n \"flights\": %d,\n \"peak_grf_bw\": ", me->nflights);
+  put_num(me->peak_grf, "null");
+  printf(",\n \"mean_peak_grf_bw\": ");
+  put_num(me->mean_peak_grf, "null");
+  printf(",\n \"max_voltage_V\": ");
+  put_num(me->max_abs_voltage, "null");
+  printf(",\n \"max_command_voltage_V\": ");
+  put_num(me->max_command_voltage, "null");
+  printf(",\n \"steps\": %ld,\n \"rejected_steps\": %ld,\n \"realtime_factor\": ",
+         me->nsteps, me->nrejected);
+  put_num(rtf, "null");
+  printf(",\n \"paper\": ");
+  if (experiment >= 1) {
+    const double *p = paper[experiment];
+    printf("{\"hip\": %.7g, \"knee\": %.7g, \"ankle\": %.7g, \"leg\": %.7g", p[0], p[1],
+           p[2], p[3]);
+    if (p[4] > 0) printf(", \"duty_factor\": %.7g, \"ground_clearance\": %.7g", p[4], p[5]);
+    printf("}");
+  } else {
+    printf("null");
+  }
+  printf("\n}\n");
+}
+
 int main(int argc, char **argv) {
-  int experiment = -1, integrator = -1, header = 0, i, rc;
-  double duration = 10.0, rtol = -1.0, step = -1.0, t0, el;
+  int experiment = -1, integrator = -1, header = 1, format = FMT_TEXT, i, rc;
+  double duration = 10.0, rtol = -1.0, step = -1.0, t0, el, rtf;
   char msg[512];
   bb_sim_model m;
   bb_sim_metrics me;
@@ -52,8 +173,20 @@ int main(int argc, char **argv) {
     if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
       usage(stdout);
       return 0;
-    } else if (!strcmp(a, "--header")) {
-      header = 1;
+    } else if (!strcmp(a, "--header") || !strcmp(a, "--no-header")) {
+      header = !strcmp(a, "--header");
+    } else if (!strcmp(a, "--csv") || !strcmp(a, "--json")) {
+      const int f = !strcmp(a, "--csv") ? FMT_CSV : FMT_JSON;
+      if (format != FMT_TEXT && format != f) {
+        fprintf(stderr, "biobiped-hop: --csv, --json: choose one output format\n");
+        return 2;
+      }
+      format = f;
+    } else if (strcmp(a, "--experiment") && strcmp(a, "--duration") && strcmp(a, "--rtol") &&
+               strcmp(a, "--step") && strcmp(a, "--integrator")) {
+      fprintf(stderr, "biobiped-hop: unknown option '%s'\n", a);
+      usage(stderr);
+      return 2;
     } else if (v == NULL) {
       fprintf(stderr, "biobiped-hop: %s: missing value\n", a);
       return 2;
@@ -77,7 +210,7 @@ int main(int argc, char **argv) {
     } else if (!strcmp(a, "--step")) {
       if (parse_double(a, v, &step)) return 2;
       i++;
-    } else if (!strcmp(a, "--integrator")) {
+    } else { /* --integrator */
       integrator = !strcmp(v, "rosw") ? BB_INT_ROSW : !strcmp(v, "rosw-fixed") ? BB_INT_ROSW_FIXED
                    : !strcmp(v, "dp5") ? BB_INT_DP5 : !strcmp(v, "rk4") ? BB_INT_RK4 : -1;
       if (integrator < 0) {
@@ -85,10 +218,6 @@ int main(int argc, char **argv) {
         return 2;
       }
       i++;
-    } else {
-      fprintf(stderr, "biobiped-hop: unknown option '%s'\n", a);
-      usage(stderr);
-      return 2;
     }
   }
   if (experiment < 0) {
@@ -113,21 +242,12 @@ int main(int argc, char **argv) {
     fprintf(stderr, "biobiped-hop: %s (%s)\n", msg, bb_result_name(rc));
     return 1;
   }
-  if (header)
-    printf("%-4s %-6s %9s %9s %9s %9s %6s %9s   %s\n", "exp", "", "hip [J]", "knee [J]",
-           "ankle [J]", "leg [J]", "duty", "clear [m]", "(simulated s per CPU s)");
-  printf("%-4d %-6s %9.2f %9.2f %9.2f %9.2f %6.3f %9.3f   (%.0fx, %ld steps)\n", experiment,
-         "ours", me.energy_joint[BB_HIP], me.energy_joint[BB_KNEE], me.energy_joint[BB_ANKLE],
-         me.energy_leg, 0.5 * (me.duty_factor[0] + me.duty_factor[1]),
-         0.5 * (me.ground_clearance[0] + me.ground_clearance[1]), el > 0 ? duration / el : 0.0,
-         me.nsteps);
-  if (experiment >= 1) {
-    const double *p = paper[experiment];
-    printf("%-4d %-6s %9.2f %9.2f %9.2f %9.2f", experiment, "paper", p[0], p[1], p[2], p[3]);
-    if (p[4] > 0)
-      printf(" %6.2f %9.2f\n", p[4], p[5]);
-    else
-      printf(" %6s %9s\n", "-", "-");
-  }
+  rtf = el > 0 ? duration / el : 0.0;
+  if (format == FMT_JSON)
+    print_json(&m, &me, experiment, duration, rtf);
+  else if (format == FMT_CSV)
+    print_csv(&m, &me, experiment, rtf, header);
+  else
+    print_text(&me, experiment, rtf, header);
   return 0;
 }
