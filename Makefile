@@ -145,6 +145,62 @@ bench-curves: python
 bench-hop: python
 	$(PY) benchmarks/bench_hop.py
 
+# ---- Fuzzing (issue 10; fuzzing/README.md) --------------------------------------------------
+#   make fuzz                   the libFuzzer harnesses fuzzing/fuzz_NAME.c -> build/fuzz/fuzz_NAME,
+#                               clang with ASan + UBSan (the library compiled afresh with them)
+#   make fuzz-run SECONDS=60    each harness in turn for SECONDS, seeded from fuzzing/corpus/NAME
+#                               (new inputs go to build/fuzz/corpus/NAME); a crash, a sanitizer
+#                               report or an input that runs over FUZZ_TIMEOUT seconds fails
+#   make fuzz-replay            the seed corpus through the harnesses built with $(CC) and no
+#                               libFuzzer (fuzzing/replay.c), for machines without clang
+FUZZ_CC ?= clang
+FUZZ_NAMES := structures leg sim fit
+FUZZ_BIN := $(patsubst %,$(BUILD)/fuzz/fuzz_%,$(FUZZ_NAMES))
+FUZZ_OBJ := $(patsubst csrc/%.c,$(BUILD)/fuzz/obj/%.o,$(LIB_SRC))
+FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+FUZZ_DEFS ?=
+FUZZ_CFLAGS := -std=c99 $(WARN) -Werror -Iinclude -Icsrc -Ifuzzing $(NLOPT_CFLAGS) $(MATHFLAGS) \
+               -g -O1 $(FUZZ_DEFS)
+SECONDS ?= 60
+FUZZ_TIMEOUT ?= 10
+FUZZ_OPTS ?=
+
+.PHONY: fuzz fuzz-run fuzz-replay
+
+fuzz: $(FUZZ_BIN)
+
+$(BUILD)/fuzz/obj/%.o: csrc/%.c
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_SAN) -fsanitize=fuzzer-no-link $(DEPFLAGS) -c $< -o $@
+
+$(BUILD)/fuzz/fuzz_%: fuzzing/fuzz_%.c $(FUZZ_OBJ)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_SAN) -fsanitize=fuzzer $(DEPFLAGS) $< $(FUZZ_OBJ) -o $@ \
+	  $(LDLIBS)
+
+# One harness at a time (the machine is shared); the summary lines of each log are printed.
+fuzz-run: fuzz
+	@mkdir -p $(BUILD)/fuzz/artifacts
+	@for n in $(FUZZ_NAMES); do \
+	  mkdir -p $(BUILD)/fuzz/corpus/$$n; \
+	  echo "== fuzz_$$n for $(SECONDS) s (log: $(BUILD)/fuzz/$$n.log)"; \
+	  if ! $(BUILD)/fuzz/fuzz_$$n -max_total_time=$(SECONDS) -timeout=$(FUZZ_TIMEOUT) \
+	      -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix=$(BUILD)/fuzz/artifacts/$$n- \
+	      $(FUZZ_OPTS) $(BUILD)/fuzz/corpus/$$n fuzzing/corpus/$$n > $(BUILD)/fuzz/$$n.log 2>&1; \
+	  then tail -60 $(BUILD)/fuzz/$$n.log; echo "fuzz_$$n FAILED (input in $(BUILD)/fuzz/artifacts/)"; \
+	    exit 1; fi; \
+	  grep -E "^stat::number_of_executed_units|^stat::new_units_added|INFO: seed corpus|Done " \
+	    $(BUILD)/fuzz/$$n.log; \
+	done
+
+$(BUILD)/fuzz/replay_%: fuzzing/fuzz_%.c fuzzing/replay.c $(BUILD)/libbiobiped.a
+	@mkdir -p $(dir $@)
+	$(CC) $(BB_CFLAGS) -Ifuzzing -O1 $(SAN) $(DEPFLAGS) $< fuzzing/replay.c $(LIB_SRC) -o $@ \
+	  $(LDLIBS)
+
+fuzz-replay: $(patsubst %,$(BUILD)/fuzz/replay_%,$(FUZZ_NAMES))
+	@for n in $(FUZZ_NAMES); do echo "== replay_$$n"; \
+	  timeout 600 $(BUILD)/fuzz/replay_$$n fuzzing/corpus/$$n || exit 1; done
+
 # Header dependencies written by -MMD (absent on a clean tree).
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)
 
