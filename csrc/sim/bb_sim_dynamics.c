@@ -318,8 +318,7 @@ static void contact_force(const bb_sim_model *m, const double pos[2], const doub
 /* ---- the whole model at (t, x) ----------------------------------------------------------- */
 
 
-int bbs_evaluate(const bb_sim_model *m, double t, const double *x,
-                 const double sigma[BB_NLEG][BB_NJOINT], bbs_eval *e, double *dxdt) {
+int bbs_evaluate(const bb_sim_model *m, double t, const double *x, bbs_eval *e, double *dxdt) {
   const int nq = m->nq;
   const double *q = x, *qd = x + nq;
   tree tr;
@@ -355,16 +354,21 @@ int bbs_evaluate(const bb_sim_model *m, double t, const double *x,
   }
   for (l = 0; l < BB_NLEG; l++) {
     double ql[3], tl[3], qdl[3], tdl[3], des[3], desd[3];
-    double sg[BB_NJOINT], te[BB_NJOINT];
+    double w1[BB_NJOINT], w2[BB_NJOINT], te[BB_NJOINT];
     bbs_desired_leg(m, l, t, des, desd);
     for (j = 0; j < BB_NJOINT; j++) {
       ql[j] = q[bbs_q(m, l, j)];
       qdl[j] = qd[bbs_q(m, l, j)];
       tl[j] = x[bbs_th(m, l, j)];
       tdl[j] = x[bbs_thd(m, l, j)];
-      /* The u-SEAs see sigma theta for |theta| (the hip b-SEA the angle itself). */
-      sg[j] = j == BB_HIP ? 1.0 : (sigma ? sigma[l][j] : (tl[j] >= 0.0 ? 1.0 : -1.0));
-      te[j] = sg[j] * tl[j];
+      /* The u-SEAs see the winding w(theta) for |theta| (the hip b-SEA the angle itself). */
+      if (j == BB_HIP) {
+        te[j] = tl[j];
+        w1[j] = 1.0;
+        w2[j] = 0.0;
+      } else {
+        te[j] = bbs_winding(tl[j], m->winding_band, &w1[j], &w2[j]);
+      }
     }
     {
       double cq[BB_NJOINT], sq[BB_NJOINT];
@@ -421,9 +425,9 @@ int bbs_evaluate(const bb_sim_model *m, double t, const double *x,
           load = -tm;
           dload = dtm;
         } else {
-          /* tau_M is the generalized force on sigma theta: on theta it is sigma tau_M. */
-          load = tm * sg[j];
-          dload = -dtm;
+          /* tau_M is the generalized force on the winding w: on theta it is w' tau_M. */
+          load = tm * w1[j];
+          dload = -(dtm * w1[j] * w1[j] + tm * w2[j]);
         }
       }
       /* Gearhead efficiency: eq. (2) scales the load by mu; the dissipative gear loses
@@ -478,7 +482,7 @@ int bbs_evaluate(const bb_sim_model *m, double t, const double *x,
 int bb_sim_derivative(const bb_sim_model *m, double t, const double *x, double *dxdt) {
   bbs_eval e;
   if (m == NULL || !m->ready || x == NULL || dxdt == NULL) return BB_ERR_NULL;
-  return bbs_evaluate(m, t, x, NULL, &e, dxdt);
+  return bbs_evaluate(m, t, x, &e, dxdt);
 }
 
 void bbs_observe(const bb_sim_model *m, double t, const double *x, bbs_obs *o) {
@@ -544,8 +548,10 @@ double bb_sim_mechanical_energy(const bb_sim_model *m, const double *x) {
     double ql[3], tl[3];
     bb_leg_out o;
     for (j = 0; j < BB_NJOINT; j++) {
+      double d1, d2;
       ql[j] = x[bbs_q(m, l, j)];
       tl[j] = x[bbs_th(m, l, j)];
+      if (j != BB_HIP) tl[j] = bbs_winding(tl[j], m->winding_band, &d1, &d2);
       E += 0.5 * m->motor_inertia[l][j] * x[bbs_thd(m, l, j)] * x[bbs_thd(m, l, j)];
     }
     bb_leg_eval(&m->legs[l], ql, tl, NULL, NULL, &o);

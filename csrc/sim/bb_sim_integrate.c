@@ -140,13 +140,12 @@ typedef struct stepper {
   bbs_eval e;              /* evaluation at (t, x) */
   double x1[MAXS], f1[MAXS], err[MAXS];
   bbs_eval e1;
-  double sigma[BB_NLEG][BB_NJOINT]; /* winding direction of each u-SEA tendon */
   long nrhs;
 } stepper;
 
 static int rhs(stepper *s, double t, const double *x, bbs_eval *e, double *f) {
   s->nrhs++;
-  return bbs_evaluate(s->m, t, x, (const double(*)[BB_NJOINT])s->sigma, e, f);
+  return bbs_evaluate(s->m, t, x, e, f);
 }
 
 /* One ROS34PW2 step of size s->h from (t, x): x1, err; f1/e1 at the end. */
@@ -275,43 +274,6 @@ static double error_norm(const stepper *s, const double *atol) {
       if (r > worst) worst = r;
     }
   return fmax(sqrt(sum / s->n), worst);
-}
-
-/* Events: a u-SEA motor angle that crosses theta = 0. The |theta| of eq. (4) then reverses the
- * tendon's winding and its pull on the rotor: with a taut tendon the rotor's acceleration
- * jumps, which no step size control passes at a tight tolerance. Within a step the dynamics
- * use a fixed winding direction sigma (smooth through theta = 0); a step that carries sigma
- * theta below 0 is cut to end just before the crossing, and sigma flips there. Returns the
- * fraction of the step at the first crossing of a taut tendon (2 if none) and its motor. */
-#define EVENT_MARGIN 1e-9
-
-static double event_fraction(const stepper *s, double h, int *which) {
-  const bb_sim_model *m = s->m;
-  double first = 2.0;
-  int l, j, it;
-  for (l = 0; l < BB_NLEG; l++)
-    for (j = BB_KNEE; j < BB_NJOINT; j++) {
-      const int i = bbs_th(m, l, j), st = bbu_motor_structure(j);
-      const double sg = s->sigma[l][j], a = sg * s->x[i], b = sg * s->x1[i];
-      double lo = 0.0, hi = 1.0;
-      if (!(b < 0.0) || !(m->legs[l].enabled & BB_MASK(st))) continue;
-      if (!(s->e.leg[l].force_struct[st] > 0.0 || s->e1.leg[l].force_struct[st] > 0.0)) continue;
-      /* Bisection on the step's cubic interpolant of sigma theta. */
-      for (it = 0; it < 60; it++) {
-        const double mid = 0.5 * (lo + hi), s2 = mid * mid, s3 = s2 * mid;
-        const double th = (2 * s3 - 3 * s2 + 1) * a + (s3 - 2 * s2 + mid) * h * sg * s->f[i] +
-                          (-2 * s3 + 3 * s2) * b + (s3 - s2) * h * sg * s->f1[i];
-        if (th >= 0.0)
-          lo = mid;
-        else
-          hi = mid;
-      }
-      if (lo < first) {
-        first = lo;
-        *which = 3 * l + j;
-      }
-    }
-  return first;
 }
 
 /* ---- metrics ----------------------------------------------------------------------------- */
@@ -483,7 +445,7 @@ int bb_sim_run(const bb_sim_model *m, const double *x0, double duration,
   sampler so, sm;
   bb_sim_metrics local;
   double atol[MAXS], xs[MAXS], errn = 1.0, err_prev = 1.0, next_progress = 0.0;
-  int flip;
+  long npass = 0;
   int last_rejected = 0;
   double energy[BB_NLEG][BB_NJOINT], s_done;
   int rc = BB_OK, ncol = bb_sim_nchannel(), i, l, j;
@@ -536,8 +498,6 @@ int bb_sim_run(const bb_sim_model *m, const double *x0, double duration,
   if (out && out->nwritten) *out->nwritten = 0;
 
   s.t = 0.0;
-  for (l = 0; l < BB_NLEG; l++)
-    for (j = 0; j < BB_NJOINT; j++) s.sigma[l][j] = s.x[bbs_th(m, l, j)] >= 0.0 ? 1.0 : -1.0;
   if ((rc = rhs(&s, 0.0, s.x, &s.e, s.f))) goto singular;
   s.h = adaptive ? fmin(m->h_max, 1e-4) : m->h_fixed;
   /* Samples at t = 0. */
@@ -557,6 +517,16 @@ int bb_sim_run(const bb_sim_model *m, const double *x0, double duration,
     const double hstep = fmin(s.h, duration - s.t);
     const double hsave = s.h;
     double tau;
+    /* Every pass is an accepted or a rejected step and counts toward max_steps; the progress
+     * callback (Ctrl-C in Python) also runs every 256 passes, so a run whose steps shrink
+     * without advancing time can still be stopped. */
+    if (progress && (s.t >= next_progress || (++npass & 255) == 0)) {
+      next_progress = s.t + 0.02;
+      if (progress(ctx, s.t, duration)) {
+        rc = bbu_error(BB_ERR_INTERRUPTED, errbuf, errlen, "interrupted at t = %.6f s", s.t);
+        break;
+      }
+    }
     if (metrics->nsteps + metrics->nrejected >= m->max_steps) {
       rc = bbu_error(BB_ERR_STEPSIZE, errbuf, errlen,
                      "stopped at t = %.6f s after max_steps = %d steps", s.t, m->max_steps);
@@ -570,26 +540,6 @@ int bb_sim_run(const bb_sim_model *m, const double *x0, double duration,
     default: rc = step_rk4(&s); break;
     }
     if (rc == BB_OK) rc = diverged(m, s.t + hstep, s.x1, NULL, 0) ? BB_ERR_DIVERGED : BB_OK;
-    flip = -1;
-    if (rc == BB_OK) {
-      int which = -1;
-      const double ev = event_fraction(&s, hstep, &which);
-      if (ev <= 1.0) {
-        if (ev * hstep > 1e-14) {
-          /* Retry, ending just before the crossing; sigma flips there. */
-          s.h = hstep * ev * (1.0 - EVENT_MARGIN);
-          metrics->nrejected++;
-          continue;
-        }
-        flip = which; /* the crossing is at the start of the step: flip now, redo the step */
-      }
-    }
-    if (flip >= 0) {
-      s.sigma[flip / 3][flip % 3] = -s.sigma[flip / 3][flip % 3];
-      if ((rc = rhs(&s, s.t, s.x, &s.e, s.f))) break;
-      s.h = hstep;
-      continue;
-    }
     if (adaptive) {
       errn = rc == BB_OK ? error_norm(&s, atol) : 1e10;
 
@@ -632,7 +582,7 @@ int bb_sim_run(const bb_sim_model *m, const double *x0, double duration,
       energy_add(&s, s.t, hstep, s_done, frac, energy);
       s_done = frac;
       hermite(s.n, hstep, frac, s.x, s.f, s.x1, s.f1, xs);
-      bbs_evaluate(m, tau, xs, (const double(*)[BB_NJOINT])s.sigma, &es, NULL);
+      bbs_evaluate(m, tau, xs, &es, NULL);
       bbs_output_row(m, tau, xs, &es, energy, out->buffer + (size_t)nout * (size_t)ncol);
       nout++;
       so.next++;
@@ -664,13 +614,6 @@ int bb_sim_run(const bb_sim_model *m, const double *x0, double duration,
       last_rejected = 0;
     } else {
       s.h = m->h_fixed;
-    }
-    if (progress && s.t >= next_progress) {
-      next_progress = s.t + 0.02;
-      if (progress(ctx, s.t, duration)) {
-        rc = bbu_error(BB_ERR_INTERRUPTED, errbuf, errlen, "interrupted at t = %.6f s", s.t);
-        break;
-      }
     }
   }
   goto done;

@@ -17,6 +17,8 @@
 #ifndef BIOBIPED_SIM_INTERNAL_H
 #define BIOBIPED_SIM_INTERNAL_H
 
+#include <math.h>
+
 #include "biobiped/biobiped.h"
 
 enum { BBS_NCONTACT = 4, BBS_NBODY = 7 };
@@ -56,15 +58,32 @@ typedef struct bbs_eval {
   double mass[7][7];                        /* link mass matrix M(q) */
 } bbs_eval;
 
+/* Eq. (4)'s |theta| for a u-SEA motor angle, with the reversal of the tendon's winding at
+ * theta = 0 spread over |theta| < band by the even C2 polynomial
+ * w = 3 b / 8 + 3 theta^2 / (4 b) - theta^4 / (8 b^3), which meets |theta| with its first two
+ * derivatives at |theta| = b (a pulley whose tendon leaves it through a short arc, instead of a
+ * kink: the motor torque -r_M |F| sgn(theta) of eq. (10) would otherwise jump at theta = 0 and
+ * a motor pushed against it from both sides would chatter). band = 0 gives |theta| exactly.
+ * Returns w and its derivatives dw/dtheta and d2w/dtheta2 in d1, d2. */
+static inline double bbs_winding(double theta, double band, double *d1, double *d2) {
+  if (!(fabs(theta) < band)) {
+    *d1 = theta >= 0.0 ? 1.0 : -1.0;
+    *d2 = 0.0;
+    return fabs(theta);
+  }
+  {
+    const double r = theta / band, r2 = r * r;
+    *d1 = 0.5 * r * (3.0 - r2);
+    *d2 = 1.5 * (1.0 - r2) / band;
+    return band * (0.375 + r2 * (0.75 - 0.125 * r2));
+  }
+}
+
 /* Evaluate the model at (t, x): fills e and, if dxdt is not NULL, the state derivative.
- * sigma[l][j] (+1 or -1) is the winding direction of each u-SEA motor's tendon: eq. (4)'s
- * |theta| is evaluated as sigma theta, so that within a step the dynamics stay smooth where
- * theta crosses 0 (the integrator flips sigma at the crossing, an event); NULL takes the sign
- * of theta. Returns BB_OK or BB_ERR_DIVERGED (a singular mass matrix). With dxdt NULL (an
- * output sample: all bbs_output_row reads) it stops before the link dynamics: e->qdd and
- * e->mass are left unset, and the return is BB_OK. */
-int bbs_evaluate(const bb_sim_model *m, double t, const double *x,
-                 const double sigma[BB_NLEG][BB_NJOINT], bbs_eval *e, double *dxdt);
+ * Returns BB_OK or BB_ERR_DIVERGED (a singular mass matrix). With dxdt NULL (an output
+ * sample: all bbs_output_row reads) it stops before the link dynamics: e->qdd and e->mass are
+ * left unset, and the return is BB_OK. */
+int bbs_evaluate(const bb_sim_model *m, double t, const double *x, bbs_eval *e, double *dxdt);
 
 /* Desired motor angles and speeds of leg l at time t. */
 void bbs_desired_leg(const bb_sim_model *m, int l, double t, double theta[BB_NJOINT],

@@ -134,6 +134,9 @@ static void default_motors(bb_sim_model *m) {
       m->limit_hi[l][j] = (j == BB_HIP ? 120.0 : j == BB_KNEE ? 5.0 : 45.0) * DEG;
     }
   m->gear_model = BB_GEAR_PAPER;
+  /* 0.3 deg: 0.1 mm of tendon on the 42 mm pulley (docs/simulator.md measures what it
+   * changes). */
+  m->winding_band = 0.005;
   m->voltage_limit = 24.0;
   m->friction_speed = 0.05;
   m->limits_enabled = 0;
@@ -324,7 +327,7 @@ int bb_sim_setup(bb_sim_model *m, char *errbuf, size_t errlen) {
       {"thigh_length", R_POS}, {"shank_length", R_POS}, {"heel", R_ANY}, {"toe", R_ANY},
       {"motor_resistance", R_POS}, {"motor_kt", R_POS}, {"motor_kv", R_NONNEG},
       {"motor_inertia", R_POS}, {"motor_damping", R_NONNEG}, {"motor_coulomb", R_NONNEG},
-      {"motor_efficiency", R_UNIT}, {"voltage_limit", R_POS}, {"joint_damping", R_NONNEG},
+      {"motor_efficiency", R_UNIT}, {"winding_band", R_NONNEG}, {"voltage_limit", R_POS}, {"joint_damping", R_NONNEG},
       {"joint_coulomb", R_NONNEG}, {"friction_speed", R_POS}, {"limit_lo", R_ANY},
       {"limit_hi", R_ANY}, {"limit_stiffness", R_NONNEG}, {"limit_damping", R_NONNEG},
       {"kp", R_NONNEG}, {"kd", R_NONNEG}, {"period", R_POS}, {"phase", R_ANY},
@@ -356,6 +359,9 @@ int bb_sim_setup(bb_sim_model *m, char *errbuf, size_t errlen) {
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "ground_enabled: must be 0 or 1");
   if (m->limits_enabled != 0 && m->limits_enabled != 1)
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "limits_enabled: must be 0 or 1");
+  if (m->winding_band > 0.5)
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "winding_band: must be <= 0.5 rad (got %g)",
+                     m->winding_band);
   if (m->ground_exponent < 1.0)
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "ground_exponent: must be >= 1 (got %g)",
                      m->ground_exponent);

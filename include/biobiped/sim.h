@@ -85,6 +85,8 @@ typedef enum bbtIntegrator {
   BB_M(motor_coulomb, 2, 3, "N m", "Coulomb friction of the rotor (smoothed)")                 \
   BB_M(motor_efficiency, 2, 3, "1", "gearhead efficiency mu, in (0, 1]")                       \
   BB_I(gear_model, "0: eq. (2) as printed, 1: dissipative gear (see bbtGear)")                 \
+  BB_S(winding_band, "rad", "half-width of the band about theta = 0 over which a u-SEA's "      \
+       "tendon reverses its winding: eq. (4)'s |theta| is a C2 polynomial inside it (0: exact)")  \
   BB_S(voltage_limit, "V", "supply voltage: |u| is saturated here")                            \
   /* joint friction and limits */                                                              \
   BB_M(joint_damping, 2, 3, "N m s/rad", "viscous friction in the joint")                      \

@@ -2,6 +2,9 @@
 and the paper's findings that hold with our defaults (the rest are discussed in README.md)."""
 import os
 import signal
+import subprocess
+import sys
+import textwrap
 import threading
 import time
 
@@ -150,6 +153,32 @@ def test_ctrl_c_stops_a_long_run():
         bb.simulate(bb.experiment(3), 3600.0, rate=0, progress=False)
     assert time.perf_counter() - t0 < 5.0
     timer.join()
+
+
+def test_winding_reversal_never_spins():
+    """Issue 10, defect 1: this once looped for ever in bb_sim_run (a u-SEA motor pushed
+    against theta = 0 from both sides). It must return within its step budget, with the
+    default winding band and with the exact |theta| of eq. (4) (band 0)."""
+    code = textwrap.dedent("""
+        import biobiped
+        for band in (None, 0.0):
+            cfg = biobiped.experiment(3)
+            cfg.posture_stretched[0, 1] = -1.4   # left knee -80 deg
+            cfg.max_steps = 3000
+            if band is not None:
+                cfg.winding_band = band
+            try:
+                r = biobiped.simulate(cfg, duration=0.5, rate=0.0, progress=False)
+                print("ok", r.metrics["nsteps"] + r.metrics["nrejected"])
+            except biobiped.SimulationError as e:
+                print(e.code, e.result.metrics["nsteps"] + e.result.metrics["nrejected"])
+    """)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=60)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.split()
+    assert lines[0] == "ok" and int(lines[1]) <= 3000          # default band: completes
+    assert lines[2] in ("ok", "BB_ERR_STEPSIZE") and int(lines[3]) <= 3000
 
 
 def test_gil_is_released():

@@ -206,6 +206,157 @@ static void test_energy_conservation(void) {
   }
 }
 
+/* The winding w(theta) that stands for eq. (4)'s |theta|: |theta| outside the band, and C2
+ * (value, slope and curvature continuous) at its edges; its derivatives match central
+ * differences inside. */
+static void test_winding_function(void) {
+  const double b = 0.005, hs[2] = {1e-9, 1e-6};
+  double d1, d2, e1, e2, v;
+  int i, k;
+  for (k = -1; k <= 1; k += 2) {
+    const double edge = k * b;
+    const double in = bbs_winding(edge * (1.0 - 1e-12), b, &d1, &d2);
+    const double out = bbs_winding(edge * (1.0 + 1e-12), b, &e1, &e2);
+    BB_CHECK_MSG(fabs(in - out) < 1e-13 && fabs(d1 - e1) < 1e-9 && fabs(d2 - e2) < 1e-6,
+                 "edge %g: w %g/%g, w' %g/%g, w'' %g/%g", edge, in, out, d1, e1, d2, e2);
+  }
+  for (i = 0; i <= 40; i++) {
+    const double th = -2.0 * b + 4.0 * b * i / 40.0;
+    double a1, a2, c1, c2;
+    v = bbs_winding(th, b, &d1, &d2);
+    BB_CHECK(v >= fabs(th) - 1e-18 && v > 0.0);
+    {
+      const double wp = bbs_winding(th + hs[0], b, &a1, &a2), wm = bbs_winding(th - hs[0], b, &c1, &c2);
+      BB_CHECK_MSG(fabs((wp - wm) / (2 * hs[0]) - d1) < 1e-6, "w' at %g", th);
+    }
+    {
+      double p1, m1, q2;
+      bbs_winding(th + hs[1], b, &p1, &q2);
+      bbs_winding(th - hs[1], b, &m1, &q2);
+      /* w''' jumps at the edges: allow the central difference its O(h w''') error there. */
+      BB_CHECK_MSG(fabs((p1 - m1) / (2 * hs[1]) - d2) < 1e-3 * fabs(d2) + hs[1] * 3.0 / (b * b),
+                   "w'' at %g", th);
+    }
+  }
+  v = bbs_winding(-0.3, 0.0, &d1, &d2); /* band 0: |theta| itself */
+  BB_CHECK(v == 0.3 && d1 == -1.0 && d2 == 0.0);
+}
+
+/* The generalized force of a u-SEA's tendon on its rotor is -dV/dtheta of the same potential
+ * that bb_sim_mechanical_energy sums, inside the band, outside it and at theta = 0. */
+static void test_winding_force_is_potential(void) {
+  bb_sim_model m = passive_model();
+  bbs_eval e;
+  double x[BB_SIM_MAXSTATE], f[BB_SIM_MAXSTATE];
+  const double ths[6] = {-0.3, -0.004, -1e-4, 0.0, 0.0021, 0.2};
+  char msg[512];
+  int l = 1, j, i;
+  setup_ok(&m);
+  BB_CHECK(bb_sim_initial_state(&m, x, msg, sizeof msg) == BB_OK);
+  for (i = 0; i < m.nstate; i++)
+    if (i >= m.nq && i < 2 * m.nq) x[i] = 0.0;
+  /* Stretch the tendons: the knee flexed beyond VAS's rest angle, the ankle dorsiflexed beyond
+   * SOL's, so that both are taut at theta = 0. */
+  x[bbs_q(&m, l, BB_KNEE)] = -80.0 * DEG;
+  x[bbs_q(&m, l, BB_ANKLE)] = 20.0 * DEG;
+  for (j = BB_KNEE; j <= BB_ANKLE; j++)
+    for (i = 0; i < 6; i++) {
+      const int it = bbs_th(&m, l, j), s = j == BB_KNEE ? BB_VAS : BB_SOL;
+      const double h = 1e-7;
+      double ep, em, fd;
+      x[it] = ths[i];
+      bbs_evaluate(&m, 0.0, x, &e, f);
+      BB_CHECK_MSG(e.leg[l].force_struct[s] > 0.0, "joint %d theta %g: slack", j, ths[i]);
+      x[it] = ths[i] + h;
+      ep = bb_sim_mechanical_energy(&m, x);
+      x[it] = ths[i] - h;
+      em = bb_sim_mechanical_energy(&m, x);
+      x[it] = ths[i];
+      fd = -(ep - em) / (2 * h);
+      BB_CHECK_MSG(fabs(e.thdd[l][j] * m.motor_inertia[l][j] - fd) <= 1e-6 * (1.0 + fabs(fd)),
+                   "joint %d theta %g: I thetadd = %.10g, -dE/dtheta = %.10g", j, ths[i],
+                   e.thdd[l][j] * m.motor_inertia[l][j], fd);
+    }
+}
+
+/* Energy is conserved by the passive model while the u-SEA motors swing through theta = 0
+ * with their tendons taut, back and forth across the winding reversal. */
+static void test_energy_conservation_through_the_reversal(void) {
+  bb_sim_model m = passive_model();
+  double x0[BB_SIM_MAXSTATE], x[BB_SIM_MAXSTATE], e0, e1;
+  char msg[512];
+  int l, i, rc, crossings = 0;
+  double prev;
+  m.rtol = 1e-10;
+  m.atol = 1e-12;
+  setup_ok(&m);
+  BB_CHECK(bb_sim_initial_state(&m, x0, msg, sizeof msg) == BB_OK);
+  for (l = 0; l < BB_NLEG; l++) {
+    x0[bbs_q(&m, l, BB_KNEE)] = -80.0 * DEG;
+    x0[bbs_th(&m, l, BB_KNEE)] = 0.001;
+    x0[bbs_thd(&m, l, BB_KNEE)] = -0.5;
+    x0[bbs_q(&m, l, BB_ANKLE)] = 20.0 * DEG;
+    x0[bbs_th(&m, l, BB_ANKLE)] = -0.002;
+    x0[bbs_thd(&m, l, BB_ANKLE)] = 0.3;
+  }
+  e0 = bb_sim_mechanical_energy(&m, x0);
+  memcpy(x, x0, sizeof x);
+  prev = x[bbs_th(&m, 0, BB_KNEE)];
+  for (i = 0; i < 100; i++) {
+    rc = bb_sim_run(&m, x, 0.01, NULL, NULL, x, NULL, NULL, msg, sizeof msg);
+    BB_CHECK_MSG(rc == BB_OK, "%s", msg);
+    if ((x[bbs_th(&m, 0, BB_KNEE)] > 0.0) != (prev > 0.0)) {
+      bbs_eval e;
+      bbs_evaluate(&m, 0.0, x, &e, NULL);
+      if (e.leg[0].force_struct[BB_VAS] > 0.0) crossings++; /* taut through the reversal */
+    }
+    prev = x[bbs_th(&m, 0, BB_KNEE)];
+  }
+  e1 = bb_sim_mechanical_energy(&m, x);
+  BB_CHECK_MSG(fabs(e1 - e0) <= 1e-6 * fabs(e0), "E %.12g -> %.12g", e0, e1);
+  BB_CHECK_MSG(crossings >= 2, "the knee motor crossed theta = 0 with its tendon taut %d times", crossings);
+  printf("  through the winding reversal: %d taut crossings, relative energy drift %.2e over 1 s\n",
+         crossings, fabs(e1 - e0) / fabs(e0));
+}
+
+static int count_calls(void *ctx, double t, double t_end) {
+  (void)t;
+  (void)t_end;
+  ++*(long *)ctx;
+  return 0;
+}
+
+/* Issue 10, defect 1: a posture that pushes a u-SEA motor against theta = 0 from both sides
+ * once made bb_sim_run spin for ever (a flip of the winding direction at the start of every
+ * step, never counted). Every pass now counts toward max_steps, the progress callback runs at
+ * least every 256 passes, and the run ends: with the default winding band it completes, with
+ * the exact |theta| (band 0) it may stop at its step budget, but never spins. */
+static void test_winding_reversal_never_spins(void) {
+  int band;
+  for (band = 0; band < 2; band++) {
+    bb_sim_model m = model(3);
+    bb_sim_metrics me;
+    char msg[512];
+    long calls = 0;
+    int rc;
+    m.posture_stretched[0][BB_KNEE] = -1.4;
+    m.max_steps = 3000;
+    if (band == 0) m.winding_band = 0.0;
+    setup_ok(&m);
+    rc = bb_sim_run(&m, NULL, 0.5, NULL, &me, NULL, count_calls, &calls, msg, sizeof msg);
+    BB_CHECK(me.nsteps + me.nrejected <= m.max_steps);
+    BB_CHECK_MSG(calls >= (me.nsteps + me.nrejected) / 256, "%ld progress calls, %ld passes",
+                 calls, me.nsteps + me.nrejected);
+    if (band == 1) {
+      BB_CHECK_MSG(rc == BB_OK && me.t_end == 0.5, "band %g: %s", m.winding_band, msg);
+    } else {
+      BB_CHECK_MSG(rc == BB_OK || (rc == BB_ERR_STEPSIZE && strstr(msg, "max_steps")), "%s", msg);
+    }
+    printf("  knee at -80 deg, band %g rad: %s after %ld steps, %ld rejected, t = %g s\n",
+           m.winding_band, bb_result_name(rc), me.nsteps, me.nrejected, me.t_end);
+  }
+}
+
 /* Observed order of a fixed-step integrator on a smooth model: the passive model with only
  * the hip b-SEAs (tendons going slack would make the dynamics only piecewise smooth). */
 static double observed_order(int integrator, double h) {
@@ -441,6 +592,10 @@ int main(void) {
   BB_RUN(test_setpoints);
   BB_RUN(test_setpoint_without_pulley);
   BB_RUN(test_energy_conservation);
+  BB_RUN(test_winding_function);
+  BB_RUN(test_winding_force_is_potential);
+  BB_RUN(test_energy_conservation_through_the_reversal);
+  BB_RUN(test_winding_reversal_never_spins);
   BB_RUN(test_integrator_order);
   BB_RUN(test_convergence);
   BB_RUN(test_standing);
