@@ -153,6 +153,7 @@ bench-hop: python
 #                               report or an input that runs over FUZZ_TIMEOUT seconds fails
 #   make fuzz-replay            the seed corpus through the harnesses built with $(CC) and no
 #                               libFuzzer (fuzzing/replay.c), for machines without clang
+#   make fuzz-seeds             rewrite the seed corpus fuzzing/corpus/NAME/seed-* (fuzzing/seeds.c)
 FUZZ_CC ?= clang
 FUZZ_NAMES := structures leg sim fit
 FUZZ_BIN := $(patsubst %,$(BUILD)/fuzz/fuzz_%,$(FUZZ_NAMES))
@@ -165,7 +166,7 @@ SECONDS ?= 60
 FUZZ_TIMEOUT ?= 10
 FUZZ_OPTS ?=
 
-.PHONY: fuzz fuzz-run fuzz-replay
+.PHONY: fuzz fuzz-run fuzz-replay fuzz-seeds
 
 fuzz: $(FUZZ_BIN)
 
@@ -190,12 +191,18 @@ fuzz-run: fuzz
 	    exit 1; fi; \
 	  grep -E "^stat::number_of_executed_units|^stat::new_units_added|INFO: seed corpus|Done " \
 	    $(BUILD)/fuzz/$$n.log; \
-	done
+	done; \
+	echo "fuzz: $(words $(FUZZ_NAMES)) passed, 0 failed"
 
 $(BUILD)/fuzz/replay_%: fuzzing/fuzz_%.c fuzzing/replay.c $(BUILD)/libbiobiped.a
 	@mkdir -p $(dir $@)
 	$(CC) $(BB_CFLAGS) -Ifuzzing -O1 $(SAN) $(DEPFLAGS) $< fuzzing/replay.c $(LIB_SRC) -o $@ \
 	  $(LDLIBS)
+
+fuzz-seeds: $(BUILD)/libbiobiped.a
+	@mkdir -p $(BUILD)/fuzz $(foreach n,$(FUZZ_NAMES),fuzzing/corpus/$(n))
+	$(CC) $(BB_CFLAGS) fuzzing/seeds.c -o $(BUILD)/fuzz/seeds $(BUILD)/libbiobiped.a $(LDLIBS)
+	$(BUILD)/fuzz/seeds fuzzing/corpus
 
 fuzz-replay: $(patsubst %,$(BUILD)/fuzz/replay_%,$(FUZZ_NAMES))
 	@for n in $(FUZZ_NAMES); do echo "== replay_$$n"; \

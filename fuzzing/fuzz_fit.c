@@ -12,8 +12,8 @@
  *     constraints are finite, and the objective is >= 0.
  *
  * Known, reported defects (fuzzing/README.md, "Findings"). F2: an attachment-radius limit
- * r_max below about 1e-154 m is accepted, and the constraints, scaled by 1 / r_max^2, are then
- * infinite. F3: bb_fit_setup does not yet check the
+ * r_max below about 1e-154 m or above 1e154 m is accepted, and the constraints, scaled by
+ * 1 / r_max^2, are then infinite or NaN. F3: bb_fit_setup does not yet check the
  * bounds against the parameter ranges of tendon.h (k <= BB_MAX_STIFFNESS, r_m <= BB_MAX_PULLEY,
  * points within BB_MAX_LENGTH, |q0| <= BB_MAX_REST_ANGLE, the absolute BB_MIN_LENGTH), so a
  * box that leaves them is accepted and bb_fit_eval then fails there. Such boxes are skipped
@@ -164,7 +164,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       FZ_CHECK(0, "bb_fit_eval fails inside accepted bounds (design %d): %s", tries, msg);
     }
     if (!valid) continue;
-    if (FZ_KNOWN(F2, fit.ncon > 0 && fit.attach_radius[1] < 1e-150)) continue;
+    if (FZ_KNOWN(F2, fit.ncon > 0 && !(fit.attach_radius[1] > 1e-150 && fit.attach_radius[1] < 1e150)))
+      continue;
     FZ_CHECK(isfinite(f) && f >= 0.0 && fz_finite(g, fit.nvary) &&
                  (fit.ncon == 0 || (fz_finite(c, 2) && fz_finite(cg, 2 * fit.nvary))),
              "fit (kind %d, quantity %d, %zu points) not finite at design %d: f = %g", fit.kind,

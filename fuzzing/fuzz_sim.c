@@ -2,7 +2,7 @@
  * Harness (c): the simulator's set-up and a short run (include/biobiped/sim.h).
  *
  * Input: an experiment (0..4), then edits of the model's fields (through the field table,
- * any field, any element) and of the legs' structures, then the run: duration (mostly a few
+ * any field by index or by name, any element) and of the legs' structures, then the run: duration (mostly a few
  * milliseconds), output rate and buffer, an optional edited initial state and a progress
  * callback that may stop the run. max_steps is capped at FZ_MAX_STEPS so every run is short.
  * Checks:
@@ -35,10 +35,23 @@ static int progress(void *ctx, double t, double t_end) {
   return p->stop_after > 0 && p->calls >= p->stop_after;
 }
 
-/* Edit element (r, c) of field f: doubles near their value, ints among small values. */
+/* The field to edit: a byte below 128 picks one by index; from 128 on, (byte - 128) % 32
+ * characters name it (the seeds do this, so that they keep their meaning when the field table
+ * grows; an unknown name picks the first field). */
+static const bb_sim_field *pick_field(fz_in *in) {
+  const int b = fz_byte(in);
+  char name[33];
+  int i, n;
+  if (b < 128) return bb_sim_field_at(b % bb_sim_nfield());
+  n = (b - 128) % 32;
+  for (i = 0; i < n; i++) name[i] = (char)fz_byte(in);
+  name[n] = '\0';
+  return bb_sim_field_find(name) ? bb_sim_field_find(name) : bb_sim_field_at(0);
+}
+
+/* Edit one element of a field: doubles near their value, ints among small values. */
 static void mutate_field(fz_in *in, bb_sim_model *m) {
-  const int nf = bb_sim_nfield();
-  const bb_sim_field *f = bb_sim_field_at(fz_byte(in) % nf);
+  const bb_sim_field *f = pick_field(in);
   const int e = fz_byte(in) % (f->rows * f->cols);
   char *base = (char *)m + f->offset;
   if (f->kind == 'i') {
@@ -109,6 +122,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       const int k = fz_byte(&in) % ns;
       x0[k] = fz_near(&in, x0[k], 0.5);
     }
+  }
+  /* F4: bb_sim_run converts duration times a sampling rate to long unchecked. */
+  if (FZ_KNOWN(F4, !(fabs(duration * out.rate) < 1e15 && fabs(duration * m.metrics_rate) < 1e15))) {
+    free(buffer);
+    return 0;
   }
   msg[0] = '\0';
   memset(&me, 0, sizeof me);

@@ -5,6 +5,9 @@
  *
  *   cc -Iinclude -Ifuzzing fuzzing/fuzz_sim.c fuzzing/replay.c build/libbiobiped.a -lnlopt -lm
  *   ./a.out fuzzing/corpus/sim crash-1234
+ *
+ * Each input gets FUZZ_REPLAY_TIMEOUT seconds (default 60; 0: no limit): past that SIGALRM
+ * ends the process, as libFuzzer's -timeout would (the name of the input is printed first).
  */
 #define _POSIX_C_SOURCE 200809L
 #include <dirent.h>
@@ -13,8 +16,12 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+static unsigned limit = 60;
+static int verbose = 0;
 
 static int run_file(const char *path) {
   FILE *f = fopen(path, "rb");
@@ -33,13 +40,19 @@ static int run_file(const char *path) {
     return 1;
   }
   fclose(f);
+  if (verbose) fprintf(stderr, "replay: %s\n", path);
+  alarm(limit);
   LLVMFuzzerTestOneInput(buf, (size_t)n);
+  alarm(0);
   free(buf);
   return 0;
 }
 
 int main(int argc, char **argv) {
   int i, files = 0, bad = 0;
+  const char *t = getenv("FUZZ_REPLAY_TIMEOUT");
+  if (t) limit = (unsigned)atoi(t);
+  verbose = getenv("FUZZ_REPLAY_VERBOSE") != NULL;
   for (i = 1; i < argc; i++) {
     struct stat st;
     if (stat(argv[i], &st) == 0 && S_ISDIR(st.st_mode)) {
