@@ -194,7 +194,7 @@ fuzz-run: fuzz
 	done; \
 	echo "fuzz: $(words $(FUZZ_NAMES)) passed, 0 failed"
 
-$(BUILD)/fuzz/replay_%: fuzzing/fuzz_%.c fuzzing/replay.c $(BUILD)/libbiobiped.a
+$(BUILD)/fuzz/replay_%: fuzzing/fuzz_%.c fuzzing/replay.c $(LIB_SRC)
 	@mkdir -p $(dir $@)
 	$(CC) $(BB_CFLAGS) -Ifuzzing -O1 $(SAN) $(DEPFLAGS) $< fuzzing/replay.c $(LIB_SRC) -o $@ \
 	  $(LDLIBS)

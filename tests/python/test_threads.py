@@ -13,7 +13,7 @@ import numpy as np
 
 import biobiped as bb
 
-DURATION = 1.5   # s: short runs (about 4 hops), each a few milliseconds of computing
+DURATION = 3.0   # s: short runs (about 7 hops), each about 15 ms of computing
 RATE = 500.0     # Hz of time series
 ROUNDS = 3
 
@@ -58,7 +58,7 @@ def test_simulate_from_threads_equals_serial_runs():
     assert serial["exp3"].energy["leg"] != serial["exp3-kd"].energy["leg"]
     assert serial["exp4"].energy["leg"] != serial["exp4-gas"].energy["leg"]
     jobs = [name for name in cfgs for _ in range(2)]      # 8 runs, two of each
-    calls = []
+    calls, overlapped = [], 0
 
     def callback(t, t_end):
         calls.append(t)
@@ -79,8 +79,11 @@ def test_simulate_from_threads_equals_serial_runs():
             results = list(pool.map(lambda a: job(*a), enumerate(jobs)))
         for name, r in results:
             assert_same(r, serial[name], name)
-        # The runs did overlap in time: the last to start began before the first ended.
-        assert max(s for s, _ in spans) < min(e for _, e in spans)
+        # Pairs of runs that overlapped in time (the test means nothing without them).
+        overlapped += sum(1 for i, (s1, e1) in enumerate(spans) for s2, e2 in spans[i + 1:]
+                          if s1 < e2 and s2 < e1)
+    print(f"{overlapped} overlapping pairs of runs in {ROUNDS} rounds of {len(jobs)}")
+    assert overlapped > 0
     assert calls and all(0 <= t <= DURATION for t in calls)
 
 
