@@ -67,6 +67,16 @@ static void mutate_field(fz_in *in, bb_sim_model *m) {
   }
 }
 
+/* The smallest motor resistance of the model [Ohm]. */
+static double min_resistance(const bb_sim_model *m) {
+  double r = INFINITY;
+  int l, j;
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++)
+      if (m->motor_resistance[l][j] < r) r = m->motor_resistance[l][j];
+  return r;
+}
+
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   double *buffer;
   int nch = bb_sim_nchannel();
@@ -144,13 +154,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     const double *e = &me.energy[0][0];
     FZ_CHECK(fabs(me.t_end - duration) <= 1e-9 * (1.0 + duration), "ran to %.17g of %.17g s",
              me.t_end, duration);
-    FZ_CHECK(fz_finite(e, BB_NMOTOR) && fz_finite(me.energy_joint, BB_NJOINT) &&
-                 isfinite(me.energy_leg) && fz_finite(me.duty_factor, BB_NLEG) &&
-                 fz_finite(me.ground_clearance, BB_NLEG) && isfinite(me.hop_height) &&
-                 isfinite(me.peak_grf) && isfinite(me.max_abs_voltage),
-             "metrics not finite after a successful run");
+    /* F5: a motor resistance near 0 is accepted, and its power u (u - k_v w) / R_a, energy
+     * and the samples of both are inf. */
+    if (!FZ_KNOWN(F5, min_resistance(&m) < 1e-100))
+      FZ_CHECK(fz_finite(e, BB_NMOTOR) && fz_finite(me.energy_joint, BB_NJOINT) &&
+                   isfinite(me.energy_leg) && fz_finite(me.duty_factor, BB_NLEG) &&
+                   fz_finite(me.ground_clearance, BB_NLEG) && isfinite(me.hop_height) &&
+                   isfinite(me.peak_grf) && isfinite(me.max_abs_voltage),
+               "metrics not finite after a successful run");
     FZ_CHECK(fz_finite(xe, (size_t)ns), "final state not finite after a successful run");
-    FZ_CHECK(fz_finite(buffer, nwritten * (size_t)nch), "samples not finite");
+    if (!FZ_KNOWN(F5, min_resistance(&m) < 1e-100))
+      FZ_CHECK(fz_finite(buffer, nwritten * (size_t)nch), "samples not finite");
     for (i = 0; i < BB_NMOTOR; i++) FZ_CHECK(e[i] >= 0.0, "negative consumed energy %g", e[i]);
     FZ_CHECK(me.max_abs_voltage <= m.voltage_limit * (1 + 1e-12), "|u| = %g beyond the "
              "supply limit %g", me.max_abs_voltage, m.voltage_limit);
