@@ -1,63 +1,107 @@
 /*
  * Joint output torques of a leg, eq. (20)-(26), and their Jacobians (22)-(23).
  */
+#include <stddef.h>
 #include <string.h>
 
 #include "core/bb_internal.h"
 #include "biobiped/biobiped.h"
 
-static const char *const structure_names[BB_NSTRUCT] = {"glil", "vas", "sol", "pl",
-                                                        "ta",   "gas", "rf",  "bf"};
+/* The columns of BB_STRUCTURES (leg.h) as tables indexed by bbtStructure. */
+#define NAME_(E, n, kind, type, j1, j2, motor, desc) #n,
+#define KIND_(E, n, kind, type, j1, j2, motor, desc) kind,
+#define J1_(E, n, kind, type, j1, j2, motor, desc) j1,
+#define J2_(E, n, kind, type, j1, j2, motor, desc) j2,
+#define MOTOR_(E, n, kind, type, j1, j2, motor, desc) motor,
+#define DESC_(E, n, kind, type, j1, j2, motor, desc) desc,
+#define OFFSET_(E, n, kind, type, j1, j2, motor, desc) offsetof(bb_leg, n),
+static const char *const structure_names[BB_NSTRUCT] = {BB_STRUCTURES(NAME_)};
+static const int structure_kind[BB_NSTRUCT] = {BB_STRUCTURES(KIND_)};
+static const int structure_j1[BB_NSTRUCT] = {BB_STRUCTURES(J1_)};
+static const int structure_j2[BB_NSTRUCT] = {BB_STRUCTURES(J2_)};
+static const int structure_motor[BB_NSTRUCT] = {BB_STRUCTURES(MOTOR_)};
+static const char *const structure_desc[BB_NSTRUCT] = {BB_STRUCTURES(DESC_)};
+static const size_t structure_offset[BB_NSTRUCT] = {BB_STRUCTURES(OFFSET_)};
+#undef NAME_
+#undef KIND_
+#undef J1_
+#undef J2_
+#undef MOTOR_
+#undef DESC_
+#undef OFFSET_
 
-/* The structure each joint's motor drives, and the joints' names. */
-static const int motor_structures[BB_NJOINT] = {BB_GLIL, BB_VAS, BB_SOL};
+/* The C type of each member must be the one its kind uses: checked at compile time (a
+ * negative array size stops the build). */
+#define TYPE_OK_(E, n, kind, type, j1, j2, motor, desc)                                       \
+  typedef char bb_leg_type_ok_##n[(kind == BB_KIND_BSEA ? sizeof(bb_bsea)                      \
+                                   : kind == BB_KIND_BIART ? sizeof(bb_biart)                  \
+                                                           : sizeof(bb_mono)) == sizeof(type)   \
+                                      ? 1 : -1];
+BB_STRUCTURES(TYPE_OK_)
+#undef TYPE_OK_
+
 static const char *const joint_names[BB_NJOINT] = {"hip", "knee", "ankle"};
 
-/* Proximal and distal joint of each structure (-1: monoarticular). */
-static const int structure_j1[BB_NSTRUCT] = {BB_HIP, BB_KNEE, BB_ANKLE, BB_KNEE,
-                                             BB_ANKLE, BB_KNEE, BB_HIP, BB_HIP};
-static const int structure_j2[BB_NSTRUCT] = {-1, -1, -1, -1, -1, BB_ANKLE, BB_KNEE, BB_KNEE};
+static int valid(int s) { return s >= 0 && s < BB_NSTRUCT; }
 
-const char *bb_structure_name(int s) {
-  return (s >= 0 && s < BB_NSTRUCT) ? structure_names[s] : NULL;
+const char *bb_structure_name(int s) { return valid(s) ? structure_names[s] : NULL; }
+
+const char *bb_structure_description(int s) { return valid(s) ? structure_desc[s] : NULL; }
+
+int bb_structure_kind(int s) { return valid(s) ? structure_kind[s] : -1; }
+
+int bb_structure_motor(int s) { return valid(s) ? structure_motor[s] : -1; }
+
+int bb_motor_structure(int j) {
+  int s;
+  for (s = 0; s < BB_NSTRUCT; s++)
+    if (j >= 0 && structure_motor[s] == j) return s;
+  return -1;
 }
 
-int bbu_motor_structure(int j) { return (j >= 0 && j < BB_NJOINT) ? motor_structures[j] : -1; }
+int bbu_motor_structure(int j) { return bb_motor_structure(j); }
 
 const char *bbu_joint_name(int j) { return (j >= 0 && j < BB_NJOINT) ? joint_names[j] : NULL; }
 
 int bb_structure_joints(int s, int *j1, int *j2) {
-  if (s < 0 || s >= BB_NSTRUCT) return BB_ERR_RANGE;
+  if (!valid(s)) return BB_ERR_RANGE;
   if (j1) *j1 = structure_j1[s];
   if (j2) *j2 = structure_j2[s];
   return BB_OK;
 }
 
-bb_mono *bbu_leg_mono(bb_leg *leg, int s) {
-  switch (s) {
-  case BB_VAS: return &leg->vas;
-  case BB_SOL: return &leg->sol;
-  case BB_PL: return &leg->pl;
-  case BB_TA: return &leg->ta;
-  default: return NULL;
-  }
+/* The member of structure s, if s is of one of the kinds kind_a, kind_b. */
+static void *member(bb_leg *leg, int s, int kind_a, int kind_b) {
+  if (!valid(s) || (structure_kind[s] != kind_a && structure_kind[s] != kind_b)) return NULL;
+  return (char *)leg + structure_offset[s];
 }
+
+bb_bsea *bb_leg_bsea(bb_leg *leg, int s) {
+  return (bb_bsea *)member(leg, s, BB_KIND_BSEA, BB_KIND_BSEA);
+}
+
+bb_mono *bb_leg_mono(bb_leg *leg, int s) {
+  return (bb_mono *)member(leg, s, BB_KIND_USEA, BB_KIND_PASSIVE);
+}
+
+bb_biart *bb_leg_biart(bb_leg *leg, int s) {
+  return (bb_biart *)member(leg, s, BB_KIND_BIART, BB_KIND_BIART);
+}
+
+bb_mono *bbu_leg_mono(bb_leg *leg, int s) { return bb_leg_mono(leg, s); }
 
 const bb_mono *bbu_leg_mono_const(const bb_leg *leg, int s) {
-  return bbu_leg_mono((bb_leg *)leg, s); /* read-only use of the same member */
+  return bb_leg_mono((bb_leg *)leg, s); /* read-only use of the same member */
 }
 
-bb_biart *bbu_leg_biart(bb_leg *leg, int s) {
-  switch (s) {
-  case BB_GAS: return &leg->gas;
-  case BB_RF: return &leg->rf;
-  case BB_BF: return &leg->bf;
-  default: return NULL;
-  }
-}
+bb_biart *bbu_leg_biart(bb_leg *leg, int s) { return bb_leg_biart(leg, s); }
 
 const bb_biart *bbu_leg_biart_const(const bb_leg *leg, int s) {
-  return bbu_leg_biart((bb_leg *)leg, s);
+  return bb_leg_biart((bb_leg *)leg, s);
+}
+
+static const bb_bsea *leg_bsea_const(const bb_leg *leg, int s) {
+  return bb_leg_bsea((bb_leg *)leg, s);
 }
 
 static int named(int rc, int s, char *errbuf, size_t errlen) {
@@ -71,53 +115,71 @@ static int named(int rc, int s, char *errbuf, size_t errlen) {
 }
 
 int bb_leg_setup(bb_leg *leg, char *errbuf, size_t errlen) {
-  int rc;
+  int rc, s;
   bb_leg tmp;
   if (leg == NULL) return bbu_error(BB_ERR_NULL, errbuf, errlen, "leg: NULL");
   if (leg->enabled & ~BB_MASK_ALL)
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "enabled: unknown structure bits 0x%x",
                      leg->enabled & ~BB_MASK_ALL);
-  /* Work on a copy so that a failure leaves the leg unchanged. */
+  /* Work on a copy so that a failure leaves the leg unchanged. Every structure's own rules
+   * first, then that passive tendons have no pulley. */
   tmp = *leg;
-#define BB_CHECK(S, call)                                                                     \
-  if (tmp.enabled & BB_MASK(S)) {                                                            \
-    if ((rc = named(call, S, errbuf, errlen))) return rc;                                     \
+  for (s = 0; s < BB_NSTRUCT; s++) {
+    if (!(tmp.enabled & BB_MASK(s))) continue;
+    switch (structure_kind[s]) {
+    case BB_KIND_BSEA: rc = bb_bsea_setup(bb_leg_bsea(&tmp, s), errbuf, errlen); break;
+    case BB_KIND_BIART: rc = bb_biart_setup(bb_leg_biart(&tmp, s), errbuf, errlen); break;
+    default: rc = bb_mono_setup(bb_leg_mono(&tmp, s), errbuf, errlen); break;
+    }
+    if ((rc = named(rc, s, errbuf, errlen))) return rc;
   }
-  BB_CHECK(BB_GLIL, bb_bsea_setup(&tmp.glil, errbuf, errlen))
-  BB_CHECK(BB_VAS, bb_mono_setup(&tmp.vas, errbuf, errlen))
-  BB_CHECK(BB_SOL, bb_mono_setup(&tmp.sol, errbuf, errlen))
-  BB_CHECK(BB_PL, bb_mono_setup(&tmp.pl, errbuf, errlen))
-  BB_CHECK(BB_TA, bb_mono_setup(&tmp.ta, errbuf, errlen))
-  BB_CHECK(BB_GAS, bb_biart_setup(&tmp.gas, errbuf, errlen))
-  BB_CHECK(BB_RF, bb_biart_setup(&tmp.rf, errbuf, errlen))
-  BB_CHECK(BB_BF, bb_biart_setup(&tmp.bf, errbuf, errlen))
-#undef BB_CHECK
-  if ((tmp.enabled & BB_MASK(BB_PL)) && tmp.pl.r_m != 0.0)
-    return bbu_error(BB_ERR_INVALID, errbuf, errlen,
-                     "pl.r_m: a passive tendon has no motor, r_m must be 0 (got %g)", tmp.pl.r_m);
-  if ((tmp.enabled & BB_MASK(BB_TA)) && tmp.ta.r_m != 0.0)
-    return bbu_error(BB_ERR_INVALID, errbuf, errlen,
-                     "ta.r_m: a passive tendon has no motor, r_m must be 0 (got %g)", tmp.ta.r_m);
+  for (s = 0; s < BB_NSTRUCT; s++) {
+    const bb_mono *m = bb_leg_mono(&tmp, s);
+    if ((tmp.enabled & BB_MASK(s)) && structure_kind[s] == BB_KIND_PASSIVE && m->r_m != 0.0)
+      return bbu_error(BB_ERR_INVALID, errbuf, errlen,
+                       "%s.r_m: a passive tendon has no motor, r_m must be 0 (got %g)",
+                       structure_names[s], m->r_m);
+  }
   *leg = tmp;
   return BB_OK;
 }
 
-/* Add a monoarticular tendon across joint j driven (if r_m > 0) by motor j. */
-static void add_mono(const bb_mono *m, int j, int s, double c, double sn, double theta,
-                     bb_leg_out *o) {
-  bb_mono_out r;
-  bbu_mono_eval_cs(m, c, sn, theta, &r);
+/* Add the b-SEA s across its joint, driven by that joint's motor. */
+static void add_bsea(const bb_bsea *b, int s, const double *q, const double *theta,
+                     const double *qdot, const double *thetadot, bb_leg_out *o) {
+  const int j = structure_j1[s], mj = structure_motor[s];
+  bb_bsea_out r;
+  bb_bsea_eval(b, q[j], theta[mj], qdot ? qdot[j] : 0.0, thetadot ? thetadot[mj] : 0.0, &r);
   o->tau_joint[j] += r.tau_joint;
-  o->tau_motor[j] += r.tau_motor;
+  o->tau_motor[mj] += r.tau_motor;
   o->dtau_joint[j][j] += r.dtau_joint_dq;
-  o->dtau_joint[j][BB_NJOINT + j] += r.dtau_joint_dtheta;
-  o->dtau_motor[j][j] += r.dtau_motor_dq;
-  o->dtau_motor[j][BB_NJOINT + j] += r.dtau_motor_dtheta;
+  o->dtau_joint[j][BB_NJOINT + mj] += r.dtau_joint_dtheta;
+  o->dtau_motor[mj][j] += r.dtau_joint_dq;
+  o->dtau_motor[mj][BB_NJOINT + mj] += r.dtau_joint_dtheta;
+  o->tau_struct[s][0] = r.tau_joint;
+  o->tau_struct_motor[s] = r.tau_motor;
+}
+
+/* Add the monoarticular tendon s across its joint, driven (a u-SEA) by its motor. A passive
+ * tendon's motor outputs are exactly zero; they are added to its joint's motor entries all the
+ * same, which changes no bit of the sums. */
+static void add_mono(const bb_mono *m, int s, const double *cq, const double *sq,
+                     const double *theta, bb_leg_out *o) {
+  const int j = structure_j1[s], mj = structure_motor[s] >= 0 ? structure_motor[s] : j;
+  bb_mono_out r;
+  bbu_mono_eval_cs(m, cq[j], sq[j], structure_motor[s] >= 0 ? theta[mj] : 0.0, &r);
+  o->tau_joint[j] += r.tau_joint;
+  o->tau_motor[mj] += r.tau_motor;
+  o->dtau_joint[j][j] += r.dtau_joint_dq;
+  o->dtau_joint[j][BB_NJOINT + mj] += r.dtau_joint_dtheta;
+  o->dtau_motor[mj][j] += r.dtau_motor_dq;
+  o->dtau_motor[mj][BB_NJOINT + mj] += r.dtau_motor_dtheta;
   o->tau_struct[s][0] = r.tau_joint;
   o->tau_struct_motor[s] = r.tau_motor;
   o->force_struct[s] = r.force;
 }
 
+/* Add the biarticular tendon s across its two joints. */
 static void add_biart(const bb_biart *b, int s, const double *cq, const double *sq,
                       bb_leg_out *o) {
   const int j1 = structure_j1[s], j2 = structure_j2[s];
@@ -148,31 +210,17 @@ void bbu_leg_eval_cs(const bb_leg *leg, const double q[BB_NJOINT], const double 
                      const double qdot[BB_NJOINT], const double thetadot[BB_NJOINT],
                      bb_leg_out *o) {
   const unsigned en = leg->enabled;
-  int i, j;
+  int i, j, s;
   memset(o, 0, sizeof(*o));
-  if (en & BB_MASK(BB_GLIL)) {
-    bb_bsea_out r;
-    bb_bsea_eval(&leg->glil, q[BB_HIP], theta[BB_HIP], qdot ? qdot[BB_HIP] : 0.0,
-                 thetadot ? thetadot[BB_HIP] : 0.0, &r);
-    o->tau_joint[BB_HIP] += r.tau_joint;
-    o->tau_motor[BB_HIP] += r.tau_motor;
-    o->dtau_joint[BB_HIP][BB_HIP] += r.dtau_joint_dq;
-    o->dtau_joint[BB_HIP][BB_NJOINT + BB_HIP] += r.dtau_joint_dtheta;
-    o->dtau_motor[BB_HIP][BB_HIP] += r.dtau_joint_dq;
-    o->dtau_motor[BB_HIP][BB_NJOINT + BB_HIP] += r.dtau_joint_dtheta;
-    o->tau_struct[BB_GLIL][0] = r.tau_joint;
-    o->tau_struct_motor[BB_GLIL] = r.tau_motor;
+  /* In table order, so the sums are the same bits whatever the leg. */
+  for (s = 0; s < BB_NSTRUCT; s++) {
+    if (!(en & BB_MASK(s))) continue;
+    switch (structure_kind[s]) {
+    case BB_KIND_BSEA: add_bsea(leg_bsea_const(leg, s), s, q, theta, qdot, thetadot, o); break;
+    case BB_KIND_BIART: add_biart(bbu_leg_biart_const(leg, s), s, cq, sq, o); break;
+    default: add_mono(bbu_leg_mono_const(leg, s), s, cq, sq, theta, o); break;
+    }
   }
-  if (en & BB_MASK(BB_VAS))
-    add_mono(&leg->vas, BB_KNEE, BB_VAS, cq[BB_KNEE], sq[BB_KNEE], theta[BB_KNEE], o);
-  if (en & BB_MASK(BB_SOL))
-    add_mono(&leg->sol, BB_ANKLE, BB_SOL, cq[BB_ANKLE], sq[BB_ANKLE], theta[BB_ANKLE], o);
-  if (en & BB_MASK(BB_PL)) add_mono(&leg->pl, BB_KNEE, BB_PL, cq[BB_KNEE], sq[BB_KNEE], 0.0, o);
-  if (en & BB_MASK(BB_TA))
-    add_mono(&leg->ta, BB_ANKLE, BB_TA, cq[BB_ANKLE], sq[BB_ANKLE], 0.0, o);
-  if (en & BB_MASK(BB_GAS)) add_biart(&leg->gas, BB_GAS, cq, sq, o);
-  if (en & BB_MASK(BB_RF)) add_biart(&leg->rf, BB_RF, cq, sq, o);
-  if (en & BB_MASK(BB_BF)) add_biart(&leg->bf, BB_BF, cq, sq, o);
   for (i = 0; i < BB_NJOINT; i++) {
     double sum = 0.0;
     for (j = 0; j < 2 * BB_NJOINT; j++) sum += o->dtau_joint[i][j];
@@ -193,7 +241,7 @@ int bb_leg_setpoint(const bb_leg *leg, int joint, const double q[BB_NJOINT], dou
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "joint: must be 0 (hip), 1 (knee) or 2 (ankle)");
   if (!bbu_finite(tau_target))
     return bbu_error(BB_ERR_NONFINITE, errbuf, errlen, "tau_target: must be finite");
-  s = motor_structures[joint];
+  s = bb_motor_structure(joint);
   if (!(leg->enabled & BB_MASK(s)))
     return bbu_error(BB_ERR_INVALID, errbuf, errlen,
                      "joint %s: its motor structure %s is not attached", joint_names[joint],
@@ -203,10 +251,12 @@ int bb_leg_setpoint(const bb_leg *leg, int joint, const double q[BB_NJOINT], dou
   others.enabled &= ~BB_MASK(s);
   bb_leg_eval(&others, q, zero, NULL, NULL, &o);
   rest = tau_target - o.tau_joint[joint];
-  if (joint == BB_HIP) {
-    if (!(leg->glil.k > 0.0))
-      return bbu_error(BB_ERR_NOSOLUTION, errbuf, errlen, "glil.k: a zero stiffness holds no torque");
-    *theta = q[BB_HIP] + rest / leg->glil.k;
+  if (structure_kind[s] == BB_KIND_BSEA) {
+    const bb_bsea *b = leg_bsea_const(leg, s);
+    if (!(b->k > 0.0))
+      return bbu_error(BB_ERR_NOSOLUTION, errbuf, errlen,
+                       "%s.k: a zero stiffness holds no torque", structure_names[s]);
+    *theta = q[joint] + rest / b->k;
     return BB_OK;
   } else {
     const bb_mono *m = bbu_leg_mono_const(leg, s);

@@ -3,6 +3,7 @@
  * chosen; docs/parameters.md explains each of them and must change with it.
  */
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "core/bb_internal.h"
@@ -78,6 +79,18 @@ void bb_preset_default(bb_preset *p) {
   p->q0[BB_BF][1] = -40.0 * DEG;
 }
 
+/* The names of the structures of kinds a and b, as "vas, sol, pl, ta". */
+static const char *kind_list(int a, int b, char *buf, size_t len) {
+  size_t used = 0;
+  int s;
+  buf[0] = '\0';
+  for (s = 0; s < BB_NSTRUCT; s++)
+    if ((bb_structure_kind(s) == a || bb_structure_kind(s) == b) && used + 1 < len)
+      used += (size_t)snprintf(buf + used, len - used, "%s%s", used ? ", " : "",
+                               bb_structure_name(s));
+  return buf;
+}
+
 static int check_ap(const char *what, int ap, char *errbuf, size_t errlen) {
   if (ap < 1 || ap > BB_NAP)
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: attachment number must be 1..%d (got %d)",
@@ -89,15 +102,17 @@ int bb_preset_mono(const bb_preset *p, int s, int ap, double k, double q0, bb_mo
                    char *errbuf, size_t errlen) {
   bb_mono m;
   double r;
+  char list[64];
   int rc;
   if (p == NULL || out == NULL) return bbu_error(BB_ERR_NULL, errbuf, errlen, "NULL argument");
-  if (s != BB_VAS && s != BB_SOL && s != BB_PL && s != BB_TA)
+  if (bb_structure_kind(s) != BB_KIND_USEA && bb_structure_kind(s) != BB_KIND_PASSIVE)
     return bbu_error(BB_ERR_RANGE, errbuf, errlen,
-                     "structure: %d is not a monoarticular tendon (vas, sol, pl, ta)", s);
+                     "structure: %d is not a monoarticular tendon (%s)", s,
+                     kind_list(BB_KIND_USEA, BB_KIND_PASSIVE, list, sizeof list));
   if ((rc = check_ap("ap", ap, errbuf, errlen))) return rc;
   r = p->ap_radius[ap - 1];
   m.k = k;
-  m.r_m = (s == BB_VAS || s == BB_SOL) ? p->r_m : 0.0;
+  m.r_m = bb_structure_kind(s) == BB_KIND_USEA ? p->r_m : 0.0;
   m.fixed[0] = p->fixed[s][0];
   m.fixed[1] = p->fixed[s][1];
   m.attach[0] = r * cos(p->attach_angle[s]);
@@ -113,11 +128,12 @@ int bb_preset_biart(const bb_preset *p, int s, int ap1, int ap2, double k, doubl
                     double q20, bb_biart *out, char *errbuf, size_t errlen) {
   bb_biart b;
   double r1, r2;
-  int rc;
+  char list[64];
+  int rc, j1;
   if (p == NULL || out == NULL) return bbu_error(BB_ERR_NULL, errbuf, errlen, "NULL argument");
-  if (s != BB_GAS && s != BB_RF && s != BB_BF)
-    return bbu_error(BB_ERR_RANGE, errbuf, errlen,
-                     "structure: %d is not a biarticular tendon (gas, rf, bf)", s);
+  if (bb_structure_kind(s) != BB_KIND_BIART)
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "structure: %d is not a biarticular tendon (%s)",
+                     s, kind_list(BB_KIND_BIART, BB_KIND_BIART, list, sizeof list));
   if ((rc = check_ap("ap1", ap1, errbuf, errlen))) return rc;
   if ((rc = check_ap("ap2", ap2, errbuf, errlen))) return rc;
   r1 = p->ap_radius[ap1 - 1];
@@ -125,9 +141,11 @@ int bb_preset_biart(const bb_preset *p, int s, int ap1, int ap2, double k, doubl
   b.k = k;
   b.fixed[0] = r1 * cos(p->fixed_angle[s]);
   b.fixed[1] = r1 * sin(p->fixed_angle[s]);
-  /* The offset is the distal joint in the middle segment's frame: straight down it. */
+  /* The offset is the distal joint in the middle segment's frame: straight down it, along the
+   * thigh (from the hip) or the shank (from the knee). */
+  bb_structure_joints(s, &j1, NULL);
   b.offset[0] = 0.0;
-  b.offset[1] = s == BB_GAS ? -p->shank_length : -p->thigh_length;
+  b.offset[1] = j1 == BB_HIP ? -p->thigh_length : -p->shank_length;
   b.attach[0] = r2 * cos(p->attach_angle[s]);
   b.attach[1] = r2 * sin(p->attach_angle[s]);
   b.q0[0] = q10;
@@ -157,11 +175,18 @@ static const exp_row table3[] = {
     {4, BB_TA, 3.0, 3, 0, 3.0, 0.0},
 };
 
+/* Structure s of leg from the preset; a b-SEA takes k and the preset's damping. */
 static int build(const bb_preset *p, bb_leg *leg, int s, double k, int ap1, int ap2,
                  double q10, double q20, char *errbuf, size_t errlen) {
-  bb_mono *mono = bbu_leg_mono(leg, s);
+  bb_mono *mono = bb_leg_mono(leg, s);
+  bb_bsea *bsea = bb_leg_bsea(leg, s);
+  if (bsea) {
+    bsea->k = k;
+    bsea->d = p->glil_d;
+    return BB_OK;
+  }
   if (mono) return bb_preset_mono(p, s, ap1, k, q10, mono, errbuf, errlen);
-  return bb_preset_biart(p, s, ap1, ap2, k, q10, q20, bbu_leg_biart(leg, s), errbuf, errlen);
+  return bb_preset_biart(p, s, ap1, ap2, k, q10, q20, bb_leg_biart(leg, s), errbuf, errlen);
 }
 
 int bb_preset_leg(const bb_preset *p, int experiment, bb_leg *leg, char *errbuf, size_t errlen) {
@@ -174,12 +199,11 @@ int bb_preset_leg(const bb_preset *p, int experiment, bb_leg *leg, char *errbuf,
                      BB_NEXPERIMENT, experiment);
   memset(&l, 0, sizeof(l));
   /* Every structure is built from the defaults so that a user can switch one on later. */
-  for (s = BB_VAS; s < BB_NSTRUCT; s++)
+  for (s = 0; s < BB_NSTRUCT; s++)
     if ((rc = build(p, &l, s, p->k[s], p->ap[s][0], p->ap[s][1], p->q0[s][0], p->q0[s][1],
                     errbuf, errlen)))
       return rc;
-  l.glil.k = p->k[BB_GLIL];
-  l.glil.d = p->glil_d;
+  /* The hip's b-SEA is part of every experiment (Section V). */
   l.enabled = BB_MASK(BB_GLIL);
   if (experiment == 0) {
     l.enabled = BB_MASK_ALL;

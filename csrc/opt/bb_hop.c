@@ -12,12 +12,13 @@
 
 /* ---- variables ------------------------------------------------------------------------------ */
 
+/* The parameter sets of the hop problem: a b-SEA's (k, d), a monoarticular tendon's
+ * bbtMonoParam (u-SEA or passive alike), a biarticular tendon's bbtBiartParam. */
 enum { KIND_BSEA = 0, KIND_MONO = 1, KIND_BIART = 2 };
 
 static int struct_kind(int s) {
-  int j2 = -1;
-  bb_structure_joints(s, NULL, &j2);
-  return s == BB_GLIL ? KIND_BSEA : j2 >= 0 ? KIND_BIART : KIND_MONO;
+  const int kind = bb_structure_kind(s);
+  return kind == BB_KIND_BSEA ? KIND_BSEA : kind == BB_KIND_BIART ? KIND_BIART : KIND_MONO;
 }
 
 static int kind_nparam(int kind) {
@@ -34,7 +35,7 @@ static const char *param_name(int s, int p) {
 
 /* Why a parameter of a structure is not a design variable of the hopper, or NULL. */
 static const char *not_a_variable(int s, int p) {
-  if ((s == BB_PL || s == BB_TA) && p == BB_MONO_R_M)
+  if (bb_structure_kind(s) == BB_KIND_PASSIVE && p == BB_MONO_R_M)
     return "a passive tendon has no motor pulley (r_m is 0)";
   if (struct_kind(s) == KIND_BIART && (p == BB_BIART_OFFSET_X || p == BB_BIART_OFFSET_Y))
     return "a biarticular tendon's offset is the segment between its joints (thigh_length or "
@@ -103,20 +104,21 @@ static double *bsea_param(bb_bsea *b, int p) { return p == 0 ? &b->k : &b->d; }
 
 /* The parameter a variable names, in one leg (v must name one; else NaN, or nothing set). */
 static double leg_get(const bb_leg *leg, const bb_hop_var *v) {
-  const bb_mono *mono = bbu_leg_mono_const(leg, v->structure);
-  const bb_biart *bi = bbu_leg_biart_const(leg, v->structure);
+  bb_leg *l = (bb_leg *)leg; /* read only */
+  const bb_mono *mono = bb_leg_mono(l, v->structure);
+  const bb_biart *bi = bb_leg_biart(l, v->structure);
   switch (struct_kind(v->structure)) {
-  case KIND_BSEA: return v->param == 0 ? leg->glil.k : leg->glil.d;
+  case KIND_BSEA: return *bsea_param(bb_leg_bsea(l, v->structure), v->param);
   case KIND_MONO: return mono ? bb_mono_param(mono, v->param) : NAN;
   default: return bb_biart_param(bi, v->param);
   }
 }
 
 static void leg_set(bb_leg *leg, const bb_hop_var *v, double value) {
-  bb_mono *mono = bbu_leg_mono(leg, v->structure);
-  bb_biart *bi = bbu_leg_biart(leg, v->structure);
+  bb_mono *mono = bb_leg_mono(leg, v->structure);
+  bb_biart *bi = bb_leg_biart(leg, v->structure);
   switch (struct_kind(v->structure)) {
-  case KIND_BSEA: *bsea_param(&leg->glil, v->param) = value; break;
+  case KIND_BSEA: *bsea_param(bb_leg_bsea(leg, v->structure), v->param) = value; break;
   case KIND_MONO:
     if (mono) bb_mono_set_param(mono, v->param, value);
     break;

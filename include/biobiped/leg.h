@@ -4,8 +4,9 @@
  * Part of the public API; include <biobiped/biobiped.h> rather than this file.
  *
  * A leg has three joints (hip, knee, ankle), three motors (one per joint) and up to eight
- * structures: the hip b-SEA IL-GL, the knee and ankle u-SEAs VAS and SOL, the passive knee and
- * ankle flexors PL and TA, the biarticular GAS (knee -> ankle) and RF and BF (hip -> knee).
+ * structures, declared once in the table BB_STRUCTURES below: the hip b-SEA IL-GL, the knee and
+ * ankle u-SEAs VAS and SOL, the passive knee and ankle flexors PL and TA, the biarticular GAS
+ * (knee -> ankle) and RF and BF (hip -> knee).
  * Joint angles are ordered (hip, knee, ankle); so are motor angles.
  */
 #ifndef BIOBIPED_LEG_H
@@ -19,18 +20,47 @@ extern "C" {
 
 enum { BB_HIP = 0, BB_KNEE = 1, BB_ANKLE = 2, BB_NJOINT = 3 };
 
-/* The structures of one leg. The order is part of the API (it indexes bb_leg_out). */
-typedef enum bbtStructure {
-  BB_GLIL = 0, /* hip b-SEA, motor 0 */
-  BB_VAS = 1,  /* knee u-SEA, motor 1 */
-  BB_SOL = 2,  /* ankle u-SEA, motor 2 */
-  BB_PL = 3,   /* knee passive flexor */
-  BB_TA = 4,   /* ankle passive flexor (dorsiflexor) */
-  BB_GAS = 5,  /* biarticular knee (joint 1) -> ankle (joint 2) */
-  BB_RF = 6,   /* biarticular hip (joint 1) -> knee (joint 2) */
-  BB_BF = 7,   /* biarticular hip (joint 1) -> knee (joint 2) */
-  BB_NSTRUCT = 8
-} bbtStructure;
+/* The kinds of structure (tendon.h): which C type holds one and which inputs it takes. */
+typedef enum bbtKind {
+  BB_KIND_BSEA = 0,    /* bidirectional SEA, a bb_bsea: joint angle and motor angle */
+  BB_KIND_USEA = 1,    /* unidirectional SEA, a bb_mono with r_m > 0: joint and motor angle */
+  BB_KIND_PASSIVE = 2, /* passive monoarticular tendon, a bb_mono with r_m = 0: joint angle */
+  BB_KIND_BIART = 3    /* biarticular passive tendon, a bb_biart: two joint angles */
+} bbtKind;
+
+/* The structures of one leg, declared once. Each row is
+ *   X(ENUM, name, kind, type, j1, j2, motor, description)
+ * ENUM: the bbtStructure constant without its BB_ prefix; name: the lower-case name, which is
+ * also the bb_leg member, the Python attribute and the prefix of messages; kind: bbtKind; type:
+ * the member's C type (bb_bsea for BB_KIND_BSEA, bb_mono for u-SEAs and passive tendons,
+ * bb_biart for biarticular ones); j1: the proximal joint it spans (for a biarticular tendon
+ * joint 1); j2: the distal joint of a biarticular tendon, -1 for a monoarticular one; motor:
+ * the joint whose motor drives it, -1 for a passive structure (each joint's motor drives at
+ * most one structure); description: one phrase for documentation.
+ *
+ * The enum, the bb_leg members, the C leg tables, the hop problem's names, the extension and
+ * the Python classes (biobiped.STRUCTURES, SPANS, Leg, presets) all follow from this table.
+ * The row order is part of the API: it is the bbtStructure order that indexes bb_leg_out and
+ * every per-structure array. Adding a structure: a row here, its default dimensions in
+ * bb_preset.c and their reasons in docs/parameters.md (docs/design.md, "Declared once"). */
+#define BB_STRUCTURES(X)                                                                       \
+  X(GLIL, glil, BB_KIND_BSEA, bb_bsea, BB_HIP, -1, BB_HIP, "hip b-SEA IL-GL")                  \
+  X(VAS, vas, BB_KIND_USEA, bb_mono, BB_KNEE, -1, BB_KNEE, "knee u-SEA VAS (extensor)")        \
+  X(SOL, sol, BB_KIND_USEA, bb_mono, BB_ANKLE, -1, BB_ANKLE,                                   \
+    "ankle u-SEA SOL (plantarflexor)")                                                         \
+  X(PL, pl, BB_KIND_PASSIVE, bb_mono, BB_KNEE, -1, -1, "passive knee flexor PL")               \
+  X(TA, ta, BB_KIND_PASSIVE, bb_mono, BB_ANKLE, -1, -1, "passive ankle dorsiflexor TA")        \
+  X(GAS, gas, BB_KIND_BIART, bb_biart, BB_KNEE, BB_ANKLE, -1,                                  \
+    "biarticular GAS, knee (joint 1) to ankle (joint 2)")                                      \
+  X(RF, rf, BB_KIND_BIART, bb_biart, BB_HIP, BB_KNEE, -1,                                      \
+    "biarticular RF, hip (joint 1) to knee (joint 2)")                                         \
+  X(BF, bf, BB_KIND_BIART, bb_biart, BB_HIP, BB_KNEE, -1,                                      \
+    "biarticular BF, hip (joint 1) to knee (joint 2)")
+
+/* The structures of one leg, in table order: BB_GLIL = 0, BB_VAS, ..., BB_BF; BB_NSTRUCT. */
+#define BB_STRUCT_ENUM_(E, n, kind, type, j1, j2, motor, desc) BB_##E,
+typedef enum bbtStructure { BB_STRUCTURES(BB_STRUCT_ENUM_) BB_NSTRUCT } bbtStructure;
+#undef BB_STRUCT_ENUM_
 
 #define BB_MASK(s) (1u << (s))
 #define BB_MASK_ALL ((1u << BB_NSTRUCT) - 1u)
@@ -42,13 +72,32 @@ const char *bb_structure_name(int s);
  * for a monoarticular structure) to *j2. Returns BB_ERR_RANGE for a bad index. */
 int bb_structure_joints(int s, int *j1, int *j2);
 
+/* A structure's bbtKind, and the joint whose motor drives it (-1: passive); -1 for a bad
+ * index. */
+int bb_structure_kind(int s);
+int bb_structure_motor(int s);
+
+/* One phrase describing a structure ("knee u-SEA VAS (extensor)"); NULL for a bad index. */
+const char *bb_structure_description(int s);
+
+/* The structure a joint's motor drives (BB_GLIL, BB_VAS, BB_SOL); -1 for a bad joint. */
+int bb_motor_structure(int joint);
+
+/* A leg: which structures are attached, and each structure's parameters, one member per row of
+ * BB_STRUCTURES named like it (glil, vas, sol, pl, ta, gas, rf, bf). PL and TA must have
+ * r_m = 0; a u-SEA's pulley is r_m. */
+#define BB_STRUCT_MEMBER_(E, n, kind, type, j1, j2, motor, desc) type n;
 typedef struct bb_leg {
   unsigned enabled; /* bit mask of BB_MASK(structure); disabled structures contribute nothing */
-  bb_bsea glil;
-  bb_mono vas, sol; /* u-SEAs: r_m > 0 */
-  bb_mono pl, ta;   /* passive: r_m must be 0 */
-  bb_biart gas, rf, bf;
+  BB_STRUCTURES(BB_STRUCT_MEMBER_)
 } bb_leg;
+#undef BB_STRUCT_MEMBER_
+
+/* Structure s of a leg as the type its kind uses; NULL when s has another kind or is out of
+ * range. The pointer is into *leg. */
+bb_bsea *bb_leg_bsea(bb_leg *leg, int s);
+bb_mono *bb_leg_mono(bb_leg *leg, int s);
+bb_biart *bb_leg_biart(bb_leg *leg, int s);
 
 typedef struct bb_leg_out {
   double tau_joint[BB_NJOINT]; /* total output torque on each joint, (24)-(26) [N m] */

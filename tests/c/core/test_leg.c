@@ -215,7 +215,38 @@ static void test_setpoint(void) {
   }
 }
 
+/* The structure table: every column read back through the API, each member reachable through
+ * exactly the accessor of its kind, and every joint's motor driving the structure that names it. */
+static void test_structure_table(void) {
+  bb_leg leg;
+  int s, j, j1, j2, nmotor = 0;
+  memset(&leg, 0, sizeof leg);
+  BB_CHECK(BB_NSTRUCT == 8 && BB_GLIL == 0 && BB_BF == 7);
+  BB_CHECK(strcmp(bb_structure_name(BB_GAS), "gas") == 0);
+  BB_CHECK(bb_structure_name(BB_NSTRUCT) == NULL && bb_structure_name(-1) == NULL);
+  BB_CHECK(bb_structure_kind(BB_NSTRUCT) == -1 && bb_structure_motor(-1) == -1);
+  BB_CHECK(bb_structure_description(BB_NSTRUCT) == NULL);
+  BB_CHECK(bb_leg_bsea(&leg, BB_GLIL) == &leg.glil && bb_leg_mono(&leg, BB_TA) == &leg.ta);
+  BB_CHECK(bb_leg_biart(&leg, BB_RF) == &leg.rf && bb_leg_mono(&leg, BB_GAS) == NULL);
+  BB_CHECK(bb_leg_bsea(&leg, BB_NSTRUCT) == NULL && bb_leg_biart(&leg, -1) == NULL);
+  for (s = 0; s < BB_NSTRUCT; s++) {
+    const int kind = bb_structure_kind(s), motor = bb_structure_motor(s);
+    BB_CHECK(bb_structure_joints(s, &j1, &j2) == BB_OK);
+    BB_CHECK(bb_structure_description(s) != NULL);
+    BB_CHECK((kind == BB_KIND_BIART) == (j2 >= 0));
+    BB_CHECK((kind == BB_KIND_BSEA || kind == BB_KIND_USEA) == (motor >= 0));
+    BB_CHECK(motor < 0 || (motor == j1 && bb_motor_structure(motor) == s));
+    BB_CHECK((bb_leg_bsea(&leg, s) != NULL) + (bb_leg_mono(&leg, s) != NULL) +
+                 (bb_leg_biart(&leg, s) != NULL) == 1);
+    nmotor += motor >= 0;
+  }
+  BB_CHECK(nmotor == BB_NJOINT);
+  for (j = 0; j < BB_NJOINT; j++) BB_CHECK(bb_structure_motor(bb_motor_structure(j)) == j);
+  BB_CHECK(bb_motor_structure(BB_NJOINT) == -1 && bb_motor_structure(-1) == -1);
+}
+
 int main(void) {
+  BB_RUN(test_structure_table);
   BB_RUN(test_setpoint);
   BB_RUN(test_sum_of_structures);
   BB_RUN(test_jacobian);
