@@ -27,6 +27,11 @@ static PyMethodDef core_methods[] = {
     {"preset_structure", (PyCFunction)(void (*)(void))bbpy_preset_structure,
      METH_VARARGS | METH_KEYWORDS,
      "preset_structure(name, ap=None, k=None, q0=None, preset=None) -> parameters dict"},
+    {"structure_table", (PyCFunction)bbpy_structure_table, METH_NOARGS,
+     "structure_table() -> ((name, kind, joints, motor, description), ...): the C table "
+     "BB_STRUCTURES, in bbtStructure order"},
+    {"output_table", (PyCFunction)bbpy_output_table, METH_O,
+     "output_table(kind) -> [(name, ncomp, default), ...]: the evaluate() outputs of a kind"},
     {"result_string", (PyCFunction)result_string, METH_O,
      "result_string(code) -> (name, description) of a C result code"},
     {NULL, NULL, 0, NULL}};

@@ -32,12 +32,14 @@ int bbpy_evaluation_set_key(PyObject *ev, PyObject *key, PyObject *value);
 #define BBPY_COPY(c) (-2 - (c)) /* a component copied from component c after the loop */
 
 /* One named output of an evaluate() call: ncomp components (1, 2 or 4 = 2x2), each written
- * by one kernel slot or copied from another component. */
+ * by one kernel slot or copied from another component. A slot that an earlier output of the
+ * same call already writes is copied from it (an output under a second name). */
 typedef struct bbpy_outspec {
   const char *name;
   int ncomp;
   int slot[4];
   int is_default; /* part of the default outputs */
+  int motor;      /* only structures with a motor have it */
 } bbpy_outspec;
 
 typedef void (*bbpy_eval_n_fn)(const void *params, size_t n, const double *const *in,
@@ -52,22 +54,34 @@ typedef struct bbpy_engine {
   const char *const *in_names;
   int nslot;
   const bbpy_outspec *outs;
-  int nout;
+  int nout; /* at most BBPY_MAXOUT */
   bbpy_eval_n_fn eval_n;
   bbpy_eval_grid_fn eval_grid; /* NULL: no grid path */
   PyObject **keys;             /* nout interned output names, filled by bbpy_engine_init */
+  unsigned allowed, defaults;  /* bit masks over outs, filled by bbpy_engine_init */
 } bbpy_engine;
 
-/* Intern the output names of an engine (once, at module import). */
-int bbpy_engine_init(bbpy_engine *eng);
+#define BBPY_MAXOUT 16
+
+/* Intern the output names of an engine and derive its masks (once, at module import): every
+ * output is allowed, except the motor outputs when no_motor is set. */
+int bbpy_engine_init(bbpy_engine *eng, int no_motor);
 
 /* Evaluate params over the broadcast of the input objects (nin of them, NULL = 0.0).
- * allowed: bit mask over eng->outs of the names this object may compute; defaults likewise.
- * outputs: None or an iterable of names; out: None or a dict name -> array. threads: how many
- * threads may run the kernels (0: as many as pay off, from 65536 elements per thread). */
+ * outputs: None or an iterable of names; out: None or a dict name -> array (arrays that
+ * overlap each other are refused; one that overlaps an input is written correctly). threads:
+ * how many threads may run the kernels (0: as many as pay off, from 65536 elements per
+ * thread). */
 PyObject *bbpy_engine_run(const bbpy_engine *eng, const void *params, PyObject *const *inputs,
-                          unsigned allowed, unsigned defaults, PyObject *outputs, PyObject *out,
-                          int threads);
+                          PyObject *outputs, PyObject *out, int threads);
+
+/* The engine of a structure kind ("usea", "passive", "biarticular", "bsea"), or NULL
+ * (py_struct.c). */
+const bbpy_engine *bbpy_struct_engine(const char *kind);
+
+/* 1 if the memory of arrays a and b overlaps (numpy's exact test, after a bounds check), 0 if
+ * not, -1 with an exception set. */
+int bbpy_arrays_overlap(PyArrayObject *a, PyArrayObject *b);
 
 /* Convert obj to a C-contiguous float64 array, with a TypeError naming the argument. */
 PyArrayObject *bbpy_as_double_array(PyObject *obj, const char *name);
@@ -109,18 +123,27 @@ static inline int bbpy_append(PyObject *l, PyObject *v) {
 
 /* ---- structure types (py_struct.c) --------------------------------------------------------- */
 
+/* ready is 0 until the object's parameters have passed set-up once (an object made by
+ * __new__ alone, a subclass that skips __init__, a pickle that bypasses it): such an object
+ * refuses to evaluate and cannot join a Leg. */
 typedef struct {
   PyObject_HEAD bb_mono m;
   int passive;
+  int ready;
 } BBMonoObject;
 
 typedef struct {
   PyObject_HEAD bb_biart b;
+  int ready;
 } BBBiartObject;
 
 typedef struct {
   PyObject_HEAD bb_bsea s;
+  int ready;
 } BBBseaObject;
+
+/* 0 if the structure object passed set-up, else -1 with ValueError "name: ... not set up". */
+int bbpy_struct_ready(PyObject *obj, const char *name);
 
 extern PyTypeObject BBMono_Type, BBBiart_Type, BBBsea_Type;
 
@@ -133,8 +156,10 @@ PyObject *bbpy_leg_setpoint(PyObject *self, PyObject *args);
 PyObject *bbpy_preset_default(PyObject *self, PyObject *noargs);
 PyObject *bbpy_preset_leg(PyObject *self, PyObject *args, PyObject *kwds);
 PyObject *bbpy_preset_structure(PyObject *self, PyObject *args, PyObject *kwds);
+PyObject *bbpy_structure_table(PyObject *self, PyObject *noargs);
+PyObject *bbpy_output_table(PyObject *self, PyObject *kind);
 
-/* Build a bb_leg from a tuple of 8 structure objects (or None), in bbtStructure order.
+/* Build a bb_leg from a tuple of BB_NSTRUCT structure objects (or None), in bbtStructure order.
  * Returns 0 or -1 with an exception set. */
 int bbpy_leg_from_tuple(PyObject *structs, bb_leg *leg);
 

@@ -127,11 +127,16 @@ PyObject *bbpy_array_copy(int nd, const npy_intp *dims, const double *data) {
 
 /* ---- output names ---------------------------------------------------------------------------- */
 
-int bbpy_engine_init(bbpy_engine *eng) {
+int bbpy_engine_init(bbpy_engine *eng, int no_motor) {
   int i;
+  eng->allowed = eng->defaults = 0;
   for (i = 0; i < eng->nout; i++) {
+    const unsigned bit = 1u << i;
     eng->keys[i] = PyUnicode_InternFromString(eng->outs[i].name);
     if (eng->keys[i] == NULL) return -1;
+    if (no_motor && eng->outs[i].motor) continue;
+    eng->allowed |= bit;
+    if (eng->outs[i].is_default) eng->defaults |= bit;
   }
   return 0;
 }
@@ -147,26 +152,56 @@ static int find_output(const bbpy_engine *eng, PyObject *name) {
   return -1;
 }
 
-static void unknown_output(const bbpy_engine *eng, unsigned allowed, PyObject *name,
-                           const char *arg) {
+/* The bit of the output called name, or 0 with ValueError naming arg and the choices. */
+static unsigned output_bit(const bbpy_engine *eng, PyObject *name, const char *arg) {
   char buf[512];
   size_t len = 0;
-  int i;
+  int i = PyUnicode_Check(name) ? find_output(eng, name) : -1;
+  if (i >= 0 && (eng->allowed & (1u << i))) return 1u << i;
   buf[0] = '\0';
   for (i = 0; i < eng->nout; i++) {
-    if (!(allowed & (1u << i))) continue;
+    if (!(eng->allowed & (1u << i))) continue;
     len += (size_t)PyOS_snprintf(buf + len, sizeof buf - len, "%s%s", len ? ", " : "",
                                  eng->outs[i].name);
     if (len >= sizeof buf) break;
   }
   PyErr_Format(PyExc_ValueError, "%s: %R is not an output of %s; choose from %s", arg, name,
                eng->type_name, buf);
+  return 0;
+}
+
+/* The outputs named by outputs= (None, a name or an iterable of names), or 0 with an error. */
+static int outputs_mask(const bbpy_engine *eng, PyObject *outputs, unsigned *mask) {
+  PyObject *it, *name;
+  unsigned bit;
+  if (PyUnicode_Check(outputs)) {
+    if ((bit = output_bit(eng, outputs, "outputs")) == 0) return -1;
+    *mask |= bit;
+    return 0;
+  }
+  it = PyObject_GetIter(outputs);
+  if (it == NULL) {
+    PyErr_Format(PyExc_TypeError, "outputs: expected an iterable of output names, got %s",
+                 Py_TYPE(outputs)->tp_name);
+    return -1;
+  }
+  while ((name = PyIter_Next(it)) != NULL) {
+    bit = output_bit(eng, name, "outputs");
+    Py_DECREF(name);
+    if (bit == 0) {
+      Py_DECREF(it);
+      return -1;
+    }
+    *mask |= bit;
+  }
+  Py_DECREF(it);
+  return PyErr_Occurred() ? -1 : 0;
 }
 
 /* Resolve the requested set: outputs (None, a name or an iterable of names) and the keys of
  * out. With neither, the defaults. */
-static int requested_mask(const bbpy_engine *eng, unsigned allowed, unsigned defaults,
-                          PyObject *outputs, PyObject *out, unsigned *mask) {
+static int requested_mask(const bbpy_engine *eng, PyObject *outputs, PyObject *out,
+                          unsigned *mask) {
   unsigned m = 0;
   if (out != NULL && out != Py_None) {
     PyObject *key, *value;
@@ -177,49 +212,67 @@ static int requested_mask(const bbpy_engine *eng, unsigned allowed, unsigned def
       return -1;
     }
     while (PyDict_Next(out, &pos, &key, &value)) {
-      int i = PyUnicode_Check(key) ? find_output(eng, key) : -1;
-      if (i < 0 || !(allowed & (1u << i))) {
-        unknown_output(eng, allowed, key, "out");
-        return -1;
-      }
-      m |= 1u << i;
+      const unsigned bit = output_bit(eng, key, "out");
+      if (bit == 0) return -1;
+      m |= bit;
     }
   }
   if (outputs != NULL && outputs != Py_None) {
-    PyObject *it, *name;
-    if (PyUnicode_Check(outputs)) {
-      int i = find_output(eng, outputs);
-      if (i < 0 || !(allowed & (1u << i))) {
-        unknown_output(eng, allowed, outputs, "outputs");
-        return -1;
-      }
-      m |= 1u << i;
-    } else {
-      it = PyObject_GetIter(outputs);
-      if (it == NULL) {
-        PyErr_Format(PyExc_TypeError, "outputs: expected an iterable of output names, got %s",
-                     Py_TYPE(outputs)->tp_name);
-        return -1;
-      }
-      while ((name = PyIter_Next(it)) != NULL) {
-        int i = PyUnicode_Check(name) ? find_output(eng, name) : -1;
-        if (i < 0 || !(allowed & (1u << i))) {
-          unknown_output(eng, allowed, name, "outputs");
-          Py_DECREF(name);
-          Py_DECREF(it);
-          return -1;
-        }
-        m |= 1u << i;
-        Py_DECREF(name);
-      }
-      Py_DECREF(it);
-      if (PyErr_Occurred()) return -1;
-    }
+    if (outputs_mask(eng, outputs, &m) < 0) return -1;
   } else if (m == 0) {
-    m = defaults;
+    m = eng->defaults;
   }
   *mask = m;
   return 0;
+}
+
+/* ---- memory overlap ------------------------------------------------------------------------ */
+
+/* The byte range [*lo, *hi) that a's elements can occupy. */
+static void byte_extent(PyArrayObject *a, char **lo, char **hi) {
+  char *l = PyArray_BYTES(a), *h = PyArray_BYTES(a);
+  int k;
+  if (PyArray_SIZE(a) == 0) {
+    *lo = *hi = l;
+    return;
+  }
+  for (k = 0; k < PyArray_NDIM(a); k++) {
+    const npy_intp span = (PyArray_DIM(a, k) - 1) * PyArray_STRIDE(a, k);
+    if (span < 0)
+      l += span;
+    else
+      h += span;
+  }
+  *lo = l;
+  *hi = h + PyArray_ITEMSIZE(a);
+}
+
+/* numpy.shares_memory, looked up once (the extension, unlike the library, may keep this). */
+static PyObject *shares_memory_fn = NULL;
+
+int bbpy_arrays_overlap(PyArrayObject *a, PyArrayObject *b) {
+  char *alo, *ahi, *blo, *bhi;
+  PyObject *r;
+  int yes;
+  byte_extent(a, &alo, &ahi);
+  byte_extent(b, &blo, &bhi);
+  if (alo == ahi || blo == bhi || ahi <= blo || bhi <= alo) return 0;
+  /* The ranges meet: interleaved views (a[::2] and a[1::2]) may still be disjoint. */
+  if (shares_memory_fn == NULL) {
+    PyObject *np = PyImport_ImportModule("numpy");
+    if (np == NULL) return -1;
+    shares_memory_fn = PyObject_GetAttrString(np, "shares_memory");
+    Py_DECREF(np);
+    if (shares_memory_fn == NULL) return -1;
+  }
+  r = PyObject_CallFunctionObjArgs(shares_memory_fn, (PyObject *)a, (PyObject *)b, NULL);
+  if (r == NULL) {
+    PyErr_Clear(); /* too hard to decide: take it as an overlap */
+    return 1;
+  }
+  yes = PyObject_IsTrue(r);
+  Py_DECREF(r);
+  return yes;
 }
 
 /* ---- the engine ---------------------------------------------------------------------------- */
@@ -260,6 +313,48 @@ static PyObject *components_first(PyArrayObject *arr, int ncomp) {
   return PyArray_Transpose(arr, &perm);
 }
 
+/* Check a caller's out= array: a writeable float64 array of the broadcast shape plus the
+ * component axes. 0 or -1 with the error naming out['name']. */
+static int check_user_output(const bbpy_outspec *spec, int nd, const npy_intp *bshape,
+                             PyObject *user) {
+  const int nc = spec->ncomp == 1 ? 0 : (spec->ncomp == 2 ? 1 : 2);
+  npy_intp want[NPY_MAXDIMS];
+  PyArrayObject *ua;
+  int i, ok = 1;
+  if (!PyArray_Check(user)) {
+    PyErr_Format(PyExc_TypeError, "out['%s']: expected a numpy array, got %s", spec->name,
+                 Py_TYPE(user)->tp_name);
+    return -1;
+  }
+  ua = (PyArrayObject *)user;
+  if (PyArray_TYPE(ua) != NPY_DOUBLE) {
+    PyErr_Format(PyExc_TypeError, "out['%s']: must be a float64 array, got dtype %R", spec->name,
+                 (PyObject *)PyArray_DESCR(ua));
+    return -1;
+  }
+  if (!PyArray_ISWRITEABLE(ua)) {
+    PyErr_Format(PyExc_ValueError, "out['%s']: the array is read-only", spec->name);
+    return -1;
+  }
+  for (i = 0; i < nd; i++) want[i] = bshape[i];
+  for (i = 0; i < nc; i++) want[nd + i] = 2;
+  if (PyArray_NDIM(ua) != nd + nc) ok = 0;
+  for (i = 0; ok && i < nd + nc; i++)
+    if (PyArray_DIM(ua, i) != want[i]) ok = 0;
+  if (!ok) {
+    PyObject *w = PyArray_IntTupleFromIntp(nd + nc, want);
+    PyObject *g = PyArray_IntTupleFromIntp(PyArray_NDIM(ua), PyArray_DIMS(ua));
+    PyErr_Format(PyExc_ValueError, "out['%s']: must have shape %R (the broadcast shape%s), got %R",
+                 spec->name, w, nc ? " plus the component axes" : "", g);
+    Py_XDECREF(w);
+    Py_XDECREF(g);
+    return -1;
+  }
+  return 0;
+}
+
+/* The buffer the kernels write for one output: the caller's memory when it has the layout
+ * they need, else a new component-major array (copied into the caller's afterwards). */
 static int prepare_output(const bbpy_outspec *spec, int nd, const npy_intp *bshape, PyObject *user,
                           out_state *st) {
   npy_intp dims[NPY_MAXDIMS];
@@ -271,48 +366,16 @@ static int prepare_output(const bbpy_outspec *spec, int nd, const npy_intp *bsha
   st->user = NULL;
   st->copy_back = 0;
   if (user != NULL) {
-    PyArrayObject *ua;
-    npy_intp want[NPY_MAXDIMS];
-    int ok = 1;
-    if (!PyArray_Check(user)) {
-      PyErr_Format(PyExc_TypeError, "out['%s']: expected a numpy array, got %s", spec->name,
-                   Py_TYPE(user)->tp_name);
-      return -1;
-    }
-    ua = (PyArrayObject *)user;
-    if (PyArray_TYPE(ua) != NPY_DOUBLE) {
-      PyErr_Format(PyExc_TypeError, "out['%s']: must be a float64 array, got dtype %R", spec->name,
-                   (PyObject *)PyArray_DESCR(ua));
-      return -1;
-    }
-    if (!PyArray_ISWRITEABLE(ua)) {
-      PyErr_Format(PyExc_ValueError, "out['%s']: the array is read-only", spec->name);
-      return -1;
-    }
-    for (i = 0; i < nd; i++) want[i] = bshape[i];
-    for (i = 0; i < nc; i++) want[nd + i] = 2;
-    if (PyArray_NDIM(ua) != nd + nc) ok = 0;
-    for (i = 0; ok && i < nd + nc; i++)
-      if (PyArray_DIM(ua, i) != want[i]) ok = 0;
-    if (!ok) {
-      PyObject *w = PyArray_IntTupleFromIntp(nd + nc, want);
-      PyObject *g = PyArray_IntTupleFromIntp(PyArray_NDIM(ua), PyArray_DIMS(ua));
-      PyErr_Format(PyExc_ValueError, "out['%s']: must have shape %R (the broadcast shape%s), got %R",
-                   spec->name, w, nc ? " plus the component axes" : "", g);
-      Py_XDECREF(w);
-      Py_XDECREF(g);
-      return -1;
-    }
+    PyObject *view;
+    if (check_user_output(spec, nd, bshape, user) < 0) return -1;
     st->user = user;
-    {
-      PyObject *view = components_first(ua, spec->ncomp);
-      if (view == NULL) return -1;
-      if (PyArray_IS_C_CONTIGUOUS((PyArrayObject *)view) && PyArray_ISALIGNED((PyArrayObject *)view)) {
-        st->buf = (PyArrayObject *)view; /* write straight into the caller's memory */
-        return 0;
-      }
-      Py_DECREF(view);
+    view = components_first((PyArrayObject *)user, spec->ncomp);
+    if (view == NULL) return -1;
+    if (PyArray_IS_C_CONTIGUOUS((PyArrayObject *)view) && PyArray_ISALIGNED((PyArrayObject *)view)) {
+      st->buf = (PyArrayObject *)view; /* write straight into the caller's memory */
+      return 0;
     }
+    Py_DECREF(view);
     st->copy_back = 1;
   }
   st->buf = (PyArrayObject *)PyArray_EMPTY(nd + nc, dims, NPY_DOUBLE, 0);
@@ -327,6 +390,7 @@ static int prepare_output(const bbpy_outspec *spec, int nd, const npy_intp *bsha
 #define BBPY_MAXTHREAD 8
 #define BBPY_CHUNK_MIN 65536 /* elements per thread below which threads do not pay */
 
+/* One kernel call: a flat run of n points or a grid of n rows by nb columns. */
 typedef struct chunk {
   const bbpy_engine *eng;
   const void *params;
@@ -404,218 +468,306 @@ static void run_split(const chunk *whole, int nt, ptrdiff_t out_step) {
   }
 }
 
-PyObject *bbpy_engine_run(const bbpy_engine *eng, const void *params, PyObject *const *inputs,
-                          unsigned allowed, unsigned defaults, PyObject *outputs, PyObject *out,
-                          int threads) {
-  PyArrayObject *arr[BBPY_MAXIN] = {NULL, NULL, NULL, NULL};
-  const double *data[BBPY_MAXIN];
+/* Everything one evaluate() call holds: its inputs, their broadcast shape, its outputs. */
+typedef struct call {
+  const bbpy_engine *eng;
+  const void *params;
+  unsigned mask;                           /* requested outputs */
+  PyArrayObject *arr[BBPY_MAXIN];          /* converted inputs (owned), NULL for scalars */
+  double scal[BBPY_MAXIN];                 /* scalar inputs (and 0.0 for absent ones) */
+  const double *data[BBPY_MAXIN];          /* each input's first element */
   npy_intp idims[BBPY_MAXIN][NPY_MAXDIMS]; /* input dims left-padded to nd */
+  int nd;
   npy_intp bshape[NPY_MAXDIMS];
-  out_state st[BBPY_MAXSLOT];
-  double *slotbase[BBPY_MAXSLOT];
-  double scal[BBPY_MAXIN];
-  PyObject *result = NULL, *shape = NULL;
-  unsigned mask = 0;
-  npy_intp N = 1;
-  int nd = 0, i, k;
+  npy_intp N; /* elements of the broadcast shape */
+  out_state st[BBPY_MAXOUT];
+  double *slot[BBPY_MAXSLOT];
+} call;
 
-  for (i = 0; i < eng->nout; i++) st[i].buf = NULL;
-  if (requested_mask(eng, allowed, defaults, outputs, out, &mask) < 0) return NULL;
+static int requested(const call *c, int i) { return (c->mask & (1u << i)) != 0; }
 
-  /* Inputs and their broadcast shape. Python floats stay scalars (no array object). */
+/* Convert the inputs; Python floats stay scalars (no array object). */
+static int convert_inputs(call *c, PyObject *const *inputs) {
+  const bbpy_engine *eng = c->eng;
+  int i;
   for (i = 0; i < eng->nin; i++) {
-    scal[i] = 0.0;
+    c->scal[i] = 0.0;
     if (inputs[i] == NULL) continue;
     if (PyFloat_CheckExact(inputs[i])) {
-      scal[i] = PyFloat_AS_DOUBLE(inputs[i]);
-      if (!isfinite(scal[i])) {
+      c->scal[i] = PyFloat_AS_DOUBLE(inputs[i]);
+      if (!isfinite(c->scal[i])) {
         PyErr_Format(PyExc_ValueError, "%s: must be finite, got %R", eng->in_names[i], inputs[i]);
-        goto fail;
+        return -1;
       }
       continue;
     }
-    arr[i] = bbpy_as_double_array(inputs[i], eng->in_names[i]);
-    if (arr[i] == NULL || bbpy_check_finite(arr[i], eng->in_names[i]) < 0) goto fail;
-    if (PyArray_NDIM(arr[i]) > nd) nd = PyArray_NDIM(arr[i]);
+    c->arr[i] = bbpy_as_double_array(inputs[i], eng->in_names[i]);
+    if (c->arr[i] == NULL || bbpy_check_finite(c->arr[i], eng->in_names[i]) < 0) return -1;
+    if (PyArray_NDIM(c->arr[i]) > c->nd) c->nd = PyArray_NDIM(c->arr[i]);
   }
-  if (nd + 2 > NPY_MAXDIMS) {
+  if (c->nd + 2 > NPY_MAXDIMS) {
     PyErr_Format(PyExc_ValueError, "inputs: at most %d dimensions are supported", NPY_MAXDIMS - 2);
-    goto fail;
+    return -1;
   }
-  for (k = 0; k < nd; k++) bshape[k] = 1;
-  for (i = 0; i < eng->nin; i++) {
-    const int ndi = arr[i] ? PyArray_NDIM(arr[i]) : 0;
-    data[i] = arr[i] ? (const double *)PyArray_DATA(arr[i]) : &scal[i];
+  return 0;
+}
+
+static void broadcast_error(const call *c) {
+  PyObject *shapes = PyList_New(0);
+  int j;
+  for (j = 0; j < c->eng->nin && shapes; j++) {
+    PyObject *s = c->arr[j] ? PyObject_GetAttrString((PyObject *)c->arr[j], "shape")
+                            : PyTuple_New(0);
+    PyList_Append(shapes, s);
+    Py_XDECREF(s);
+  }
+  PyErr_Format(PyExc_ValueError, "inputs: shapes %R cannot be broadcast together (%s, ...)",
+               shapes, c->eng->in_names[0]);
+  Py_XDECREF(shapes);
+}
+
+/* The broadcast shape of the inputs, numpy's rules. */
+static int broadcast(call *c) {
+  const int nd = c->nd;
+  int i, k;
+  for (k = 0; k < nd; k++) c->bshape[k] = 1;
+  for (i = 0; i < c->eng->nin; i++) {
+    const int ndi = c->arr[i] ? PyArray_NDIM(c->arr[i]) : 0;
     for (k = 0; k < nd; k++) {
-      const npy_intp d = k < nd - ndi ? 1 : PyArray_DIM(arr[i], k - (nd - ndi));
-      idims[i][k] = d;
-      if (d == bshape[k] || d == 1) continue;
-      if (bshape[k] == 1) {
-        bshape[k] = d;
-        continue;
+      const npy_intp d = k < nd - ndi ? 1 : PyArray_DIM(c->arr[i], k - (nd - ndi));
+      c->idims[i][k] = d;
+      if (d == c->bshape[k] || d == 1) continue;
+      if (c->bshape[k] != 1) {
+        broadcast_error(c);
+        return -1;
       }
-      {
-        int j;
-        PyObject *shapes = PyList_New(0);
-        for (j = 0; j < eng->nin && shapes; j++) {
-          PyObject *s = arr[j] ? PyObject_GetAttrString((PyObject *)arr[j], "shape")
-                               : PyTuple_New(0);
-          PyList_Append(shapes, s);
-          Py_XDECREF(s);
-        }
-        PyErr_Format(PyExc_ValueError,
-                     "inputs: shapes %R cannot be broadcast together (%s, ...)", shapes,
-                     eng->in_names[0]);
-        Py_XDECREF(shapes);
-        goto fail;
-      }
+      c->bshape[k] = d;
     }
   }
-  for (k = 0; k < nd; k++) N *= bshape[k];
+  c->N = 1;
+  for (k = 0; k < nd; k++) c->N *= c->bshape[k];
+  return 0;
+}
 
-  /* Outputs. */
-  for (i = 0; i < BBPY_MAXSLOT; i++) slotbase[i] = NULL;
+/* The caller's out= array of output i, or NULL. */
+static PyObject *user_output(const call *c, PyObject *out, int i) {
+  return out != NULL && out != Py_None ? PyDict_GetItemString(out, c->eng->outs[i].name) : NULL;
+}
+
+/* Outputs that share memory would overwrite each other: refuse them, naming both. An input
+ * that shares memory with an output is copied first, so the kernels read it unchanged. */
+static int check_overlaps(call *c, PyObject *out) {
+  const bbpy_engine *eng = c->eng;
+  int i, j, r;
+  if (out == NULL || out == Py_None) return 0;
+  for (i = 0; i < eng->nout; i++) {
+    PyObject *ui = requested(c, i) ? user_output(c, out, i) : NULL;
+    if (ui == NULL) continue;
+    for (j = i + 1; j < eng->nout; j++) {
+      PyObject *uj = requested(c, j) ? user_output(c, out, j) : NULL;
+      if (uj == NULL) continue;
+      if ((r = bbpy_arrays_overlap((PyArrayObject *)ui, (PyArrayObject *)uj)) < 0) return -1;
+      if (r) {
+        PyErr_Format(PyExc_ValueError, "out['%s'] and out['%s']: the arrays share memory, so "
+                     "one output would overwrite the other; give each output its own array",
+                     eng->outs[i].name, eng->outs[j].name);
+        return -1;
+      }
+    }
+    for (j = 0; j < eng->nin; j++) {
+      PyArrayObject *copy;
+      if (c->arr[j] == NULL) continue;
+      if ((r = bbpy_arrays_overlap(c->arr[j], (PyArrayObject *)ui)) < 0) return -1;
+      if (!r) continue;
+      copy = (PyArrayObject *)PyArray_NewCopy(c->arr[j], NPY_CORDER);
+      if (copy == NULL) return -1;
+      Py_DECREF(c->arr[j]);
+      c->arr[j] = copy;
+    }
+  }
+  return 0;
+}
+
+/* The output buffers, and the kernel slot each component writes. A slot claimed by an earlier
+ * output is left to that one (copied after the loops). */
+static int prepare_outputs(call *c, PyObject *out) {
+  const bbpy_engine *eng = c->eng;
+  int i, k;
+  for (i = 0; i < BBPY_MAXSLOT; i++) c->slot[i] = NULL;
   for (i = 0; i < eng->nout; i++) {
     const bbpy_outspec *sp = &eng->outs[i];
-    PyObject *user = NULL;
-    int c;
-    if (!(mask & (1u << i))) continue;
-    if (out != NULL && out != Py_None) user = PyDict_GetItemString(out, sp->name);
-    if (prepare_output(sp, nd, bshape, user, &st[i]) < 0) goto fail;
-    for (c = 0; c < sp->ncomp; c++)
-      if (sp->slot[c] >= 0) slotbase[sp->slot[c]] = (double *)PyArray_DATA(st[i].buf) + c * N;
+    if (!requested(c, i)) continue;
+    if (prepare_output(sp, c->nd, c->bshape, user_output(c, out, i), &c->st[i]) < 0) return -1;
+    for (k = 0; k < sp->ncomp; k++)
+      if (sp->slot[k] >= 0 && c->slot[sp->slot[k]] == NULL)
+        c->slot[sp->slot[k]] = (double *)PyArray_DATA(c->st[i].buf) + k * c->N;
   }
+  for (i = 0; i < eng->nin; i++)
+    c->data[i] = c->arr[i] ? (const double *)PyArray_DATA(c->arr[i]) : &c->scal[i];
+  return 0;
+}
 
-  /* Loops, without the GIL. */
-  if (N > 0) {
-    int grid = 0;
-    npy_intp full = 1;
-    chunk whole;
-    memset(&whole, 0, sizeof whole);
-    whole.eng = eng;
-    whole.params = params;
-    for (i = 0; i < BBPY_MAXSLOT; i++) whole.slot[i] = slotbase[i];
-    Py_BEGIN_ALLOW_THREADS;
-    if (eng->eval_grid != NULL && eng->nin == 2 && nd == 2 && bshape[0] > 1 && bshape[1] > 1) {
-      const int nt = thread_count(threads, N);
-      whole.in[0] = data[0];
-      whole.in[1] = data[1];
-      if (idims[0][1] == 1 && idims[1][0] == 1) {
-        whole.grid = 1;
-        whole.n = (size_t)bshape[0];
-        whole.nb = (size_t)bshape[1];
-        whole.rs = bshape[1];
-        whole.cs = 1;
-        run_split(&whole, nt, whole.rs);
-        grid = 1;
-      } else if (idims[0][0] == 1 && idims[1][1] == 1) {
-        whole.grid = 1;
-        whole.n = (size_t)bshape[1];
-        whole.nb = (size_t)bshape[0];
-        whole.rs = 1;
-        whole.cs = bshape[1];
-        run_split(&whole, nt, whole.rs);
-        grid = 1;
-      }
-    }
-    if (!grid) {
-      ptrdiff_t flat[BBPY_MAXIN];
-      for (i = 0; i < eng->nin; i++) {
-        npy_intp sz = 1;
-        for (k = 0; k < nd; k++) sz *= idims[i][k];
-        if (sz == N)
-          flat[i] = 1;
-        else if (sz == 1)
-          flat[i] = 0;
-        else
-          full = 0;
-      }
-      if (full) {
-        whole.n = (size_t)N;
-        for (i = 0; i < eng->nin; i++) {
-          whole.in[i] = data[i];
-          whole.st[i] = flat[i];
-        }
-        run_split(&whole, thread_count(threads, N), 1);
-      } else {
-        /* General broadcasting: one kernel call per row along the last axis. */
-        ptrdiff_t stride[BBPY_MAXIN][NPY_MAXDIMS];
-        npy_intp idx[NPY_MAXDIMS];
-        const npy_intp inner = bshape[nd - 1], rows = N / inner;
-        npy_intp r;
-        for (i = 0; i < eng->nin; i++) {
-          ptrdiff_t s = 1;
-          for (k = nd - 1; k >= 0; k--) {
-            stride[i][k] = idims[i][k] == 1 ? 0 : s;
-            s *= (ptrdiff_t)idims[i][k];
-          }
-        }
-        for (k = 0; k < nd; k++) idx[k] = 0;
-        for (r = 0; r < rows; r++) {
-          const double *in[BBPY_MAXIN];
-          ptrdiff_t ist[BBPY_MAXIN];
-          double *slot[BBPY_MAXSLOT];
-          for (i = 0; i < eng->nin; i++) {
-            ptrdiff_t off = 0;
-            for (k = 0; k < nd - 1; k++) off += (ptrdiff_t)idx[k] * stride[i][k];
-            in[i] = data[i] + off;
-            ist[i] = stride[i][nd - 1];
-          }
-          for (i = 0; i < eng->nslot; i++) slot[i] = slotbase[i] ? slotbase[i] + r * inner : NULL;
-          eng->eval_n(params, (size_t)inner, in, ist, slot);
-          for (k = nd - 2; k >= 0; k--) {
-            if (++idx[k] < bshape[k]) break;
-            idx[k] = 0;
-          }
-        }
-      }
-    }
-    Py_END_ALLOW_THREADS;
+/* An outer product of two 1-D axes on the grid kernel; 0 if the inputs are not one. */
+static int run_grid(const call *c, chunk *whole, int threads) {
+  if (c->eng->eval_grid == NULL || c->eng->nin != 2 || c->nd != 2 || c->bshape[0] <= 1 ||
+      c->bshape[1] <= 1)
+    return 0;
+  whole->in[0] = c->data[0];
+  whole->in[1] = c->data[1];
+  whole->grid = 1;
+  if (c->idims[0][1] == 1 && c->idims[1][0] == 1) { /* a down the rows, b along them */
+    whole->n = (size_t)c->bshape[0];
+    whole->nb = (size_t)c->bshape[1];
+    whole->rs = c->bshape[1];
+    whole->cs = 1;
+  } else if (c->idims[0][0] == 1 && c->idims[1][1] == 1) { /* the transposed layout */
+    whole->n = (size_t)c->bshape[1];
+    whole->nb = (size_t)c->bshape[0];
+    whole->rs = 1;
+    whole->cs = c->bshape[1];
+  } else {
+    whole->grid = 0;
+    return 0;
   }
+  run_split(whole, thread_count(threads, c->N), whole->rs);
+  return 1;
+}
 
-  /* Copied components (the symmetric half of a 2x2), then copies into callers' arrays. */
+/* Every input full-size or a scalar: one flat call; 0 if some input is neither. */
+static int run_flat(const call *c, chunk *whole, int threads) {
+  int i, k;
+  whole->n = (size_t)c->N;
+  for (i = 0; i < c->eng->nin; i++) {
+    npy_intp sz = 1;
+    for (k = 0; k < c->nd; k++) sz *= c->idims[i][k];
+    if (sz != c->N && sz != 1) return 0;
+    whole->in[i] = c->data[i];
+    whole->st[i] = sz == c->N ? 1 : 0;
+  }
+  run_split(whole, thread_count(threads, c->N), 1);
+  return 1;
+}
+
+/* General broadcasting: one kernel call per row along the last axis. */
+static void run_rows(const call *c) {
+  const bbpy_engine *eng = c->eng;
+  const int nd = c->nd;
+  ptrdiff_t stride[BBPY_MAXIN][NPY_MAXDIMS];
+  npy_intp idx[NPY_MAXDIMS];
+  const npy_intp inner = c->bshape[nd - 1], rows = c->N / inner;
+  npy_intp r;
+  int i, k;
+  for (i = 0; i < eng->nin; i++) {
+    ptrdiff_t s = 1;
+    for (k = nd - 1; k >= 0; k--) {
+      stride[i][k] = c->idims[i][k] == 1 ? 0 : s;
+      s *= (ptrdiff_t)c->idims[i][k];
+    }
+  }
+  for (k = 0; k < nd; k++) idx[k] = 0;
+  for (r = 0; r < rows; r++) {
+    const double *in[BBPY_MAXIN];
+    ptrdiff_t ist[BBPY_MAXIN];
+    double *slot[BBPY_MAXSLOT];
+    for (i = 0; i < eng->nin; i++) {
+      ptrdiff_t off = 0;
+      for (k = 0; k < nd - 1; k++) off += (ptrdiff_t)idx[k] * stride[i][k];
+      in[i] = c->data[i] + off;
+      ist[i] = stride[i][nd - 1];
+    }
+    for (i = 0; i < eng->nslot; i++) slot[i] = c->slot[i] ? c->slot[i] + r * inner : NULL;
+    eng->eval_n(c->params, (size_t)inner, in, ist, slot);
+    for (k = nd - 2; k >= 0; k--) {
+      if (++idx[k] < c->bshape[k]) break;
+      idx[k] = 0;
+    }
+  }
+}
+
+/* The kernels over the whole broadcast, without the GIL. */
+static void run_kernels(const call *c, int threads) {
+  chunk whole;
+  int i;
+  if (c->N == 0) return;
+  memset(&whole, 0, sizeof whole);
+  whole.eng = c->eng;
+  whole.params = c->params;
+  for (i = 0; i < BBPY_MAXSLOT; i++) whole.slot[i] = c->slot[i];
+  Py_BEGIN_ALLOW_THREADS;
+  if (!run_grid(c, &whole, threads) && !run_flat(c, &whole, threads)) run_rows(c);
+  Py_END_ALLOW_THREADS;
+}
+
+/* Components copied after the loops (the symmetric half of a 2x2, a slot written under
+ * another name), then the temporaries copied into the callers' arrays. */
+static int finish_outputs(call *c) {
+  const bbpy_engine *eng = c->eng;
+  const size_t bytes = (size_t)c->N * sizeof(double);
+  int i, k;
   for (i = 0; i < eng->nout; i++) {
     const bbpy_outspec *sp = &eng->outs[i];
-    int c;
-    if (!(mask & (1u << i))) continue;
-    for (c = 0; c < sp->ncomp; c++)
-      if (sp->slot[c] <= -2) {
-        double *base = (double *)PyArray_DATA(st[i].buf);
-        memcpy(base + c * N, base + (-2 - sp->slot[c]) * N, (size_t)N * sizeof(double));
-      }
-    if (st[i].copy_back) {
-      PyObject *view = components_last(st[i].buf, sp->ncomp);
-      if (view == NULL || PyArray_CopyInto((PyArrayObject *)st[i].user, (PyArrayObject *)view) < 0) {
+    double *base;
+    if (!requested(c, i)) continue;
+    base = (double *)PyArray_DATA(c->st[i].buf);
+    for (k = 0; k < sp->ncomp; k++) {
+      const int s = sp->slot[k];
+      if (s <= -2)
+        memcpy(base + k * c->N, base + (-2 - s) * c->N, bytes);
+      else if (s >= 0 && c->slot[s] != base + k * c->N && bytes > 0)
+        memcpy(base + k * c->N, c->slot[s], bytes);
+    }
+    if (c->st[i].copy_back) {
+      PyObject *view = components_last(c->st[i].buf, sp->ncomp);
+      if (view == NULL ||
+          PyArray_CopyInto((PyArrayObject *)c->st[i].user, (PyArrayObject *)view) < 0) {
         Py_XDECREF(view);
-        goto fail;
+        return -1;
       }
       Py_DECREF(view);
     }
   }
+  return 0;
+}
 
-  shape = PyArray_IntTupleFromIntp(nd, bshape);
-  if (shape == NULL) goto fail;
+/* The Evaluation: the callers' own arrays, or views of the buffers with components last. */
+static PyObject *make_result(const call *c) {
+  const bbpy_engine *eng = c->eng;
+  PyObject *shape = PyArray_IntTupleFromIntp(c->nd, c->bshape), *result;
+  int i;
+  if (shape == NULL) return NULL;
   result = bbpy_evaluation_new(shape);
-  if (result == NULL) goto fail;
+  if (result == NULL) return NULL;
   for (i = 0; i < eng->nout; i++) {
-    const bbpy_outspec *sp = &eng->outs[i];
     PyObject *value;
-    if (!(mask & (1u << i))) continue;
-    if (st[i].user) {
-      value = st[i].user;
+    if (!requested(c, i)) continue;
+    if (c->st[i].user) {
+      value = c->st[i].user;
       Py_INCREF(value);
     } else {
-      value = components_last(st[i].buf, sp->ncomp);
+      value = components_last(c->st[i].buf, eng->outs[i].ncomp);
     }
-    if (bbpy_evaluation_set_key(result, eng->keys[i], value) < 0) goto fail;
+    if (bbpy_evaluation_set_key(result, eng->keys[i], value) < 0) {
+      Py_DECREF(result);
+      return NULL;
+    }
   }
-  for (i = 0; i < eng->nout; i++) Py_XDECREF(st[i].buf);
-  for (i = 0; i < eng->nin; i++) Py_XDECREF(arr[i]);
   return result;
+}
 
-fail:
-  for (i = 0; i < eng->nout; i++) Py_XDECREF(st[i].buf);
-  for (i = 0; i < eng->nin; i++) Py_XDECREF(arr[i]);
-  Py_XDECREF(result);
-  return NULL;
+PyObject *bbpy_engine_run(const bbpy_engine *eng, const void *params, PyObject *const *inputs,
+                          PyObject *outputs, PyObject *out, int threads) {
+  PyObject *result = NULL;
+  call c;
+  int i;
+  memset(&c, 0, sizeof c);
+  c.eng = eng;
+  c.params = params;
+  if (requested_mask(eng, outputs, out, &c.mask) == 0 && convert_inputs(&c, inputs) == 0 &&
+      broadcast(&c) == 0 && check_overlaps(&c, out) == 0 && prepare_outputs(&c, out) == 0) {
+    run_kernels(&c, threads);
+    if (finish_outputs(&c) == 0) result = make_result(&c);
+  }
+  for (i = 0; i < eng->nout; i++) Py_XDECREF(c.st[i].buf);
+  for (i = 0; i < eng->nin; i++) Py_XDECREF(c.arr[i]);
+  return result;
 }

@@ -7,8 +7,44 @@
 
 #define ERRLEN 256
 
-static const int mono_of[BB_NSTRUCT] = {0, 1, 1, 1, 1, 0, 0, 0};
-static const int biart_of[BB_NSTRUCT] = {0, 0, 0, 0, 0, 1, 1, 1};
+/* The public class of each structure kind, and its core type. */
+static const char *kind_class(int kind) {
+  switch (kind) {
+  case BB_KIND_BSEA: return "BSEA";
+  case BB_KIND_USEA: return "USEA";
+  case BB_KIND_PASSIVE: return "Passive";
+  default: return "Biarticular";
+  }
+}
+
+static PyTypeObject *kind_type(int kind) {
+  return kind == BB_KIND_BSEA ? &BBBsea_Type : kind == BB_KIND_BIART ? &BBBiart_Type : &BBMono_Type;
+}
+
+/* Copy structure object o into member s of leg (o of the right type, checked). */
+static int put_structure(bb_leg *leg, int s, PyObject *o) {
+  const char *name = bb_structure_name(s);
+  const int kind = bb_structure_kind(s);
+  if (!PyObject_TypeCheck(o, kind_type(kind))) {
+    PyErr_Format(PyExc_TypeError, "%s: expected a %s or None, got %s", name, kind_class(kind),
+                 Py_TYPE(o)->tp_name);
+    return -1;
+  }
+  if (bbpy_struct_ready(o, name) < 0) return -1;
+  if (kind == BB_KIND_USEA && ((BBMonoObject *)o)->passive) {
+    PyErr_Format(PyExc_TypeError, "%s: expected a USEA (motor-driven tendon), got a Passive",
+                 name);
+    return -1;
+  }
+  if (kind == BB_KIND_BSEA)
+    *bb_leg_bsea(leg, s) = ((BBBseaObject *)o)->s;
+  else if (kind == BB_KIND_BIART)
+    *bb_leg_biart(leg, s) = ((BBBiartObject *)o)->b;
+  else
+    *bb_leg_mono(leg, s) = ((BBMonoObject *)o)->m;
+  leg->enabled |= BB_MASK(s);
+  return 0;
+}
 
 int bbpy_leg_from_tuple(PyObject *structs, bb_leg *leg) {
   char msg[ERRLEN];
@@ -21,39 +57,70 @@ int bbpy_leg_from_tuple(PyObject *structs, bb_leg *leg) {
   memset(leg, 0, sizeof(*leg));
   for (s = 0; s < BB_NSTRUCT; s++) {
     PyObject *o = PyTuple_GET_ITEM(structs, s);
-    const char *name = bb_structure_name(s);
-    if (o == Py_None) continue;
-    if (s == BB_GLIL) {
-      if (!PyObject_TypeCheck(o, &BBBsea_Type)) goto wrong;
-      leg->glil = ((BBBseaObject *)o)->s;
-    } else if (mono_of[s]) {
-      bb_mono *dst = s == BB_VAS ? &leg->vas : s == BB_SOL ? &leg->sol : s == BB_PL ? &leg->pl : &leg->ta;
-      if (!PyObject_TypeCheck(o, &BBMono_Type)) goto wrong;
-      if ((s == BB_VAS || s == BB_SOL) && ((BBMonoObject *)o)->passive) {
-        PyErr_Format(PyExc_TypeError, "%s: expected a USEA (motor-driven tendon), got a Passive",
-                     name);
-        return -1;
-      }
-      *dst = ((BBMonoObject *)o)->m;
-    } else if (biart_of[s]) {
-      bb_biart *dst = s == BB_GAS ? &leg->gas : s == BB_RF ? &leg->rf : &leg->bf;
-      if (!PyObject_TypeCheck(o, &BBBiart_Type)) goto wrong;
-      *dst = ((BBBiartObject *)o)->b;
-    }
-    leg->enabled |= BB_MASK(s);
-    continue;
-  wrong:
-    PyErr_Format(PyExc_TypeError, "%s: expected a %s or None, got %s", name,
-                 s == BB_GLIL ? "BSEA" : (s == BB_VAS || s == BB_SOL) ? "USEA"
-                                         : mono_of[s] ? "Passive" : "Biarticular",
-                 Py_TYPE(o)->tp_name);
-    return -1;
+    if (o != Py_None && put_structure(leg, s, o) < 0) return -1;
   }
   if ((rc = bb_leg_setup(leg, msg, sizeof msg)) != BB_OK) {
     bbpy_raise(rc, "Leg.", msg);
     return -1;
   }
   return 0;
+}
+
+/* structure_table() -> ((name, kind, joints, motor, description), ...) in bbtStructure order:
+ * the C table the Python classes are built from (kind "bsea", "usea", "passive" or
+ * "biarticular"; joints a tuple of joint indices, proximal first; motor a joint index or
+ * None). */
+PyObject *bbpy_structure_table(PyObject *self, PyObject *noargs) {
+  static const char *const kinds[] = {"bsea", "usea", "passive", "biarticular"};
+  PyObject *t = PyTuple_New(BB_NSTRUCT);
+  int s;
+  (void)self;
+  (void)noargs;
+  if (t == NULL) return NULL;
+  for (s = 0; s < BB_NSTRUCT; s++) {
+    int j1, j2;
+    const int motor = bb_structure_motor(s);
+    PyObject *row, *joints, *m;
+    bb_structure_joints(s, &j1, &j2);
+    joints = j2 >= 0 ? Py_BuildValue("(ii)", j1, j2) : Py_BuildValue("(i)", j1);
+    m = motor >= 0 ? PyLong_FromLong(motor) : (Py_INCREF(Py_None), Py_None);
+    row = joints && m ? Py_BuildValue("(ssOOs)", bb_structure_name(s), kinds[bb_structure_kind(s)],
+                                      joints, m, bb_structure_description(s))
+                      : NULL;
+    Py_XDECREF(joints);
+    Py_XDECREF(m);
+    if (row == NULL) {
+      Py_DECREF(t);
+      return NULL;
+    }
+    PyTuple_SET_ITEM(t, s, row);
+  }
+  return t;
+}
+
+/* output_table(kind) -> ((name, ncomp, default), ...): the outputs evaluate() offers for a
+ * structure kind, in the extension's order. */
+PyObject *bbpy_output_table(PyObject *self, PyObject *arg) {
+  const char *kind = PyUnicode_Check(arg) ? PyUnicode_AsUTF8(arg) : NULL;
+  const bbpy_engine *eng = kind ? bbpy_struct_engine(kind) : NULL;
+  PyObject *l;
+  int i;
+  (void)self;
+  if (eng == NULL) {
+    PyErr_Format(PyExc_ValueError, "kind: expected 'bsea', 'usea', 'passive' or 'biarticular', "
+                 "got %R", arg);
+    return NULL;
+  }
+  l = PyList_New(0);
+  for (i = 0; l && i < eng->nout; i++) {
+    if (!(eng->allowed & (1u << i))) continue;
+    if (bbpy_append(l, Py_BuildValue("(siO)", eng->outs[i].name, eng->outs[i].ncomp,
+                                     (eng->defaults & (1u << i)) ? Py_True : Py_False)) < 0) {
+      Py_DECREF(l);
+      return NULL;
+    }
+  }
+  return l;
 }
 
 /* leg_eval(structures, q, theta, qdot, thetadot): inputs already broadcast to one shape
@@ -205,9 +272,9 @@ static PyObject *preset_to_dict(const bb_preset *p) {
   for (s = 0; s < BB_NSTRUCT; s++) {
     const char *n = bb_structure_name(s);
     if (bbpy_set_item(k, n, PyFloat_FromDouble(p->k[s])) < 0) goto fail;
-    if (s == BB_GLIL) continue;
+    if (bb_structure_kind(s) == BB_KIND_BSEA) continue;
     if (bbpy_set_item(aa, n, PyFloat_FromDouble(p->attach_angle[s])) < 0) goto fail;
-    if (mono_of[s]) {
+    if (bb_structure_kind(s) != BB_KIND_BIART) {
       if (bbpy_set_item(fixed, n, pair(p->fixed[s][0], p->fixed[s][1])) < 0 ||
           bbpy_set_item(ap, n, PyLong_FromLong(p->ap[s][0])) < 0 ||
           bbpy_set_item(q0, n, PyFloat_FromDouble(p->q0[s][0])) < 0)
@@ -259,7 +326,7 @@ static int ap_k(bb_preset *p, int s, PyObject *v, const char *w) { return get_re
 static int ap_fixed(bb_preset *p, int s, PyObject *v, const char *w) {
   char full[80];
   PyOS_snprintf(full, sizeof full, "preset[%s]", w);
-  if (!mono_of[s]) {
+  if (bb_structure_kind(s) == BB_KIND_BIART || bb_structure_kind(s) == BB_KIND_BSEA) {
     PyErr_Format(PyExc_ValueError, "%s: fixed points are set for vas, sol, pl and ta; use "
                  "fixed_angle for biarticular tendons", full);
     return -1;
@@ -273,7 +340,7 @@ static int ap_attach_angle(bb_preset *p, int s, PyObject *v, const char *w) {
   return get_real(v, w, &p->attach_angle[s]);
 }
 static int ap_ap(bb_preset *p, int s, PyObject *v, const char *w) {
-  if (biart_of[s]) {
+  if (bb_structure_kind(s) == BB_KIND_BIART) {
     if (!PyArg_ParseTuple(v, "ii", &p->ap[s][0], &p->ap[s][1])) {
       PyErr_Clear();
       PyErr_Format(PyExc_TypeError, "preset[%s]: expected a pair of attachment numbers", w);
@@ -291,7 +358,7 @@ static int ap_ap(bb_preset *p, int s, PyObject *v, const char *w) {
 }
 static int ap_q0(bb_preset *p, int s, PyObject *v, const char *w) {
   char full[80];
-  if (biart_of[s]) {
+  if (bb_structure_kind(s) == BB_KIND_BIART) {
     PyOS_snprintf(full, sizeof full, "preset[%s]", w);
     return bbpy_parse_pair(v, full, p->q0[s]);
   }
@@ -392,12 +459,12 @@ PyObject *bbpy_preset_leg(PyObject *self, PyObject *args, PyObject *kwds) {
     const char *n = bb_structure_name(s);
     PyObject *v;
     if ((leg.enabled & BB_MASK(s)) && bbpy_append(en, PyUnicode_FromString(n)) < 0) goto fail;
-    if (s == BB_GLIL)
-      v = Py_BuildValue("{s:d,s:d}", "k", leg.glil.k, "d", leg.glil.d);
-    else if (mono_of[s])
-      v = mono_params(s == BB_VAS ? &leg.vas : s == BB_SOL ? &leg.sol : s == BB_PL ? &leg.pl : &leg.ta);
+    if (bb_leg_bsea(&leg, s))
+      v = Py_BuildValue("{s:d,s:d}", "k", bb_leg_bsea(&leg, s)->k, "d", bb_leg_bsea(&leg, s)->d);
+    else if (bb_leg_mono(&leg, s))
+      v = mono_params(bb_leg_mono(&leg, s));
     else
-      v = biart_params(s == BB_GAS ? &leg.gas : s == BB_RF ? &leg.rf : &leg.bf);
+      v = biart_params(bb_leg_biart(&leg, s));
     if (bbpy_set_item(d, n, v) < 0) goto fail;
   }
   if (bbpy_set_item(d, "enabled", en) < 0) {
@@ -424,25 +491,31 @@ PyObject *bbpy_preset_structure(PyObject *self, PyObject *args, PyObject *kwds) 
     return NULL;
   s = struct_index(oname);
   if (s < 0) {
-    PyErr_Format(PyExc_ValueError, "name: unknown structure %R; choose from glil, vas, sol, pl, "
-                 "ta, gas, rf, bf", oname);
+    char list[128] = "";
+    size_t used = 0;
+    for (s = 0; s < BB_NSTRUCT; s++)
+      used += (size_t)PyOS_snprintf(list + used, sizeof list - used, "%s%s", s ? ", " : "",
+                                    bb_structure_name(s));
+    PyErr_Format(PyExc_ValueError, "name: unknown structure %R; choose from %s", oname, list);
     return NULL;
   }
   if (bbpy_preset_from_dict(pd, &p) < 0) return NULL;
   /* The overrides go into p itself: bb_preset_mono and bb_preset_biart take k, ap and q0 as
    * arguments and do not read those fields of p. */
   if (ok != Py_None && get_real(ok, "k", &p.k[s]) < 0) return NULL;
-  if (s == BB_GLIL) {
+  if (bb_structure_kind(s) == BB_KIND_BSEA) {
     bb_bsea b = {p.k[s], p.glil_d};
+    char prefix[24];
+    PyOS_snprintf(prefix, sizeof prefix, "%s.", bb_structure_name(s));
     if ((rc = bb_bsea_setup(&b, msg, sizeof msg)) != BB_OK) {
-      bbpy_raise(rc, "glil.", msg);
+      bbpy_raise(rc, prefix, msg);
       return NULL;
     }
     return Py_BuildValue("{s:d,s:d}", "k", b.k, "d", b.d);
   }
   if (oap != Py_None && ap_ap(&p, s, oap, "'ap'") < 0) return NULL;
   if (oq0 != Py_None && ap_q0(&p, s, oq0, "'q0'") < 0) return NULL;
-  if (mono_of[s]) {
+  if (bb_structure_kind(s) != BB_KIND_BIART) {
     bb_mono m;
     rc = bb_preset_mono(&p, s, p.ap[s][0], p.k[s], p.q0[s][0], &m, msg, sizeof msg);
     if (rc != BB_OK) {

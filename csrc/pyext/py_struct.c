@@ -33,100 +33,177 @@ static void setup_failed(PyObject *self, int rc, const char *msg) {
   bbpy_raise(rc, prefix, msg);
 }
 
+/* ---- objects never set up ------------------------------------------------------------------ */
+
+/* The public class a core type stands for, for messages. */
+static const char *public_name(PyObject *self) {
+  const char *n = Py_TYPE(self)->tp_name, *dot = strrchr(n, '.');
+  return dot ? dot + 1 : n;
+}
+
+/* -1 with ValueError unless the object passed set-up (BB_ERR_INVALID: used before set-up). */
+static int not_ready(PyObject *self, int ready) {
+  char msg[200];
+  if (ready) return 0;
+  PyOS_snprintf(msg, sizeof msg, "this %s was never set up: its __init__ did not run (an "
+                "object made by __new__ alone, a subclass that skips super().__init__, or a "
+                "pickle that bypasses the constructor); build it with %s(...)",
+                public_name(self), public_name(self));
+  bbpy_raise(BB_ERR_INVALID, "", msg);
+  return -1;
+}
+
+int bbpy_struct_ready(PyObject *obj, const char *name) {
+  int ready = 1;
+  char prefix[64];
+  if (PyObject_TypeCheck(obj, &BBMono_Type)) ready = ((BBMonoObject *)obj)->ready;
+  if (PyObject_TypeCheck(obj, &BBBiart_Type)) ready = ((BBBiartObject *)obj)->ready;
+  if (PyObject_TypeCheck(obj, &BBBsea_Type)) ready = ((BBBseaObject *)obj)->ready;
+  if (ready) return 0;
+  PyOS_snprintf(prefix, sizeof prefix, "Leg.%s: ", name);
+  not_ready(obj, 0);
+  {
+    PyObject *type, *value, *tb;
+    PyErr_Fetch(&type, &value, &tb);
+    PyErr_Format(PyExc_ValueError, "%s%S", prefix, value ? value : Py_None);
+    Py_XDECREF(type);
+    Py_XDECREF(value);
+    Py_XDECREF(tb);
+  }
+  return -1;
+}
+
 /* ---- engine adapters ----------------------------------------------------------------------- */
+
+/* Kernel slots: the members of bb_*_arrays (tendon.h), in struct order, so slot MS_x is the
+ * member x. The adapters fill the structs by member name from the slots. */
+#define SLOT_(name, comment) MS_##name,
+enum { BB_MONO_ARRAYS(SLOT_) MONO_NSLOT };
+#undef SLOT_
+#define SLOT_(name, comment) BS_##name,
+enum { BB_BIART_ARRAYS(SLOT_) BIART_NSLOT };
+#undef SLOT_
+#define SLOT_(name, comment) ES_##name,
+enum { BB_BSEA_ARRAYS(SLOT_) BSEA_NSLOT };
+#undef SLOT_
+#define MONO_PTR_(name, comment) .name = o[MS_##name],
+#define BIART_PTR_(name, comment) .name = o[BS_##name],
+#define BSEA_PTR_(name, comment) .name = o[ES_##name],
 
 static void mono_eval_n(const void *p, size_t n, const double *const *in, const ptrdiff_t *st,
                         double *const *o) {
-  const bb_mono_arrays a = {o[0], o[1], o[2], o[3], o[4], o[5], o[6],
-                            o[7], o[8], o[9], o[10], o[11], o[12]};
+  const bb_mono_arrays a = {BB_MONO_ARRAYS(MONO_PTR_)};
   bb_mono_eval_n((const bb_mono *)p, n, in[0], st[0], in[1], st[1], &a);
 }
 
 static void mono_eval_grid(const void *p, size_t na, const double *a, ptrdiff_t as, size_t nb,
                            const double *b, ptrdiff_t bs, ptrdiff_t rs, ptrdiff_t cs,
                            double *const *o) {
-  const bb_mono_arrays arr = {o[0], o[1], o[2], o[3], o[4], o[5], o[6],
-                              o[7], o[8], o[9], o[10], o[11], o[12]};
+  const bb_mono_arrays arr = {BB_MONO_ARRAYS(MONO_PTR_)};
   bb_mono_eval_grid((const bb_mono *)p, na, a, as, nb, b, bs, rs, cs, &arr);
 }
 
 static void biart_eval_n(const void *p, size_t n, const double *const *in, const ptrdiff_t *st,
                          double *const *o) {
-  const bb_biart_arrays a = {o[0], o[1], o[2], o[3], o[4], o[5],
-                             o[6], o[7], o[8], o[9], o[10], o[11]};
+  const bb_biart_arrays a = {BB_BIART_ARRAYS(BIART_PTR_)};
   bb_biart_eval_n((const bb_biart *)p, n, in[0], st[0], in[1], st[1], &a);
 }
 
 static void biart_eval_grid(const void *p, size_t na, const double *a, ptrdiff_t as, size_t nb,
                             const double *b, ptrdiff_t bs, ptrdiff_t rs, ptrdiff_t cs,
                             double *const *o) {
-  const bb_biart_arrays arr = {o[0], o[1], o[2], o[3], o[4], o[5],
-                               o[6], o[7], o[8], o[9], o[10], o[11]};
+  const bb_biart_arrays arr = {BB_BIART_ARRAYS(BIART_PTR_)};
   bb_biart_eval_grid((const bb_biart *)p, na, a, as, nb, b, bs, rs, cs, &arr);
 }
 
 static void bsea_eval_n(const void *p, size_t n, const double *const *in, const ptrdiff_t *st,
                         double *const *o) {
-  const bb_bsea_arrays a = {o[0], o[1], o[2], o[3]};
+  const bb_bsea_arrays a = {BB_BSEA_ARRAYS(BSEA_PTR_)};
   bb_bsea_eval_n((const bb_bsea *)p, n, in[0], st[0], in[1], st[1], in[2], st[2], in[3], st[3],
                  &a);
 }
+#undef MONO_PTR_
+#undef BIART_PTR_
+#undef BSEA_PTR_
 
 static const char *const mono_inputs[] = {"q", "theta"};
 static const char *const biart_inputs[] = {"q1", "q2"};
 static const char *const bsea_inputs[] = {"q", "theta", "qdot", "thetadot"};
 
-static const bbpy_outspec mono_outs[] = {
-    {"length", 1, {0}, 1},
-    {"elongation", 1, {1}, 1},
-    {"force", 1, {2}, 1},
-    {"lever", 1, {5}, 1},
-    {"lever_vector", 2, {3, 4}, 0},
-    {"moment_arm", 1, {6}, 1},
-    {"tau_joint", 1, {7}, 1},
-    {"tau_motor", 1, {8}, 1},
-    {"dtau_joint_dq", 1, {9}, 1},
-    {"dtau_joint_dtheta", 1, {10}, 1},
-    {"dtau_motor_dq", 1, {11}, 1},
-    {"dtau_motor_dtheta", 1, {12}, 1},
-};
-#define MONO_ALL 0xFFFu
-#define MONO_DEFAULT (MONO_ALL & ~(1u << 4))
-/* A passive tendon has no motor: no tau_motor and no theta derivatives. */
-#define MONO_PASSIVE (MONO_ALL & ~((1u << 7) | (1u << 9) | (1u << 10) | (1u << 11)))
+/* The outputs of evaluate(), declared once per kind:
+ *   X(name, ncomp, {slots of the components}, default, motor)
+ * default: computed when the call names no outputs; motor: only a u-SEA has it (a passive
+ * tendon has no motor torque and no theta derivatives). A slot already written by an earlier
+ * output of the same call is copied (lever_length, the clear name of the length Python has
+ * always called lever; C's lever is the vector, lever_vector here). */
+#define MONO_OUTPUTS(X)                                                                        \
+  X(length, 1, {MS_length}, 1, 0)                                                              \
+  X(elongation, 1, {MS_elongation}, 1, 0)                                                      \
+  X(force, 1, {MS_force}, 1, 0)                                                                \
+  X(lever, 1, {MS_lever_length}, 1, 0)                                                         \
+  X(lever_vector, 2, {MS_lever_x MS_SEP_ MS_lever_y}, 0, 0)                                    \
+  X(moment_arm, 1, {MS_moment_arm}, 1, 0)                                                      \
+  X(tau_joint, 1, {MS_tau_joint}, 1, 0)                                                        \
+  X(tau_motor, 1, {MS_tau_motor}, 1, 1)                                                        \
+  X(dtau_joint_dq, 1, {MS_dtau_joint_dq}, 1, 0)                                                \
+  X(dtau_joint_dtheta, 1, {MS_dtau_joint_dtheta}, 1, 1)                                        \
+  X(dtau_motor_dq, 1, {MS_dtau_motor_dq}, 1, 1)                                                \
+  X(dtau_motor_dtheta, 1, {MS_dtau_motor_dtheta}, 1, 1)                                        \
+  X(lever_length, 1, {MS_lever_length}, 0, 0)
 
-static const bbpy_outspec biart_outs[] = {
-    {"length", 1, {0}, 1},
-    {"elongation", 1, {1}, 1},
-    {"force", 1, {2}, 1},
-    {"lever", 2, {3, 4}, 1},
-    {"moment_arm", 2, {5, 6}, 1},
-    {"tau_joint", 2, {7, 8}, 1},
-    {"stiffness", 4, {9, 10, BBPY_COPY(1), 11}, 1},
-};
+#define BIART_OUTPUTS(X)                                                                       \
+  X(length, 1, {BS_length}, 1, 0)                                                              \
+  X(elongation, 1, {BS_elongation}, 1, 0)                                                      \
+  X(force, 1, {BS_force}, 1, 0)                                                                \
+  X(lever, 2, {BS_lever_length1 MS_SEP_ BS_lever_length2}, 1, 0)                               \
+  X(moment_arm, 2, {BS_moment_arm1 MS_SEP_ BS_moment_arm2}, 1, 0)                              \
+  X(tau_joint, 2, {BS_tau_joint1 MS_SEP_ BS_tau_joint2}, 1, 0)                                 \
+  X(stiffness, 4,                                                                              \
+    {BS_stiffness11 MS_SEP_ BS_stiffness12 MS_SEP_ BBPY_COPY(1) MS_SEP_ BS_stiffness22}, 1, 0) \
+  X(lever_length, 2, {BS_lever_length1 MS_SEP_ BS_lever_length2}, 0, 0)
 
-static const bbpy_outspec bsea_outs[] = {
-    {"tau_joint", 1, {0}, 1},
-    {"tau_motor", 1, {1}, 1},
-    {"dtau_joint_dq", 1, {2}, 1},
-    {"dtau_joint_dtheta", 1, {3}, 1},
-};
+#define BSEA_OUTPUTS(X)                                                                        \
+  X(tau_joint, 1, {ES_tau_joint}, 1, 0)                                                        \
+  X(tau_motor, 1, {ES_tau_motor}, 1, 0)                                                        \
+  X(dtau_joint_dq, 1, {ES_dtau_joint_dq}, 1, 0)                                                \
+  X(dtau_joint_dtheta, 1, {ES_dtau_joint_dtheta}, 1, 0)
 
-static PyObject *mono_keys[12], *passive_keys[12], *biart_keys[7], *bsea_keys[4];
-static bbpy_engine mono_engine = {"USEA", 2, mono_inputs, 13, mono_outs, 12,
-                                  mono_eval_n, mono_eval_grid, mono_keys};
-static bbpy_engine passive_engine = {"Passive", 2, mono_inputs, 13, mono_outs, 12,
-                                     mono_eval_n, mono_eval_grid, passive_keys};
-static bbpy_engine biart_engine = {"Biarticular", 2, biart_inputs, 12, biart_outs, 7,
-                                   biart_eval_n, biart_eval_grid, biart_keys};
-static bbpy_engine bsea_engine = {"BSEA", 4, bsea_inputs, 4, bsea_outs, 4, bsea_eval_n, NULL,
-                                  bsea_keys};
+#define MS_SEP_ ,
+#define SPEC_(name, ncomp, slots, dflt, motor) {#name, ncomp, slots, dflt, motor},
+#define COUNT_(name, ncomp, slots, dflt, motor) +1
+static const bbpy_outspec mono_outs[] = {MONO_OUTPUTS(SPEC_)};
+static const bbpy_outspec biart_outs[] = {BIART_OUTPUTS(SPEC_)};
+static const bbpy_outspec bsea_outs[] = {BSEA_OUTPUTS(SPEC_)};
+enum { MONO_NOUT = 0 MONO_OUTPUTS(COUNT_), BIART_NOUT = 0 BIART_OUTPUTS(COUNT_),
+       BSEA_NOUT = 0 BSEA_OUTPUTS(COUNT_) };
+#undef SPEC_
+#undef COUNT_
+
+static PyObject *mono_keys[MONO_NOUT], *passive_keys[MONO_NOUT], *biart_keys[BIART_NOUT],
+    *bsea_keys[BSEA_NOUT];
+static bbpy_engine mono_engine = {"USEA", 2, mono_inputs, MONO_NSLOT, mono_outs, MONO_NOUT,
+                                  mono_eval_n, mono_eval_grid, mono_keys, 0, 0};
+static bbpy_engine passive_engine = {"Passive", 2, mono_inputs, MONO_NSLOT, mono_outs, MONO_NOUT,
+                                     mono_eval_n, mono_eval_grid, passive_keys, 0, 0};
+static bbpy_engine biart_engine = {"Biarticular", 2, biart_inputs, BIART_NSLOT, biart_outs,
+                                   BIART_NOUT, biart_eval_n, biart_eval_grid, biart_keys, 0, 0};
+static bbpy_engine bsea_engine = {"BSEA", 4, bsea_inputs, BSEA_NSLOT, bsea_outs, BSEA_NOUT,
+                                  bsea_eval_n, NULL, bsea_keys, 0, 0};
 
 int bbpy_structs_init(void) {
-  if (bbpy_engine_init(&mono_engine) < 0 || bbpy_engine_init(&passive_engine) < 0 ||
-      bbpy_engine_init(&biart_engine) < 0 || bbpy_engine_init(&bsea_engine) < 0)
+  if (bbpy_engine_init(&mono_engine, 0) < 0 || bbpy_engine_init(&passive_engine, 1) < 0 ||
+      bbpy_engine_init(&biart_engine, 0) < 0 || bbpy_engine_init(&bsea_engine, 0) < 0)
     return -1;
   return 0;
+}
+
+/* The engines, for the table the Python layer checks itself against (bbpy_output_table). */
+const bbpy_engine *bbpy_struct_engine(const char *kind) {
+  if (strcmp(kind, "usea") == 0) return &mono_engine;
+  if (strcmp(kind, "passive") == 0) return &passive_engine;
+  if (strcmp(kind, "biarticular") == 0) return &biart_engine;
+  if (strcmp(kind, "bsea") == 0) return &bsea_engine;
+  return NULL;
 }
 
 /* ---- _Mono --------------------------------------------------------------------------------- */
@@ -147,6 +224,7 @@ static int mono_commit(BBMonoObject *self, bb_mono *m, int passive) {
   }
   self->m = *m;
   self->passive = passive;
+  self->ready = 1;
   return 0;
 }
 
@@ -227,7 +305,9 @@ static PyObject *mono_evaluate(BBMonoObject *self, PyObject *const *args, Py_ssi
                                PyObject *kwnames) {
   PyObject *outputs = Py_None, *out = Py_None, *in[2];
   int threads = 0;
-  if (parse_eval_args(args, nargs, kwnames, mono_inputs, 2, 1, in, &outputs, &out, &threads) < 0)
+  if (not_ready((PyObject *)self, self->ready) < 0 ||
+      parse_eval_args(args, nargs, kwnames, mono_inputs, 2, self->passive ? 1 : 2, in, &outputs,
+                      &out, &threads) < 0)
     return NULL;
   if (self->passive) {
     if (in[1] != NULL) {
@@ -235,11 +315,9 @@ static PyObject *mono_evaluate(BBMonoObject *self, PyObject *const *args, Py_ssi
                       "evaluate(q)");
       return NULL;
     }
-    return bbpy_engine_run(&passive_engine, &self->m, in, MONO_PASSIVE, MONO_PASSIVE & MONO_DEFAULT,
-                           outputs, out, threads);
+    return bbpy_engine_run(&passive_engine, &self->m, in, outputs, out, threads);
   }
-  return bbpy_engine_run(&mono_engine, &self->m, in, MONO_ALL, MONO_DEFAULT, outputs, out,
-                         threads);
+  return bbpy_engine_run(&mono_engine, &self->m, in, outputs, out, threads);
 }
 
 #define NO_DELETE(v, name)                                                                     \
@@ -336,6 +414,7 @@ static int biart_commit(BBBiartObject *self, bb_biart *b) {
     return -1;
   }
   self->b = *b;
+  self->ready = 1;
   return 0;
 }
 
@@ -359,9 +438,10 @@ static PyObject *biart_evaluate(BBBiartObject *self, PyObject *const *args, Py_s
                                 PyObject *kwnames) {
   PyObject *outputs = Py_None, *out = Py_None, *in[2];
   int threads = 0;
-  if (parse_eval_args(args, nargs, kwnames, biart_inputs, 2, 2, in, &outputs, &out, &threads) < 0)
+  if (not_ready((PyObject *)self, self->ready) < 0 ||
+      parse_eval_args(args, nargs, kwnames, biart_inputs, 2, 2, in, &outputs, &out, &threads) < 0)
     return NULL;
-  return bbpy_engine_run(&biart_engine, &self->b, in, 0x7Fu, 0x7Fu, outputs, out, threads);
+  return bbpy_engine_run(&biart_engine, &self->b, in, outputs, out, threads);
 }
 
 static PyObject *biart_get_k(BBBiartObject *s, void *c) { (void)c; return PyFloat_FromDouble(s->b.k); }
@@ -430,6 +510,7 @@ static int bsea_commit(BBBseaObject *self, bb_bsea *s) {
     return -1;
   }
   self->s = *s;
+  self->ready = 1;
   return 0;
 }
 
@@ -449,9 +530,10 @@ static PyObject *bsea_evaluate(BBBseaObject *self, PyObject *const *args, Py_ssi
                                PyObject *kwnames) {
   PyObject *outputs = Py_None, *out = Py_None, *in[4];
   int threads = 0;
-  if (parse_eval_args(args, nargs, kwnames, bsea_inputs, 4, 2, in, &outputs, &out, &threads) < 0)
+  if (not_ready((PyObject *)self, self->ready) < 0 ||
+      parse_eval_args(args, nargs, kwnames, bsea_inputs, 4, 2, in, &outputs, &out, &threads) < 0)
     return NULL;
-  return bbpy_engine_run(&bsea_engine, &self->s, in, 0xFu, 0xFu, outputs, out, threads);
+  return bbpy_engine_run(&bsea_engine, &self->s, in, outputs, out, threads);
 }
 
 static PyObject *bsea_get_k(BBBseaObject *s, void *c) { (void)c; return PyFloat_FromDouble(s->s.k); }

@@ -143,24 +143,56 @@ void bb_biart_eval(const bb_biart *s, double q1, double q2, bb_biart_out *out);
 /* Output arrays of the vectorised kernels. Each pointer is either NULL (that output is not
  * computed) or points to caller-owned storage; see each kernel for the layout. Vector-valued
  * outputs are split by component. */
+/* The output arrays, declared once: X(member, comment) in struct order. The extension's
+ * evaluate() outputs are built on these lists (csrc/pyext/py_struct.c). */
+#define BB_MONO_ARRAYS(X)                                                                      \
+  X(length, "L(q) [m]")                                                                        \
+  X(elongation, "dl [m]")                                                                      \
+  X(force, "|F| [N]")                                                                          \
+  X(lever_x, "lever-arm vector p_lever, x component, distal frame [m]")                        \
+  X(lever_y, "lever-arm vector p_lever, y component [m]")                                      \
+  X(lever_length, "|p_lever| [m]")                                                             \
+  X(moment_arm, "-dL/dq [m]")                                                                  \
+  X(tau_joint, "[N m]")                                                                        \
+  X(tau_motor, "[N m]")                                                                        \
+  X(dtau_joint_dq, "[N m/rad]")                                                                \
+  X(dtau_joint_dtheta, "[N m/rad]")                                                            \
+  X(dtau_motor_dq, "[N m/rad]")                                                                \
+  X(dtau_motor_dtheta, "[N m/rad]")
+
+#define BB_BIART_ARRAYS(X)                                                                     \
+  X(length, "L(q1, q2) [m]")                                                                   \
+  X(elongation, "dl [m]")                                                                      \
+  X(force, "|F| [N]")                                                                          \
+  X(lever_length1, "lever length of joint 1 [m]")                                              \
+  X(lever_length2, "lever length of joint 2 [m]")                                              \
+  X(moment_arm1, "-dL/dq1 [m]")                                                                \
+  X(moment_arm2, "-dL/dq2 [m]")                                                                \
+  X(tau_joint1, "[N m]")                                                                       \
+  X(tau_joint2, "[N m]")                                                                       \
+  X(stiffness11, "d tau_1 / d q_1 [N m/rad]")                                                  \
+  X(stiffness12, "d tau_1 / d q_2 = d tau_2 / d q_1 [N m/rad]")                                \
+  X(stiffness22, "d tau_2 / d q_2 [N m/rad]")
+
+#define BB_BSEA_ARRAYS(X)                                                                      \
+  X(tau_joint, "[N m]")                                                                        \
+  X(tau_motor, "[N m]")                                                                        \
+  X(dtau_joint_dq, "[N m/rad]")                                                                \
+  X(dtau_joint_dtheta, "[N m/rad]")
+
+#define BB_ARRAY_MEMBER_(name, comment) double *name;
 typedef struct bb_mono_arrays {
-  double *length, *elongation, *force;
-  double *lever_x, *lever_y, *lever_length, *moment_arm;
-  double *tau_joint, *tau_motor;
-  double *dtau_joint_dq, *dtau_joint_dtheta, *dtau_motor_dq, *dtau_motor_dtheta;
+  BB_MONO_ARRAYS(BB_ARRAY_MEMBER_)
 } bb_mono_arrays;
 
 typedef struct bb_biart_arrays {
-  double *length, *elongation, *force;
-  double *lever_length1, *lever_length2; /* lever lengths of joint 1 and joint 2 */
-  double *moment_arm1, *moment_arm2;
-  double *tau_joint1, *tau_joint2;
-  double *stiffness11, *stiffness12, *stiffness22; /* stiffness21 == stiffness12 */
+  BB_BIART_ARRAYS(BB_ARRAY_MEMBER_) /* stiffness21 == stiffness12 */
 } bb_biart_arrays;
 
 typedef struct bb_bsea_arrays {
-  double *tau_joint, *tau_motor, *dtau_joint_dq, *dtau_joint_dtheta;
+  BB_BSEA_ARRAYS(BB_ARRAY_MEMBER_)
 } bb_bsea_arrays;
+#undef BB_ARRAY_MEMBER_
 
 /* Scattered configurations: point i reads q[i * q_stride] and theta[i * theta_stride] (strides
  * in elements; 0 repeats one value) and writes element i of every non-NULL output array, which
