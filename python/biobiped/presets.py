@@ -21,10 +21,9 @@ import copy
 import math
 
 from . import _core
-from .structures import _TYPES, BSEA, USEA, Passive, Biarticular, Leg, STRUCTURES
+from .structures import _TYPES, DESCRIPTIONS, KINDS, Leg, Passive, STRUCTURES
 
-__all__ = ["defaults", "AP_RADIUS", "EXPERIMENTS", "glil", "vas", "sol", "pl", "ta", "gas",
-           "rf", "bf", "structure", "leg", "TABLE3"]
+__all__ = ["defaults", "AP_RADIUS", "EXPERIMENTS", *STRUCTURES, "structure", "leg", "TABLE3"]
 
 _DEFAULTS = _core.preset_default()
 
@@ -78,47 +77,43 @@ def _build(name, params):
     return cls(**params)
 
 
-def glil(k=None, preset=None) -> BSEA:
-    """Hip b-SEA IL-GL: 280 N m/rad (Section V)."""
-    return structure("glil", k=k, preset=preset)
+def _table3_note(name):
+    """Where Table III sets structure ``name``: its values, or that no run uses it."""
+    uses = [row[name] for row in TABLE3.values() if name in row]
+    if not uses:
+        return "not used by Table III (our placeholder defaults, docs/parameters.md)"
+    k, ap, q0 = max(uses, key=uses.count)   # the values most experiments use
+    same = all(v == (k, ap, q0) for v in uses)
+    aps = ", ".join(f"AP{a}" for a in (ap if isinstance(ap, tuple) else (ap,)))
+    rest = ", ".join(f"{r:g}" for r in (q0 if isinstance(q0, tuple) else (q0,)))
+    note = f"Table III: {k:g} N/mm, {aps}, rest {rest} deg"
+    return note if same else note + " in most experiments (TABLE3 has each)"
 
 
-def vas(ap=None, k=None, q0=None, preset=None) -> USEA:
-    """Knee u-SEA VAS (extensor); Table III: 15 N/mm, AP5, rest -60 deg."""
-    return structure("vas", ap, k, q0, preset)
+def _make(name):
+    """The builder function of structure ``name``: ``name(ap, k, q0, preset)``, or
+    ``name(k, preset)`` for a b-SEA (it has no geometry)."""
+    cls = _TYPES[name]
+    if KINDS[name] == "bsea":
+        def build(k=None, preset=None):
+            return structure(name, k=k, preset=preset)
+        note = f"{_DEFAULTS['k'][name]:g} N m/rad"
+    else:
+        def build(ap=None, k=None, q0=None, preset=None):
+            return structure(name, ap, k, q0, preset)
+        note = _table3_note(name)
+    d = DESCRIPTIONS[name]
+    build.__name__ = build.__qualname__ = name
+    build.__doc__ = f"{d[0].upper()}{d[1:]}; {note}."
+    build.__annotations__ = {"return": cls.__name__}
+    return build
 
 
-def sol(ap=None, k=None, q0=None, preset=None) -> USEA:
-    """Ankle u-SEA SOL (plantarflexor); Table III: 8 N/mm, AP4, rest 3 deg."""
-    return structure("sol", ap, k, q0, preset)
-
-
-def pl(ap=None, k=None, q0=None, preset=None) -> Passive:
-    """Passive knee flexor PL; Table III: 8 N/mm, AP3 (AP1 in experiment 2), rest -60 deg."""
-    return structure("pl", ap, k, q0, preset)
-
-
-def ta(ap=None, k=None, q0=None, preset=None) -> Passive:
-    """Passive ankle dorsiflexor TA; Table III: 3 N/mm, AP3, rest 3 deg."""
-    return structure("ta", ap, k, q0, preset)
-
-
-def gas(ap=None, k=None, q0=None, preset=None) -> Biarticular:
-    """Biarticular GAS, knee (joint 1) to ankle (joint 2); Table III: 8 N/mm, AP (1, 1),
-    rest (-45, -10) deg."""
-    return structure("gas", ap, k, q0, preset)
-
-
-def rf(ap=None, k=None, q0=None, preset=None) -> Biarticular:
-    """Biarticular RF, hip (joint 1) to knee (joint 2); not used by Table III (our
-    placeholder defaults, docs/parameters.md)."""
-    return structure("rf", ap, k, q0, preset)
-
-
-def bf(ap=None, k=None, q0=None, preset=None) -> Biarticular:
-    """Biarticular BF, hip (joint 1) to knee (joint 2); not used by Table III (our
-    placeholder defaults, docs/parameters.md)."""
-    return structure("bf", ap, k, q0, preset)
+#: One builder per structure, made from the C table: glil(k=None, preset=None) and, for the
+#: tendons, vas(ap=None, k=None, q0=None, preset=None) and so on.
+for _name in STRUCTURES:
+    globals()[_name] = _make(_name)
+del _name
 
 
 def leg(experiment: int = 0, preset=None) -> Leg:

@@ -10,20 +10,55 @@ relative to the proximal one, and a joint torque is the generalized force ``-dV/
 """
 from __future__ import annotations
 
+import inspect
+
 import numpy as np
 
 from . import _core
 
+#: The C library's table of structures (BB_STRUCTURES in include/biobiped/leg.h), one row per
+#: structure: (name, kind, joint indices spanned, motor joint or None, description). Everything
+#: below that lists structures is built from it.
+_TABLE = _core.structure_table()
+
+#: The joints, in the C library's order.
+JOINTS = ("hip", "knee", "ankle")
+
 #: Structure names in the C library's order (hip b-SEA, knee and ankle u-SEAs, passive knee
 #: and ankle flexors, biarticular GAS, RF, BF).
-STRUCTURES = ("glil", "vas", "sol", "pl", "ta", "gas", "rf", "bf")
+STRUCTURES = tuple(row[0] for row in _TABLE)
 
 #: The joints each structure spans (proximal first).
-JOINTS = ("hip", "knee", "ankle")
-SPANS = {
-    "glil": ("hip",), "vas": ("knee",), "sol": ("ankle",), "pl": ("knee",), "ta": ("ankle",),
-    "gas": ("knee", "ankle"), "rf": ("hip", "knee"), "bf": ("hip", "knee"),
-}
+SPANS = {row[0]: tuple(JOINTS[j] for j in row[2]) for row in _TABLE}
+
+#: Each structure's kind: "bsea", "usea", "passive" or "biarticular".
+KINDS = {row[0]: row[1] for row in _TABLE}
+
+#: The joint whose motor drives each structure, None for a passive one.
+MOTORS = {row[0]: None if row[3] is None else JOINTS[row[3]] for row in _TABLE}
+
+#: One phrase describing each structure.
+DESCRIPTIONS = {row[0]: row[4] for row in _TABLE}
+
+
+def _as_real(name, value):
+    """``value`` as a float64 array, with a TypeError naming ``name`` for anything that is not
+    real numbers (strings, complex numbers, None), as the structures' evaluate() does."""
+    try:
+        a = np.asarray(value)
+    except (TypeError, ValueError) as e:
+        raise TypeError(f"{name}: expected real numbers (a float, an int or an array of them), "
+                        f"got {type(value).__name__} ({e})") from None
+    if a.dtype.kind in "biuf":
+        return a.astype(float, copy=False)
+    if a.dtype.kind == "O":
+        try:
+            return a.astype(float)
+        except (TypeError, ValueError) as e:
+            raise TypeError(f"{name}: expected real numbers (a float, an int or an array of "
+                            f"them), got {type(value).__name__} ({e})") from None
+    raise TypeError(f"{name}: expected real numbers (a float, an int or an array of them), got "
+                    f"{type(value).__name__} of dtype {a.dtype}")
 
 
 class _Params:
@@ -110,6 +145,8 @@ class USEA(_Params, _core._Mono):
     ``evaluate(q, theta)`` broadcasts like numpy and returns an :class:`Evaluation` with
     ``length, elongation, force, lever, moment_arm, tau_joint, tau_motor, dtau_joint_dq,
     dtau_joint_dtheta, dtau_motor_dq, dtau_motor_dtheta`` (and ``lever_vector`` on request).
+    ``lever`` is the lever length ``|p_lever|`` [m], also available under its clear name
+    ``lever_length`` (the C library's ``lever`` is the vector, ``lever_vector`` here).
     ``outputs=`` selects outputs by name; ``out=`` maps names to arrays to write into.
     """
 
@@ -131,7 +168,8 @@ class Passive(_Params, _core._Mono):
         Rest angle [rad].
 
     ``evaluate(q)`` returns ``length, elongation, force, lever, moment_arm, tau_joint,
-    dtau_joint_dq`` (and ``lever_vector`` on request).
+    dtau_joint_dq`` (and ``lever_vector`` or ``lever_length``, the same as ``lever``, on
+    request).
     """
 
     _fields = ("k", "fixed", "attach", "q0")
@@ -160,15 +198,28 @@ class Biarticular(_Params, _core._Biart):
         Rest angles (q10, q20) [rad].
 
     ``evaluate(q1, q2)`` returns ``length, elongation, force`` (broadcast shape) and
-    ``lever, moment_arm, tau_joint`` (shape + (2,), joint 1 then joint 2) and ``stiffness``
+    ``lever`` (lever lengths; ``lever_length`` on request is the same), ``moment_arm``,
+    ``tau_joint`` (shape + (2,), joint 1 then joint 2) and ``stiffness``
     (shape + (2, 2), ``stiffness[..., i, j] = d tau_i / d q_j``).
     """
 
     _fields = ("k", "fixed", "offset", "attach", "q0")
 
 
-_TYPES = {"glil": BSEA, "vas": USEA, "sol": USEA, "pl": Passive, "ta": Passive,
-          "gas": Biarticular, "rf": Biarticular, "bf": Biarticular}
+#: The class of each kind, and of each structure.
+_KIND_CLASS = {"bsea": BSEA, "usea": USEA, "passive": Passive, "biarticular": Biarticular}
+_TYPES = {name: _KIND_CLASS[kind] for name, kind in KINDS.items()}
+
+
+def _leg_doc():
+    """Leg's docstring, with the parameters listed from the structure table."""
+    lines = []
+    for name in STRUCTURES:
+        motor = MOTORS[name]
+        lines.append(f"    {name} : {_TYPES[name].__name__}, optional\n        "
+                     f"{DESCRIPTIONS[name][0].upper()}{DESCRIPTIONS[name][1:]}"
+                     + (f"; driven by the {motor} motor." if motor else "."))
+    return "\n".join(lines)
 
 
 class Leg:
@@ -176,25 +227,26 @@ class Leg:
 
     Parameters
     ----------
-    glil : BSEA, optional
-        Hip b-SEA (motor 0).
-    vas, sol : USEA, optional
-        Knee and ankle u-SEAs (motors 1 and 2).
-    pl, ta : Passive, optional
-        Passive knee and ankle flexors.
-    gas : Biarticular, optional
-        Knee (joint 1) to ankle (joint 2).
-    rf, bf : Biarticular, optional
-        Hip (joint 1) to knee (joint 2).
+{params}
 
     Structures left out (None) contribute nothing. The attributes of the same names hold the
-    structure objects; assigning to them is allowed.
+    structure objects; assigning to them is allowed. The parameters, in this order, are
+    :data:`STRUCTURES`.
     """
 
-    def __init__(self, glil=None, vas=None, sol=None, pl=None, ta=None, gas=None, rf=None,
-                 bf=None):
-        for name, value in zip(STRUCTURES, (glil, vas, sol, pl, ta, gas, rf, bf)):
-            setattr(self, name, value)
+    def __init__(self, *args, **structures):
+        if len(args) > len(STRUCTURES):
+            raise TypeError(f"Leg() takes at most {len(STRUCTURES)} positional arguments "
+                            f"({len(args)} given)")
+        values = dict(zip(STRUCTURES, args))
+        for name, value in structures.items():
+            if name not in _TYPES:
+                raise TypeError(f"Leg() got an unexpected keyword argument {name!r}")
+            if name in values:
+                raise TypeError(f"Leg() got multiple values for argument {name!r}")
+            values[name] = value
+        for name in STRUCTURES:
+            setattr(self, name, values.get(name))
 
     def __setattr__(self, name, value):
         if name in _TYPES and value is not None and not isinstance(value, _TYPES[name]):
@@ -223,13 +275,13 @@ class Leg:
           theta_ankle)`` [N m/rad];
         - ``stiffness_sum``: ``(..., 3)``, the paper's output stiffness (22)-(23), the row sums
           of ``jacobian``;
-        - ``tau_structure``: ``(..., 8, 2)``, each structure's torque on its proximal and distal
-          joint (order :data:`STRUCTURES`); ``tau_structure_motor`` ``(..., 8)``; ``force``
-          ``(..., 8)``, each tendon's force [N].
+        - ``tau_structure``: ``(..., n, 2)``, each structure's torque on its proximal and
+          distal joint (n = 8 structures, order :data:`STRUCTURES`); ``tau_structure_motor``
+          ``(..., n)``; ``force`` ``(..., n)``, each tendon's force [N].
         """
-        arrays = [np.asarray(q, dtype=float), np.asarray(theta, dtype=float)]
-        for v in (qdot, thetadot):
-            arrays.append(None if v is None else np.asarray(v, dtype=float))
+        arrays = [_as_real("q", q), _as_real("theta", theta)]
+        for name, v in (("qdot", qdot), ("thetadot", thetadot)):
+            arrays.append(None if v is None else _as_real(name, v))
         present = [a for a in arrays if a is not None]
         for name, a in zip(("q", "theta", "qdot", "thetadot"), arrays):
             if a is not None and (a.ndim == 0 or a.shape[-1] != 3):
@@ -262,3 +314,10 @@ class Leg:
     def __repr__(self):
         inner = ", ".join(f"{n}={s!r}" for n, s in self.structures.items())
         return f"Leg({inner})"
+
+
+Leg.__doc__ = Leg.__doc__.replace("{params}", _leg_doc())
+Leg.__init__.__signature__ = inspect.Signature(
+    [inspect.Parameter("self", inspect.Parameter.POSITIONAL_OR_KEYWORD)]
+    + [inspect.Parameter(n, inspect.Parameter.POSITIONAL_OR_KEYWORD, default=None)
+       for n in STRUCTURES])
