@@ -21,14 +21,12 @@ from __future__ import annotations
 
 import math
 import os
-import sys
-import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from . import presets
+from . import _progress, presets
 from .structures import BSEA, JOINTS, SPANS, STRUCTURES, Biarticular, Leg, Passive, USEA
 
 __all__ = ["Axis", "LabelledArray", "sample", "sweep", "quantities", "inputs", "paper_units",
@@ -392,36 +390,14 @@ def _fill(target, axes, fixed, values, slack, threads=None):
 
 # ---- sweeps ---------------------------------------------------------------------------------
 
-class _Progress:
-    """A one-line progress bar on a terminal's stderr, drawn once a run has lasted DELAY
-    seconds; silent when disabled or not a TTY."""
+class _Progress(_progress.Bar):
+    """The sweep's bar (:mod:`biobiped._progress`): on a terminal's stderr only, drawn once a
+    run has lasted DELAY seconds, never for a single design point."""
 
-    WIDTH = 30
     DELAY = 0.5
 
     def __init__(self, total, label, enabled, stream=None):
-        self.stream = sys.stderr if stream is None else stream
-        isatty = getattr(self.stream, "isatty", None)
-        self.enabled = bool(enabled) and total > 1 and isatty is not None and isatty()
-        self.total, self.label, self.done = total, label, 0
-        self.start = self.last = time.perf_counter()
-        self.drawn = False
-
-    def update(self):
-        self.done += 1
-        now = time.perf_counter()
-        if (self.enabled and now - self.start >= self.DELAY
-                and (now - self.last > 0.1 or self.done == self.total or not self.drawn)):
-            self.last, self.drawn = now, True
-            filled = self.WIDTH * self.done // self.total
-            self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (self.WIDTH - filled)}] "
-                              f"{self.done}/{self.total} {now - self.start:.1f} s")
-            self.stream.flush()
-
-    def close(self):
-        if self.drawn:
-            self.stream.write("\n")
-            self.stream.flush()
+        super().__init__(total, label, None if enabled and total > 1 else False, stream)
 
 
 #: A sweep uses threads by default only when each design point computes at least this many
