@@ -10,7 +10,7 @@ is importable from ``biobiped.design`` itself:
   progress types);
 - :mod:`biobiped.design.fit`: curve fits, the motor set-point and the spring-leg physics of
   the fit-knee problem;
-- :mod:`biobiped.design.hop_energy`: the hop-energy problem (each evaluation a simulation).
+- :mod:`biobiped.design.hop_problem`: the hop-energy problem (each evaluation a simulation).
 
 >>> import numpy as np
 >>> from biobiped import presets, design
@@ -33,8 +33,8 @@ from .fit import (FIT_KNEE_BOUNDS, FIT_KNEE_RANGE, FIT_KNEE_START, FIT_KNEE_VARY
                   fit_torque_curve, set_point, spring_leg_knee_torque, spring_leg_stiffness)
 from .fit import (_QUANTITY_CODE, _check_vary, _fit_inputs, _flat_params, _kind, _unflatten,
                   _with_params)
-from .hop_energy import HOP_PROBLEMS, HOP_VARIABLES, HopResult, hop_energy, optimize_hop_energy
-from .hop_energy import (_PARAM_UNITS, _hop_apply, _hop_config, _hop_get, _hop_limits,
+from .hop_problem import HOP_PROBLEMS, HOP_VARIABLES, HopResult, hop_energy, optimize_hop_energy
+from .hop_problem import (_PARAM_UNITS, _hop_apply, _hop_config, _hop_get, _hop_limits,
                          _param_unit)
 
 __all__ = ["fit_torque_curve", "minimize", "set_point", "spring_leg_knee_torque",

@@ -3,7 +3,7 @@ optimizer layer (``include/biobiped/opt.h``), and what every design run returns.
 
 :func:`minimize` runs NLopt by name; :class:`OptimizeResult`, :class:`History`,
 :class:`Progress` and :class:`OptimizationError` describe a run; the helpers here check the
-arguments the curve fits (:mod:`.fit`) and the hop-energy problem (:mod:`.hop_energy`) share.
+arguments the curve fits (:mod:`.fit`) and the hop-energy problem (:mod:`.hop_problem`) share.
 """
 from __future__ import annotations
 
