@@ -194,6 +194,26 @@ BB_INLINE void mono_geom_eval(const bb_mono *s, double c, double sn, mono_geom *
   g->py = ay - t * ldy;
 }
 
+/* The outputs of a monoarticular tendon (the members of bb_mono_arrays), written once: X(field,
+ * expression) in terms of the geometry (L, dL = dL/dq, d2L, the lever vector PX, PY), the
+ * elongation DL and sign(theta) SG, with k and rm (r_m) in scope. The point evaluation and
+ * every array kernel expand this one list. Force, torques and derivatives are +0.0 exactly
+ * when slack (taut). */
+#define MONO_FORMULAS(X, L, dL, d2L, PX, PY, DL, SG)                                         \
+  X(length, L)                                                                               \
+  X(elongation, DL)                                                                          \
+  X(force, taut(DL, k * (DL)))                                                               \
+  X(lever_x, PX)                                                                             \
+  X(lever_y, PY)                                                                             \
+  X(lever_length, sqrt((PX) * (PX) + (PY) * (PY)))                                           \
+  X(moment_arm, -(dL))                                                                       \
+  X(tau_joint, taut(DL, -k * (DL) * (dL)))                                                   \
+  X(tau_motor, taut(DL, -rm * k * (DL)))                                                     \
+  X(dtau_joint_dq, taut(DL, -k * ((dL) * (dL) + (DL) * (d2L))))                              \
+  X(dtau_joint_dtheta, taut(DL, -k * (SG) * rm * (dL)))                                      \
+  X(dtau_motor_dq, taut(DL, -rm * k * (dL)))                                                 \
+  X(dtau_motor_dtheta, taut(DL, -k * rm * rm * (SG)))
+
 static double mono_length(const bb_mono *s, double q) {
   double c, sn;
   mono_geom g;
@@ -209,33 +229,29 @@ void bb_mono_eval(const bb_mono *s, double q, double theta, bb_mono_out *out) {
 }
 
 void bbu_mono_eval_cs(const bb_mono *s, double c, double sn, double theta, bb_mono_out *out) {
-  double dl;
+  const double k = s->k, rm = s->r_m;
   mono_geom g;
+  double dl, sg;
   mono_geom_eval(s, c, sn, &g);
-  dl = g.L - s->length0 + fabs(theta) * s->r_m;
-  out->length = g.L;
-  out->elongation = dl;
-  out->lever[0] = g.px;
-  out->lever[1] = g.py;
-  out->lever_length = sqrt(g.px * g.px + g.py * g.py);
-  out->moment_arm = -g.dL;
-  if (dl > 0.0) {
-    const double k = s->k, rm = s->r_m, sg = bbu_sign(theta);
-    out->force = k * dl;
-    out->tau_joint = -k * dl * g.dL;
-    out->tau_motor = -rm * k * dl;
-    out->dtau_joint_dq = -k * (g.dL * g.dL + dl * g.d2L);
-    out->dtau_joint_dtheta = -k * sg * rm * g.dL;
-    out->dtau_motor_dq = -rm * k * g.dL;
-    out->dtau_motor_dtheta = -k * rm * rm * sg;
-  } else {
-    out->force = 0.0;
-    out->tau_joint = 0.0;
-    out->tau_motor = 0.0;
-    out->dtau_joint_dq = 0.0;
-    out->dtau_joint_dtheta = 0.0;
-    out->dtau_motor_dq = 0.0;
-    out->dtau_motor_dtheta = 0.0;
+  dl = g.L - s->length0 + fabs(theta) * rm;
+  sg = bbu_sign(theta);
+  {
+#define POINT_(field, expr) const double field = expr;
+    MONO_FORMULAS(POINT_, g.L, g.dL, g.d2L, g.px, g.py, dl, sg)
+#undef POINT_
+    out->length = length;
+    out->elongation = elongation;
+    out->force = force;
+    out->lever[0] = lever_x;
+    out->lever[1] = lever_y;
+    out->lever_length = lever_length;
+    out->moment_arm = moment_arm;
+    out->tau_joint = tau_joint;
+    out->tau_motor = tau_motor;
+    out->dtau_joint_dq = dtau_joint_dq;
+    out->dtau_joint_dtheta = dtau_joint_dtheta;
+    out->dtau_motor_dq = dtau_motor_dq;
+    out->dtau_motor_dtheta = dtau_motor_dtheta;
   }
 }
 
@@ -262,20 +278,8 @@ BB_INLINE void mono_blk_geom(const bb_mono *s, size_t n, const double *restrict 
 /* The thirteen output loops of a monoarticular tendon, written in terms of per-point
  * expressions for the geometry (L, dL, d2L, PX, PY), the elongation DL and sign(theta) SG, so
  * that each caller broadcasts whichever of them is constant along its run. */
-#define MONO_STORES(L, dL, d2L, PX, PY, DL, SG)                                              \
-  BB_STORE(O(length), L)                                                                     \
-  BB_STORE(O(elongation), DL)                                                                \
-  BB_STORE(O(force), taut(DL, k * (DL)))                                                     \
-  BB_STORE(O(lever_x), PX)                                                                   \
-  BB_STORE(O(lever_y), PY)                                                                   \
-  BB_STORE(O(lever_length), sqrt((PX) * (PX) + (PY) * (PY)))                                 \
-  BB_STORE(O(moment_arm), -(dL))                                                             \
-  BB_STORE(O(tau_joint), taut(DL, -k * (DL) * (dL)))                                         \
-  BB_STORE(O(tau_motor), taut(DL, -rm * k * (DL)))                                           \
-  BB_STORE(O(dtau_joint_dq), taut(DL, -k * ((dL) * (dL) + (DL) * (d2L))))                    \
-  BB_STORE(O(dtau_joint_dtheta), taut(DL, -k * (SG) * rm * (dL)))                            \
-  BB_STORE(O(dtau_motor_dq), taut(DL, -rm * k * (dL)))                                       \
-  BB_STORE(O(dtau_motor_dtheta), taut(DL, -k * rm * rm * (SG)))
+#define STORE_(field, expr) BB_STORE(O(field), expr)
+#define MONO_STORES(L, dL, d2L, PX, PY, DL, SG) MONO_FORMULAS(STORE_, L, dL, d2L, PX, PY, DL, SG)
 #define O(field) (out->field ? out->field + off : NULL)
 
 /* Scattered points: geometry b and motor angles th per point; element j goes to
@@ -414,6 +418,23 @@ BB_INLINE void biart_col(const bb_biart *s, double c2, double s2, double *ex, do
   *ey = s2 * s->attach[0] + c2 * s->attach[1];
 }
 
+/* The outputs of a biarticular tendon (the members of bb_biart_arrays), written once: X(field,
+ * expression) of the geometry (L, L1 = dL/dq1, L2, the second derivatives H11, H12, H22, the
+ * lever vectors P1, P2 in the middle frame) and the elongation DL, with k in scope. */
+#define BIART_FORMULAS(X, L, L1, L2, H11, H12, H22, P1X, P1Y, P2X, P2Y, DL)                  \
+  X(length, L)                                                                               \
+  X(elongation, DL)                                                                          \
+  X(force, taut(DL, k * (DL)))                                                               \
+  X(lever_length1, sqrt((P1X) * (P1X) + (P1Y) * (P1Y)))                                      \
+  X(lever_length2, sqrt((P2X) * (P2X) + (P2Y) * (P2Y)))                                      \
+  X(moment_arm1, -(L1))                                                                      \
+  X(moment_arm2, -(L2))                                                                      \
+  X(tau_joint1, taut(DL, -k * (DL) * (L1)))                                                  \
+  X(tau_joint2, taut(DL, -k * (DL) * (L2)))                                                  \
+  X(stiffness11, taut(DL, -k * ((L1) * (L1) + (DL) * (H11))))                                \
+  X(stiffness12, taut(DL, -k * ((L1) * (L2) + (DL) * (H12))))                                \
+  X(stiffness22, taut(DL, -k * ((L2) * (L2) + (DL) * (H22))))
+
 static double biart_length(const bb_biart *s, double q1, double q2) {
   double c1, s1, c2, s2, ppx, ppy, ex, ey;
   biart_pt p;
@@ -434,37 +455,36 @@ void bb_biart_eval(const bb_biart *s, double q1, double q2, bb_biart_out *out) {
 
 void bbu_biart_eval_cs(const bb_biart *s, double c1, double s1, double c2, double s2,
                        bb_biart_out *out) {
+  const double k = s->k;
   double ppx, ppy, ex, ey, dl;
   biart_pt p;
   biart_row(s, c1, s1, &ppx, &ppy);
   biart_col(s, c2, s2, &ex, &ey);
   biart_pt_eval(s, ppx, ppy, ex, ey, &p);
   dl = p.L - s->length0;
-  out->length = p.L;
-  out->elongation = dl;
-  /* Joint-1 lever back to the joint-1 frame: rotate by +q1. */
+  {
+#define POINT_(field, expr) const double field = expr;
+    BIART_FORMULAS(POINT_, p.L, p.L1, p.L2, p.H11, p.H12, p.H22, p.p1x, p.p1y, p.p2x, p.p2y, dl)
+#undef POINT_
+    out->length = length;
+    out->elongation = elongation;
+    out->force = force;
+    out->lever_length[0] = lever_length1;
+    out->lever_length[1] = lever_length2;
+    out->moment_arm[0] = moment_arm1;
+    out->moment_arm[1] = moment_arm2;
+    out->tau_joint[0] = tau_joint1;
+    out->tau_joint[1] = tau_joint2;
+    out->stiffness[0][0] = stiffness11;
+    out->stiffness[0][1] = stiffness12;
+    out->stiffness[1][1] = stiffness22;
+  }
+  /* The lever vectors in the joints' own frames (the arrays give only their lengths).
+   * Joint 1's back to the joint-1 frame: rotate by +q1; joint 2's to the distal frame: by -q2. */
   out->lever[0][0] = c1 * p.p1x - s1 * p.p1y;
   out->lever[0][1] = s1 * p.p1x + c1 * p.p1y;
-  /* Joint-2 lever to the distal frame: rotate by -q2. */
   out->lever[1][0] = c2 * p.p2x + s2 * p.p2y;
   out->lever[1][1] = -s2 * p.p2x + c2 * p.p2y;
-  out->lever_length[0] = sqrt(p.p1x * p.p1x + p.p1y * p.p1y);
-  out->lever_length[1] = sqrt(p.p2x * p.p2x + p.p2y * p.p2y);
-  out->moment_arm[0] = -p.L1;
-  out->moment_arm[1] = -p.L2;
-  if (dl > 0.0) {
-    const double k = s->k;
-    out->force = k * dl;
-    out->tau_joint[0] = -k * dl * p.L1;
-    out->tau_joint[1] = -k * dl * p.L2;
-    out->stiffness[0][0] = -k * (p.L1 * p.L1 + dl * p.H11);
-    out->stiffness[0][1] = -k * (p.L1 * p.L2 + dl * p.H12);
-    out->stiffness[1][1] = -k * (p.L2 * p.L2 + dl * p.H22);
-  } else {
-    out->force = 0.0;
-    out->tau_joint[0] = out->tau_joint[1] = 0.0;
-    out->stiffness[0][0] = out->stiffness[0][1] = out->stiffness[1][1] = 0.0;
-  }
   out->stiffness[1][0] = out->stiffness[0][1];
 }
 
@@ -508,18 +528,8 @@ BB_INLINE void biart_blk_store(const bb_biart *s, size_t n, const biart_blk *b,
   size_t j;
   for (j = 0; j < n; j++) dlb[j] = L[j] - L0;
 #define O(field) (out->field ? out->field + off : NULL)
-  BB_STORE(O(length), L[j])
-  BB_STORE(O(elongation), dl[j])
-  BB_STORE(O(force), taut(dl[j], k * dl[j]))
-  BB_STORE(O(lever_length1), sqrt(p1x[j] * p1x[j] + p1y[j] * p1y[j]))
-  BB_STORE(O(lever_length2), sqrt(p2x[j] * p2x[j] + p2y[j] * p2y[j]))
-  BB_STORE(O(moment_arm1), -L1[j])
-  BB_STORE(O(moment_arm2), -L2[j])
-  BB_STORE(O(tau_joint1), taut(dl[j], -k * dl[j] * L1[j]))
-  BB_STORE(O(tau_joint2), taut(dl[j], -k * dl[j] * L2[j]))
-  BB_STORE(O(stiffness11), taut(dl[j], -k * (L1[j] * L1[j] + dl[j] * H11[j])))
-  BB_STORE(O(stiffness12), taut(dl[j], -k * (L1[j] * L2[j] + dl[j] * H12[j])))
-  BB_STORE(O(stiffness22), taut(dl[j], -k * (L2[j] * L2[j] + dl[j] * H22[j])))
+  BIART_FORMULAS(STORE_, L[j], L1[j], L2[j], H11[j], H12[j], H22[j], p1x[j], p1y[j], p2x[j],
+                 p2y[j], dl[j])
 #undef O
 }
 
