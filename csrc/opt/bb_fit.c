@@ -1,5 +1,5 @@
 /*
- * The curve fit (include/biobiped/opt.h): a structure's torque or stiffness over sample
+ * The curve fit (include/biobiped/fit.h): a structure's torque or stiffness over sample
  * points against a target, in weighted least squares, with the exact gradient of bb_grad.c.
  */
 #include <math.h>
@@ -171,6 +171,23 @@ static int check_geometry(const bb_fit *fit, char *errbuf, size_t errlen) {
   return bbu_box_geometry(fit->kind == BB_FIT_BIART, lo, hi, errbuf, errlen);
 }
 
+int bbu_check_bounds(const char *name, double lo, double hi, char *errbuf, size_t errlen) {
+  if (!isfinite(lo) || !isfinite(hi))
+    return bbu_error(BB_ERR_NONFINITE, errbuf, errlen,
+                     "bounds of %s: both must be finite (got [%g, %g])", name, lo, hi);
+  if (lo > hi)
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen,
+                     "bounds of %s: low (%g) must not exceed high (%g)", name, lo, hi);
+  return BB_OK;
+}
+
+int bbu_check_low(const char *name, double lo, int strict, const char *why, char *errbuf,
+                  size_t errlen) {
+  if (strict ? lo > 0.0 : lo >= 0.0) return BB_OK;
+  return bbu_error(BB_ERR_NEGATIVE, errbuf, errlen, "bounds of %s: low (%g) must be %s 0%s",
+                   name, lo, strict ? ">" : ">=", why ? why : "");
+}
+
 static int check_array(const char *name, const double *v, size_t n, int nonneg, char *errbuf,
                        size_t errlen) {
   size_t i;
@@ -207,19 +224,14 @@ static int check_vary(bb_fit *fit, char *errbuf, size_t errlen) {
     for (k = 0; k < j; k++)
       if (fit->vary[k] == p)
         return bbu_error(BB_ERR_INVALID, errbuf, errlen, "vary: %s is named twice", name);
-    if (!isfinite(fit->lower[j]) || !isfinite(fit->upper[j]))
-      return bbu_error(BB_ERR_NONFINITE, errbuf, errlen,
-                       "bounds of %s: both must be finite (got [%g, %g])", name, fit->lower[j],
-                       fit->upper[j]);
-    if (fit->lower[j] > fit->upper[j])
-      return bbu_error(BB_ERR_RANGE, errbuf, errlen,
-                       "bounds of %s: low (%g) must not exceed high (%g)", name, fit->lower[j],
-                       fit->upper[j]);
-    if ((p == BB_MONO_K || (fit->kind != BB_FIT_BIART && p == BB_MONO_R_M)) &&
-        fit->lower[j] < 0.0)
-      return bbu_error(BB_ERR_NEGATIVE, errbuf, errlen,
-                       "bounds of %s: low (%g) must be >= 0, the smallest valid %s", name,
-                       fit->lower[j], p == BB_MONO_K ? "stiffness" : "pulley radius");
+    int rc = bbu_check_bounds(name, fit->lower[j], fit->upper[j], errbuf, errlen);
+    if (rc == BB_OK && p == BB_MONO_K)
+      rc = bbu_check_low(name, fit->lower[j], 0, ", the smallest valid stiffness", errbuf,
+                         errlen);
+    if (rc == BB_OK && fit->kind != BB_FIT_BIART && p == BB_MONO_R_M)
+      rc = bbu_check_low(name, fit->lower[j], 0, ", the smallest valid pulley radius", errbuf,
+                         errlen);
+    if (rc != BB_OK) return rc;
     fit->names[j] = name;
   }
   return BB_OK;

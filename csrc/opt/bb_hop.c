@@ -162,25 +162,17 @@ int bb_hop_init(bb_hop *h, const bb_sim_model *model, char *errbuf, size_t errle
 static int check_bounds(const bb_hop *h, size_t j, char *errbuf, size_t errlen) {
   const bb_hop_var *v = &h->var[j];
   const char *name = h->names[j];
-  const double lo = h->lower[j], hi = h->upper[j];
+  const double lo = h->lower[j];
   const int kind = struct_kind(v->structure);
-  if (!isfinite(lo) || !isfinite(hi))
-    return bbu_error(BB_ERR_NONFINITE, errbuf, errlen,
-                     "bounds of %s: both must be finite (got [%g, %g])", name, lo, hi);
-  if (lo > hi)
-    return bbu_error(BB_ERR_RANGE, errbuf, errlen,
-                     "bounds of %s: low (%g) must not exceed high (%g)", name, lo, hi);
-  if (kind == KIND_BSEA && v->param == 0 && lo <= 0.0)
-    return bbu_error(BB_ERR_NEGATIVE, errbuf, errlen,
-                     "bounds of %s: low (%g) must be > 0 (the hip's set-point divides by its "
-                     "stiffness)", name, lo);
-  if (((kind == KIND_BSEA) || v->param == BB_MONO_K) && lo < 0.0)
-    return bbu_error(BB_ERR_NEGATIVE, errbuf, errlen,
-                     "bounds of %s: low (%g) must be >= 0", name, lo);
-  if (kind == KIND_MONO && v->param == BB_MONO_R_M && lo <= 0.0)
-    return bbu_error(BB_ERR_NEGATIVE, errbuf, errlen,
-                     "bounds of %s: low (%g) must be > 0 (a u-SEA needs a pulley)", name, lo);
-  return BB_OK;
+  int rc = bbu_check_bounds(name, lo, h->upper[j], errbuf, errlen);
+  if (rc == BB_OK && kind == KIND_BSEA && v->param == 0)
+    rc = bbu_check_low(name, lo, 1, " (the hip's set-point divides by its stiffness)", errbuf,
+                       errlen);
+  if (rc == BB_OK && (kind == KIND_BSEA || v->param == BB_MONO_K))
+    rc = bbu_check_low(name, lo, 0, NULL, errbuf, errlen);
+  if (rc == BB_OK && kind == KIND_MONO && v->param == BB_MONO_R_M)
+    rc = bbu_check_low(name, lo, 1, " (a u-SEA needs a pulley)", errbuf, errlen);
+  return rc;
 }
 
 /* The geometry of every varied structure over the box, on each leg. */

@@ -14,4 +14,14 @@
 int bbu_box_geometry(int biart, const double *lo, const double *hi, char *errbuf,
                      size_t errlen);
 
+/* The bounds [lo, hi] of the design variable called name, shared by the fit and the hop
+ * problem (bb_fit.c): both finite (else BB_ERR_NONFINITE) and lo <= hi (else BB_ERR_RANGE),
+ * with the message "bounds of NAME: ...". */
+int bbu_check_bounds(const char *name, double lo, double hi, char *errbuf, size_t errlen);
+
+/* The low bound of a parameter that must not be negative: lo >= 0, or lo > 0 when strict
+ * (else BB_ERR_NEGATIVE, "bounds of NAME: low (LO) must be >= 0" or "> 0", then why). */
+int bbu_check_low(const char *name, double lo, int strict, const char *why, char *errbuf,
+                  size_t errlen);
+
 #endif /* BIOBIPED_OPT_INTERNAL_H */

@@ -53,9 +53,71 @@ static int doubles(PyObject *obj, const char *name, double *out, size_t n) {
   return 0;
 }
 
+/* The design variables named by the sequence names into h (h->n, h->var). 0 or -1. */
+static int parse_vars(PyObject *names, bb_hop *h) {
+  char msg[ERRLEN] = "";
+  PyObject *seq = PySequence_Fast(names, "vary: expected a sequence of names");
+  Py_ssize_t n, j;
+  int rc;
+  if (seq == NULL) return -1;
+  n = PySequence_Fast_GET_SIZE(seq);
+  if (n > BB_HOP_MAXVAR) {
+    PyErr_Format(PyExc_ValueError, "vary: %zd variables, at most %d", n, (int)BB_HOP_MAXVAR);
+    Py_DECREF(seq);
+    return -1;
+  }
+  h->n = (size_t)n;
+  for (j = 0; j < n; j++) {
+    PyObject *item = PySequence_Fast_GET_ITEM(seq, j);
+    const char *name = PyUnicode_Check(item) ? PyUnicode_AsUTF8(item) : NULL;
+    if (name == NULL) {
+      PyErr_Format(PyExc_TypeError, "vary[%zd]: expected a name like 'gas.k', got %s", j,
+                   Py_TYPE(item)->tp_name);
+      Py_DECREF(seq);
+      return -1;
+    }
+    if ((rc = bb_hop_var_parse(name, &h->var[j], msg, sizeof msg)) != BB_OK) {
+      bbpy_raise(rc, "vary: ", msg);
+      Py_DECREF(seq);
+      return -1;
+    }
+  }
+  Py_DECREF(seq);
+  return 0;
+}
+
+/* A fresh simulation of the answer d["x"], independent of the optimizer's record, and the
+ * problem's limits and start, into the result dict d. 0 or -1. */
+static int add_answer(PyObject *d, const bb_hop *h, bb_hop_point *answer) {
+  char msg[ERRLEN] = "";
+  double xa[BB_HOP_MAXVAR];
+  PyArrayObject *xarr = (PyArrayObject *)PyDict_GetItemString(d, "x");
+  int rc;
+  memcpy(xa, PyArray_DATA(xarr), h->n * sizeof(double));
+  Py_BEGIN_ALLOW_THREADS;
+  rc = bb_hop_measure(h, xa, answer, msg, sizeof msg);
+  Py_END_ALLOW_THREADS;
+  if (rc != BB_OK) {
+    bbpy_raise(rc, "answer: ", msg);
+    return -1;
+  }
+  if (bbpy_set_item(d, "limits", Py_BuildValue("(ddd)", h->duty_max, h->clearance_min,
+                                               h->voltage_max)) < 0 ||
+      bbpy_set_item(d, "failure_objective", PyFloat_FromDouble(h->failure_objective)) < 0 ||
+      bbpy_set_item(d, "start_metrics", bbpy_metrics_dict(&h->start.metrics)) < 0 ||
+      bbpy_set_item(d, "answer_metrics", bbpy_metrics_dict(&answer->metrics)) < 0 ||
+      bbpy_set_item(d, "answer_objective", PyFloat_FromDouble(answer->f)) < 0 ||
+      bbpy_set_item(d, "answer_constraints", Py_BuildValue("(ddd)", answer->c[0],
+                                                           answer->c[1], answer->c[2])) < 0 ||
+      bbpy_set_item(d, "answer_code", PyUnicode_FromString(bb_result_name(answer->rc))) < 0 ||
+      bbpy_set_item(d, "answer_message", PyUnicode_FromString(answer->rc == BB_OK ? "" : msg)) < 0)
+    return -1;
+  return 0;
+}
+
 static PyObject *hop_optimize(PyObject *self, PyObject *args) {
   PyObject *fields, *legs, *names, *lower, *upper, *x0, *limits, *options;
-  PyObject *d = NULL, *seq = NULL, *lim[3];
+  PyObject *d = NULL, *lim[3];
   double duration, x0v[BB_HOP_MAXVAR], lim_v[3] = {0, 0, 0};
   int given[3], rc;
   char msg[ERRLEN] = "";
@@ -63,7 +125,7 @@ static PyObject *hop_optimize(PyObject *self, PyObject *args) {
   bb_hop *h = NULL;
   bb_hop_point *answer = NULL;
   bb_opt_problem p;
-  Py_ssize_t n, j;
+  Py_ssize_t j;
   (void)self;
   if (!PyArg_ParseTuple(args, "OOOOOOdOO", &fields, &legs, &names, &lower, &upper, &x0,
                         &duration, &limits, &options))
@@ -78,13 +140,6 @@ static PyObject *hop_optimize(PyObject *self, PyObject *args) {
       real_or_none(lim[1], "clearance_min", &lim_v[1], &given[1]) < 0 ||
       real_or_none(lim[2], "voltage_max", &lim_v[2], &given[2]) < 0)
     return NULL;
-  seq = PySequence_Fast(names, "vary: expected a sequence of names");
-  if (seq == NULL) return NULL;
-  n = PySequence_Fast_GET_SIZE(seq);
-  if (n > BB_HOP_MAXVAR) {
-    PyErr_Format(PyExc_ValueError, "vary: %zd variables, at most %d", n, (int)BB_HOP_MAXVAR);
-    goto done;
-  }
   h = (bb_hop *)PyMem_Malloc(sizeof *h);
   answer = (bb_hop_point *)PyMem_Malloc(sizeof *answer);
   if (h == NULL || answer == NULL) {
@@ -93,20 +148,7 @@ static PyObject *hop_optimize(PyObject *self, PyObject *args) {
   }
   bb_hop_init(h, &model, NULL, 0);
   h->duration = duration;
-  h->n = (size_t)n;
-  for (j = 0; j < n; j++) {
-    PyObject *item = PySequence_Fast_GET_ITEM(seq, j);
-    const char *name = PyUnicode_Check(item) ? PyUnicode_AsUTF8(item) : NULL;
-    if (name == NULL) {
-      PyErr_Format(PyExc_TypeError, "vary[%zd]: expected a name like 'gas.k', got %s", j,
-                   Py_TYPE(item)->tp_name);
-      goto done;
-    }
-    if ((rc = bb_hop_var_parse(name, &h->var[j], msg, sizeof msg)) != BB_OK) {
-      bbpy_raise(rc, "vary: ", msg);
-      goto done;
-    }
-  }
+  if (parse_vars(names, h) < 0) goto done;
   if (doubles(lower, "lower", h->lower, h->n) < 0 ||
       doubles(upper, "upper", h->upper, h->n) < 0 || doubles(x0, "x0", x0v, h->n) < 0)
     goto done;
@@ -128,35 +170,8 @@ static PyObject *hop_optimize(PyObject *self, PyObject *args) {
   }
   d = bbpy_opt_run(&p, x0v, options, 1, NULL);
   if (d == NULL) goto done;
-  {
-    /* A fresh simulation of the answer, independent of the optimizer's record. */
-    double xa[BB_HOP_MAXVAR];
-    PyArrayObject *xarr = (PyArrayObject *)PyDict_GetItemString(d, "x");
-    memcpy(xa, PyArray_DATA(xarr), h->n * sizeof(double));
-    msg[0] = '\0';
-    Py_BEGIN_ALLOW_THREADS;
-    rc = bb_hop_measure(h, xa, answer, msg, sizeof msg);
-    Py_END_ALLOW_THREADS;
-    if (rc != BB_OK) {
-      bbpy_raise(rc, "answer: ", msg);
-      Py_CLEAR(d);
-      goto done;
-    }
-    if (bbpy_set_item(d, "limits", Py_BuildValue("(ddd)", h->duty_max, h->clearance_min,
-                                                 h->voltage_max)) < 0 ||
-        bbpy_set_item(d, "failure_objective", PyFloat_FromDouble(h->failure_objective)) < 0 ||
-        bbpy_set_item(d, "start_metrics", bbpy_metrics_dict(&h->start.metrics)) < 0 ||
-        bbpy_set_item(d, "answer_metrics", bbpy_metrics_dict(&answer->metrics)) < 0 ||
-        bbpy_set_item(d, "answer_objective", PyFloat_FromDouble(answer->f)) < 0 ||
-        bbpy_set_item(d, "answer_constraints", Py_BuildValue("(ddd)", answer->c[0],
-                                                             answer->c[1], answer->c[2])) < 0 ||
-        bbpy_set_item(d, "answer_code", PyUnicode_FromString(bb_result_name(answer->rc))) < 0 ||
-        bbpy_set_item(d, "answer_message", PyUnicode_FromString(answer->rc == BB_OK ? ""
-                                                                                    : msg)) < 0)
-      Py_CLEAR(d);
-  }
+  if (add_answer(d, h, answer) < 0) Py_CLEAR(d);
 done:
-  Py_XDECREF(seq);
   PyMem_Free(h);
   PyMem_Free(answer);
   return d;

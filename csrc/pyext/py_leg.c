@@ -1,6 +1,7 @@
 /*
  * Leg evaluation and BioBiped1 presets for biobiped._core.
  */
+#include <stddef.h>
 #include <string.h>
 
 #include "py_common.h"
@@ -123,117 +124,119 @@ PyObject *bbpy_output_table(PyObject *self, PyObject *arg) {
   return l;
 }
 
-/* leg_eval(structures, q, theta, qdot, thetadot): inputs already broadcast to one shape
- * (..., 3) by the Python layer; qdot and thetadot may be None. */
-PyObject *bbpy_leg_eval(PyObject *self, PyObject *args, PyObject *kwds) {
-  static char *kw[] = {"structures", "q", "theta", "qdot", "thetadot", NULL};
-  PyObject *structs, *oq, *ot, *oqd = Py_None, *otd = Py_None;
-  PyArrayObject *in[4] = {NULL, NULL, NULL, NULL};
-  PyArrayObject *o_tj = NULL, *o_tm = NULL, *o_jac = NULL, *o_mjac = NULL, *o_ss = NULL;
-  PyArrayObject *o_ts = NULL, *o_tsm = NULL, *o_f = NULL;
-  PyObject *ev = NULL, *shape = NULL;
-  const char *names[4] = {"q", "theta", "qdot", "thetadot"};
-  npy_intp dims[NPY_MAXDIMS];
-  bb_leg leg;
-  npy_intp n, p;
-  int nd, i;
-  (void)self;
-  if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOO|OO", kw, &structs, &oq, &ot, &oqd, &otd))
-    return NULL;
-  if (bbpy_leg_from_tuple(structs, &leg) < 0) return NULL;
-  {
-    PyObject *objs[4] = {oq, ot, oqd, otd};
-    for (i = 0; i < 4; i++) {
-      if (objs[i] == Py_None) continue;
-      in[i] = bbpy_as_double_array(objs[i], names[i]);
-      if (in[i] == NULL || bbpy_check_finite(in[i], names[i]) < 0) goto fail;
-    }
+/* The outputs of Leg.evaluate, declared once: X(name, bb_leg_out member, trailing shape),
+ * each the member's array per configuration. */
+#define LEG_OUTPUTS(X)                                                                         \
+  X(tau_joint, tau_joint, BB_NJOINT, 0)                                                        \
+  X(tau_motor, tau_motor, BB_NJOINT, 0)                                                        \
+  X(jacobian, dtau_joint, BB_NJOINT, 2 * BB_NJOINT)                                            \
+  X(motor_jacobian, dtau_motor, BB_NJOINT, 2 * BB_NJOINT)                                      \
+  X(stiffness_sum, stiffness_sum, BB_NJOINT, 0)                                                \
+  X(tau_structure, tau_struct, BB_NSTRUCT, 2)                                                  \
+  X(tau_structure_motor, tau_struct_motor, BB_NSTRUCT, 0)                                      \
+  X(force, force_struct, BB_NSTRUCT, 0)
+
+typedef struct leg_output {
+  const char *name;
+  size_t offset, size; /* of the member in bb_leg_out [bytes] */
+  npy_intp dim1, dim2; /* trailing shape: (dim1,) or (dim1, dim2) when dim2 > 0 */
+} leg_output;
+
+#define ROW_(name, member, d1, d2)                                                             \
+  {#name, offsetof(bb_leg_out, member), sizeof(((bb_leg_out *)0)->member), d1, d2},
+static const leg_output leg_outputs[] = {LEG_OUTPUTS(ROW_)};
+#undef ROW_
+#define COUNT_(name, member, d1, d2) +1
+enum { LEG_NOUT = 0 LEG_OUTPUTS(COUNT_) };
+#undef COUNT_
+
+static const char *const leg_inputs[4] = {"q", "theta", "qdot", "thetadot"};
+
+/* The inputs as float64 arrays of one shape (..., 3); qdot and thetadot may be absent. */
+static int leg_arrays(PyObject *const *objs, PyArrayObject **in) {
+  int i, k, nd;
+  for (i = 0; i < 4; i++) {
+    if (objs[i] == Py_None) continue;
+    in[i] = bbpy_as_double_array(objs[i], leg_inputs[i]);
+    if (in[i] == NULL || bbpy_check_finite(in[i], leg_inputs[i]) < 0) return -1;
   }
   nd = PyArray_NDIM(in[0]);
   if (nd < 1 || PyArray_DIM(in[0], nd - 1) != BB_NJOINT) {
     PyErr_SetString(PyExc_ValueError, "q: the last axis must have length 3 (hip, knee, ankle)");
-    goto fail;
+    return -1;
   }
   for (i = 1; i < 4; i++) {
-    int k;
-    if (in[i] == NULL) continue;
-    if (PyArray_NDIM(in[i]) != nd) goto shape_err;
-    for (k = 0; k < nd; k++)
-      if (PyArray_DIM(in[i], k) != PyArray_DIM(in[0], k)) goto shape_err;
+    int same = in[i] == NULL || PyArray_NDIM(in[i]) == nd;
+    for (k = 0; same && in[i] && k < nd; k++) same = PyArray_DIM(in[i], k) == PyArray_DIM(in[0], k);
+    if (!same) {
+      PyErr_SetString(PyExc_ValueError, "q, theta, qdot, thetadot: must have the same shape");
+      return -1;
+    }
   }
-  n = PyArray_SIZE(in[0]) / BB_NJOINT;
+  return 0;
+}
+
+/* Evaluate the leg at the n configurations of in[] into the output arrays, without the GIL. */
+static void leg_loop(const bb_leg *leg, npy_intp n, PyArrayObject *const *in,
+                     PyArrayObject *const *out) {
+  const double *q = PyArray_DATA(in[0]), *th = PyArray_DATA(in[1]);
+  const double *qd = in[2] ? PyArray_DATA(in[2]) : NULL, *td = in[3] ? PyArray_DATA(in[3]) : NULL;
+  char *dst[LEG_NOUT];
+  npy_intp p;
+  int i;
+  for (i = 0; i < LEG_NOUT; i++) dst[i] = PyArray_BYTES(out[i]);
+  Py_BEGIN_ALLOW_THREADS;
+  for (p = 0; p < n; p++) {
+    bb_leg_out o;
+    const npy_intp at = BB_NJOINT * p;
+    bb_leg_eval(leg, q + at, th + at, qd ? qd + at : NULL, td ? td + at : NULL, &o);
+    for (i = 0; i < LEG_NOUT; i++)
+      memcpy(dst[i] + (size_t)p * leg_outputs[i].size, (const char *)&o + leg_outputs[i].offset,
+             leg_outputs[i].size);
+  }
+  Py_END_ALLOW_THREADS;
+}
+
+/* leg_eval(structures, q, theta, qdot, thetadot): inputs already broadcast to one shape
+ * (..., 3) by the Python layer; qdot and thetadot may be None. */
+PyObject *bbpy_leg_eval(PyObject *self, PyObject *args, PyObject *kwds) {
+  static char *kw[] = {"structures", "q", "theta", "qdot", "thetadot", NULL};
+  PyObject *structs, *objs[4] = {NULL, NULL, Py_None, Py_None}, *ev = NULL, *shape;
+  PyArrayObject *in[4] = {NULL, NULL, NULL, NULL}, *out[LEG_NOUT];
+  npy_intp dims[NPY_MAXDIMS];
+  bb_leg leg;
+  int nd = 0, i;
+  (void)self;
+  for (i = 0; i < LEG_NOUT; i++) out[i] = NULL;
+  if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOO|OO", kw, &structs, &objs[0], &objs[1],
+                                   &objs[2], &objs[3]) ||
+      bbpy_leg_from_tuple(structs, &leg) < 0 || leg_arrays(objs, in) < 0)
+    goto done;
+  nd = PyArray_NDIM(in[0]);
   for (i = 0; i < nd - 1; i++) dims[i] = PyArray_DIM(in[0], i);
-#define ALLOC(var, ...)                                                                        \
-  {                                                                                            \
-    const npy_intp tail[] = {__VA_ARGS__};                                                     \
-    const int nt = (int)(sizeof tail / sizeof tail[0]);                                        \
-    int t_;                                                                                    \
-    for (t_ = 0; t_ < nt; t_++) dims[nd - 1 + t_] = tail[t_];                                  \
-    var = (PyArrayObject *)PyArray_EMPTY(nd - 1 + nt, dims, NPY_DOUBLE, 0);                     \
-    if (var == NULL) goto fail;                                                                \
+  for (i = 0; i < LEG_NOUT; i++) {
+    const leg_output *lo = &leg_outputs[i];
+    dims[nd - 1] = lo->dim1;
+    dims[nd] = lo->dim2;
+    out[i] = (PyArrayObject *)PyArray_EMPTY(nd + (lo->dim2 > 0), dims, NPY_DOUBLE, 0);
+    if (out[i] == NULL) goto done;
   }
-  ALLOC(o_tj, BB_NJOINT)
-  ALLOC(o_tm, BB_NJOINT)
-  ALLOC(o_jac, BB_NJOINT, 2 * BB_NJOINT)
-  ALLOC(o_mjac, BB_NJOINT, 2 * BB_NJOINT)
-  ALLOC(o_ss, BB_NJOINT)
-  ALLOC(o_ts, BB_NSTRUCT, 2)
-  ALLOC(o_tsm, BB_NSTRUCT)
-  ALLOC(o_f, BB_NSTRUCT)
-#undef ALLOC
-  {
-    const double *q = PyArray_DATA(in[0]), *th = PyArray_DATA(in[1]);
-    const double *qd = in[2] ? PyArray_DATA(in[2]) : NULL, *td = in[3] ? PyArray_DATA(in[3]) : NULL;
-    double *tj = PyArray_DATA(o_tj), *tm = PyArray_DATA(o_tm), *jac = PyArray_DATA(o_jac);
-    double *mjac = PyArray_DATA(o_mjac), *ss = PyArray_DATA(o_ss), *ts = PyArray_DATA(o_ts);
-    double *tsm = PyArray_DATA(o_tsm), *f = PyArray_DATA(o_f);
-    Py_BEGIN_ALLOW_THREADS;
-    for (p = 0; p < n; p++) {
-      bb_leg_out o;
-      bb_leg_eval(&leg, q + 3 * p, th + 3 * p, qd ? qd + 3 * p : NULL, td ? td + 3 * p : NULL, &o);
-      memcpy(tj + 3 * p, o.tau_joint, sizeof o.tau_joint);
-      memcpy(tm + 3 * p, o.tau_motor, sizeof o.tau_motor);
-      memcpy(jac + 18 * p, o.dtau_joint, sizeof o.dtau_joint);
-      memcpy(mjac + 18 * p, o.dtau_motor, sizeof o.dtau_motor);
-      memcpy(ss + 3 * p, o.stiffness_sum, sizeof o.stiffness_sum);
-      memcpy(ts + 16 * p, o.tau_struct, sizeof o.tau_struct);
-      memcpy(tsm + 8 * p, o.tau_struct_motor, sizeof o.tau_struct_motor);
-      memcpy(f + 8 * p, o.force_struct, sizeof o.force_struct);
-    }
-    Py_END_ALLOW_THREADS;
-  }
-  shape = PyArray_IntTupleFromIntp(nd - 1, dims);
-  if (shape == NULL) goto fail;
-  ev = bbpy_evaluation_new(shape);
-  if (ev == NULL) goto fail;
-  {
-    PyArrayObject **outs[8] = {&o_tj, &o_tm, &o_jac, &o_mjac, &o_ss, &o_ts, &o_tsm, &o_f};
-    static const char *const onames[8] = {"tau_joint", "tau_motor", "jacobian", "motor_jacobian",
-                                          "stiffness_sum", "tau_structure", "tau_structure_motor",
-                                          "force"};
-    for (i = 0; i < 8; i++) {
-      PyObject *a = (PyObject *)*outs[i];
-      *outs[i] = NULL; /* bbpy_evaluation_set steals it, also when it fails */
-      if (bbpy_evaluation_set(ev, onames[i], a) < 0) goto fail;
+  leg_loop(&leg, PyArray_SIZE(in[0]) / BB_NJOINT, in, out);
+  if ((shape = PyArray_IntTupleFromIntp(nd - 1, dims)) == NULL ||
+      (ev = bbpy_evaluation_new(shape)) == NULL)
+    goto done;
+  for (i = 0; i < LEG_NOUT; i++) {
+    PyObject *a = (PyObject *)out[i];
+    out[i] = NULL; /* bbpy_evaluation_set steals it, also when it fails */
+    if (bbpy_evaluation_set(ev, leg_outputs[i].name, a) < 0) {
+      Py_CLEAR(ev);
+      break;
     }
   }
+done:
+  for (i = 0; i < LEG_NOUT; i++) Py_XDECREF(out[i]);
   for (i = 0; i < 4; i++) Py_XDECREF(in[i]);
   return ev;
-shape_err:
-  PyErr_SetString(PyExc_ValueError, "q, theta, qdot, thetadot: must have the same shape");
-  goto fail;
-fail:
-  Py_XDECREF(ev);
-  Py_XDECREF(o_tj);
-  Py_XDECREF(o_tm);
-  Py_XDECREF(o_jac);
-  Py_XDECREF(o_mjac);
-  Py_XDECREF(o_ss);
-  Py_XDECREF(o_ts);
-  Py_XDECREF(o_tsm);
-  Py_XDECREF(o_f);
-  for (i = 0; i < 4; i++) Py_XDECREF(in[i]);
-  return NULL;
 }
 
 /* ---- presets ------------------------------------------------------------------------------- */

@@ -2,7 +2,7 @@
  * biobiped/hop.h - the hop-energy design problem: choose structure parameters of the hopper so
  * that it consumes the least energy over a hopping run, subject to duty-factor,
  * ground-clearance and voltage constraints. One evaluation is one simulation (sim.h); the
- * problem plugs into the optimizer layer of design.h as a bb_opt_problem without gradients.
+ * problem plugs into the optimizer layer of opt.h as a bb_opt_problem without gradients.
  *
  * Part of the public API; include <biobiped/biobiped.h> rather than this file. The objective
  * and constraints, the failure rule and the defaults are in docs/design.md ("The hop-energy

@@ -42,7 +42,8 @@ typedef enum bbtKind {
  * the Python classes (biobiped.STRUCTURES, SPANS, Leg, presets) all follow from this table.
  * The row order is part of the API: it is the bbtStructure order that indexes bb_leg_out and
  * every per-structure array. Adding a structure: a row here, its default dimensions in
- * bb_preset.c and their reasons in docs/parameters.md (docs/design.md, "Declared once"). */
+ * bb_preset.c and their reasons in docs/parameters.md (docs/conventions.md, "Tables declared
+ * once"). */
 #define BB_STRUCTURES(X)                                                                       \
   X(GLIL, glil, BB_KIND_BSEA, bb_bsea, BB_HIP, -1, BB_HIP, "hip b-SEA IL-GL")                  \
   X(VAS, vas, BB_KIND_USEA, bb_mono, BB_KNEE, -1, BB_KNEE, "knee u-SEA VAS (extensor)")        \

@@ -1,5 +1,5 @@
 """`biobiped curves` and the figures of `biobiped demo`: files, the JSON summary and errors.
-Mirrors python/biobiped/_cli_curves.py."""
+Mirrors python/biobiped/cli/curves.py (biobiped._cli_curves is its old name)."""
 import json
 
 import matplotlib.image

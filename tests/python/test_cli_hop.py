@@ -1,5 +1,5 @@
 """`biobiped hop` and `biobiped table5`: files, the JSON summaries, the tables and errors.
-Mirrors python/biobiped/_cli_hop.py."""
+Mirrors python/biobiped/cli/hop.py (biobiped._cli_hop is its old name)."""
 import json
 
 import matplotlib.image
