@@ -142,7 +142,8 @@ typedef struct {
   int ready;
 } BBBseaObject;
 
-/* 0 if the structure object passed set-up, else -1 with ValueError "name: ... not set up". */
+/* 0 if the structure object passed set-up (or is no structure), else -1 with ValueError
+ * "name: this USEA was never set up ..." (name: the argument, for example "Leg.vas"). */
 int bbpy_struct_ready(PyObject *obj, const char *name);
 
 extern PyTypeObject BBMono_Type, BBBiart_Type, BBBsea_Type;

@@ -356,6 +356,27 @@ static int int_seq(PyObject *obj, const char *name, int *out, size_t n) {
 
 /* ---- fit ------------------------------------------------------------------------------------- */
 
+/* The fitted curve at the answer d["x"] and at the start x0, shape (npoint, ncomp), into the
+ * result dict d as "fitted" and "start_values". 0 or -1. */
+static int add_fitted(PyObject *d, const bb_fit *fit, const double *x0) {
+  const npy_intp dims[2] = {(npy_intp)fit->npoint, (npy_intp)fit->ncomp};
+  PyObject *xa = PyDict_GetItemString(d, "x");
+  PyObject *fitted = PyArray_SimpleNew(2, (npy_intp *)dims, NPY_DOUBLE);
+  PyObject *start = PyArray_SimpleNew(2, (npy_intp *)dims, NPY_DOUBLE);
+  if (fitted == NULL || start == NULL ||
+      bb_fit_values(fit, (const double *)PyArray_DATA((PyArrayObject *)xa),
+                    (double *)PyArray_DATA((PyArrayObject *)fitted)) != BB_OK ||
+      bb_fit_values(fit, x0, (double *)PyArray_DATA((PyArrayObject *)start)) != BB_OK) {
+    Py_XDECREF(fitted);
+    Py_XDECREF(start);
+    if (!PyErr_Occurred()) PyErr_SetString(PyExc_RuntimeError, "fit: evaluating the answer failed");
+    return -1;
+  }
+  return bbpy_set_item(d, "fitted", fitted) < 0 || bbpy_set_item(d, "start_values", start) < 0
+             ? -1
+             : 0;
+}
+
 static PyObject *design_fit(PyObject *self, PyObject *args) {
   PyObject *ostruct, *oq, *ob, *otarget, *oweights, *ovary, *olo, *ohi, *ox0, *orad, *options;
   PyArrayObject *q = NULL, *b = NULL, *target = NULL, *weights = NULL, *lo = NULL, *hi = NULL;
@@ -372,6 +393,7 @@ static PyObject *design_fit(PyObject *self, PyObject *args) {
                         &ovary, &olo, &ohi, &ox0, &orad, &options))
     return NULL;
   memset(&fit, 0, sizeof fit);
+  if (bbpy_struct_ready(ostruct, "structure") < 0) return NULL;
   if (PyObject_TypeCheck(ostruct, &BBMono_Type)) {
     fit.kind = ((BBMonoObject *)ostruct)->passive ? BB_FIT_PASSIVE : BB_FIT_USEA;
     fit.mono = ((BBMonoObject *)ostruct)->m;
@@ -423,27 +445,7 @@ static PyObject *design_fit(PyObject *self, PyObject *args) {
   bb_fit_problem(&fit, &prob);
   d = bbpy_opt_run(&prob, (const double *)PyArray_DATA(x0), options, 1, NULL);
   if (d == NULL) goto done;
-  /* The fitted curve at the answer and at the start, shape (npoint, ncomp). */
-  {
-    const npy_intp dims[2] = {npoint, (npy_intp)fit.ncomp};
-    PyObject *xa = PyDict_GetItemString(d, "x");
-    PyObject *fitted = PyArray_SimpleNew(2, (npy_intp *)dims, NPY_DOUBLE);
-    PyObject *start = PyArray_SimpleNew(2, (npy_intp *)dims, NPY_DOUBLE);
-    if (fitted == NULL || start == NULL ||
-        bb_fit_values(&fit, (const double *)PyArray_DATA((PyArrayObject *)xa),
-                      (double *)PyArray_DATA((PyArrayObject *)fitted)) != BB_OK ||
-        bb_fit_values(&fit, (const double *)PyArray_DATA(x0),
-                      (double *)PyArray_DATA((PyArrayObject *)start)) != BB_OK) {
-      Py_XDECREF(fitted);
-      Py_XDECREF(start);
-      if (!PyErr_Occurred())
-        PyErr_SetString(PyExc_RuntimeError, "fit: evaluating the answer failed");
-      Py_CLEAR(d);
-      goto done;
-    }
-    if (bbpy_set_item(d, "fitted", fitted) < 0 || bbpy_set_item(d, "start_values", start) < 0)
-      Py_CLEAR(d);
-  }
+  if (add_fitted(d, &fit, (const double *)PyArray_DATA(x0)) < 0) Py_CLEAR(d);
 done:
   Py_XDECREF(q);
   Py_XDECREF(b);

@@ -26,12 +26,14 @@ static PyTypeObject *kind_type(int kind) {
 static int put_structure(bb_leg *leg, int s, PyObject *o) {
   const char *name = bb_structure_name(s);
   const int kind = bb_structure_kind(s);
+  char owner[32];
   if (!PyObject_TypeCheck(o, kind_type(kind))) {
     PyErr_Format(PyExc_TypeError, "%s: expected a %s or None, got %s", name, kind_class(kind),
                  Py_TYPE(o)->tp_name);
     return -1;
   }
-  if (bbpy_struct_ready(o, name) < 0) return -1;
+  PyOS_snprintf(owner, sizeof owner, "Leg.%s", name);
+  if (bbpy_struct_ready(o, owner) < 0) return -1;
   if (kind == BB_KIND_USEA && ((BBMonoObject *)o)->passive) {
     PyErr_Format(PyExc_TypeError, "%s: expected a USEA (motor-driven tendon), got a Passive",
                  name);

@@ -60,7 +60,7 @@ int bbpy_struct_ready(PyObject *obj, const char *name) {
   if (PyObject_TypeCheck(obj, &BBBiart_Type)) ready = ((BBBiartObject *)obj)->ready;
   if (PyObject_TypeCheck(obj, &BBBsea_Type)) ready = ((BBBseaObject *)obj)->ready;
   if (ready) return 0;
-  PyOS_snprintf(prefix, sizeof prefix, "Leg.%s: ", name);
+  PyOS_snprintf(prefix, sizeof prefix, "%s: ", name);
   not_ready(obj, 0);
   {
     PyObject *type, *value, *tb;

@@ -108,6 +108,9 @@ def test_a_subclass_that_skips_init_refuses_to_evaluate_and_to_join_a_leg():
         lazy.evaluate(0.1, 0.2)
     with pytest.raises(ValueError, match=r"Leg\.vas: .*never set up"):
         bb.Leg(vas=lazy).evaluate(np.zeros(3), np.zeros(3))
+    from biobiped import design
+    with pytest.raises(ValueError, match=r"^structure: .*never set up"):
+        design.fit_torque_curve(lazy, Q, np.zeros(4), ["k"], {"k": (0.0, 1e4)}, theta=0.5)
 
 
 class _Tampered:
