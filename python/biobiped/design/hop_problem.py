@@ -140,6 +140,28 @@ def _hop_limits(config, limits, duty_max, clearance_min, voltage_max):
     return duty, clear, volt
 
 
+def _check_hop_vary(vary):
+    """``vary`` as a list of distinct names of :data:`HOP_VARIABLES`, or the error that names
+    the first one that is not."""
+    if isinstance(vary, str) or not hasattr(vary, "__iter__"):
+        raise TypeError(f"vary: expected a list of names like 'gas.k', got {vary!r}")
+    vary = list(vary)
+    if not vary:
+        raise ValueError("vary: no design variable; name at least one, for example 'gas.k' "
+                         "(biobiped.design.HOP_VARIABLES)")
+    for name in vary:
+        if not isinstance(name, str):
+            raise TypeError(f"vary: expected names (str), got {name!r}")
+        if name not in HOP_VARIABLES:
+            structure = name.split(".", 1)[0]
+            known = [v for v in HOP_VARIABLES if v.startswith(structure + ".")]
+            hint = (f"{structure} has {', '.join(k.split('.', 1)[1] for k in known)}" if known
+                    else "a name is structure.parameter, for example gas.k")
+            raise ValueError(f"vary: {name!r} is not a design variable of the hopper; {hint}")
+    _check_unique(vary)
+    return vary
+
+
 def optimize_hop_energy(config, vary, bounds, algorithm=None, *, duration=10.0, limits="start",
                         duty_max=None, clearance_min=None, voltage_max=None, x0=None,
                         local_algorithm=None, xtol_rel=1e-4, ftol_rel=0.0, ftol_abs=0.0,
@@ -207,22 +229,7 @@ def optimize_hop_energy(config, vary, bounds, algorithm=None, *, duration=10.0, 
         When NLopt fails.
     """
     config = _hop_config(config)
-    if isinstance(vary, str) or not hasattr(vary, "__iter__"):
-        raise TypeError(f"vary: expected a list of names like 'gas.k', got {vary!r}")
-    vary = list(vary)
-    if not vary:
-        raise ValueError("vary: no design variable; name at least one, for example 'gas.k' "
-                         "(biobiped.design.HOP_VARIABLES)")
-    for name in vary:
-        if not isinstance(name, str):
-            raise TypeError(f"vary: expected names (str), got {name!r}")
-        if name not in HOP_VARIABLES:
-            structure = name.split(".", 1)[0]
-            known = [v for v in HOP_VARIABLES if v.startswith(structure + ".")]
-            hint = (f"{structure} has {', '.join(k.split('.', 1)[1] for k in known)}" if known
-                    else "a name is structure.parameter, for example gas.k")
-            raise ValueError(f"vary: {name!r} is not a design variable of the hopper; {hint}")
-    _check_unique(vary)
+    vary = _check_hop_vary(vary)
     lower, upper = _check_bounds(bounds, vary)
     start = _start({n: _hop_get(config, n) for n in vary}, vary, x0)
     try:
