@@ -79,13 +79,15 @@ void bbu_leg_eval_cs(const struct bb_leg *leg, const double q[3], const double c
                      const double sq[3], const double theta[3], const double qdot[3],
                      const double thetadot[3], struct bb_leg_out *out);
 
-/* The structure that motor j drives (BB_GLIL, BB_VAS, BB_SOL) and the name of joint j ("hip",
- * "knee", "ankle"), for j in 0..2; -1 and NULL otherwise (bb_leg.c). */
+/* The structure that motor j drives (BB_GLIL, BB_VAS, BB_SOL; the same as the public
+ * bb_motor_structure) and the name of joint j ("hip", "knee", "ankle"), for j in 0..2; -1 and
+ * NULL otherwise (bb_leg.c). */
 int bbu_motor_structure(int j);
 const char *bbu_joint_name(int j);
 
 /* Structure s (bbtStructure) of a leg as a monoarticular tendon (VAS, SOL, PL, TA) or a
- * biarticular one (GAS, RF, BF); NULL when s is not one of those (bb_leg.c). */
+ * biarticular one (GAS, RF, BF); NULL when s is not one of those (bb_leg.c). The public
+ * bb_leg_mono and bb_leg_biart (leg.h) do the same; these add const variants. */
 struct bb_mono *bbu_leg_mono(struct bb_leg *leg, int s);
 const struct bb_mono *bbu_leg_mono_const(const struct bb_leg *leg, int s);
 struct bb_biart *bbu_leg_biart(struct bb_leg *leg, int s);
