@@ -144,10 +144,10 @@ int bb_leg_setup(bb_leg *leg, char *errbuf, size_t errlen) {
   return BB_OK;
 }
 
-/* Add the b-SEA s across its joint, driven by that joint's motor. */
-static void add_bsea(const bb_bsea *b, int s, const double *q, const double *theta,
-                     const double *qdot, const double *thetadot, bb_leg_out *o) {
-  const int j = structure_j1[s], mj = structure_motor[s];
+/* Add the b-SEA s across joint j, driven by motor mj. */
+BB_INLINE void add_bsea(const bb_bsea *b, int s, int j, int mj, const double *q,
+                        const double *theta, const double *qdot, const double *thetadot,
+                        bb_leg_out *o) {
   bb_bsea_out r;
   bb_bsea_eval(b, q[j], theta[mj], qdot ? qdot[j] : 0.0, thetadot ? thetadot[mj] : 0.0, &r);
   o->tau_joint[j] += r.tau_joint;
@@ -160,14 +160,13 @@ static void add_bsea(const bb_bsea *b, int s, const double *q, const double *the
   o->tau_struct_motor[s] = r.tau_motor;
 }
 
-/* Add the monoarticular tendon s across its joint, driven (a u-SEA) by its motor. A passive
- * tendon's motor outputs are exactly zero; they are added to its joint's motor entries all the
- * same, which changes no bit of the sums. */
-static void add_mono(const bb_mono *m, int s, const double *cq, const double *sq,
-                     const double *theta, bb_leg_out *o) {
-  const int j = structure_j1[s], mj = structure_motor[s] >= 0 ? structure_motor[s] : j;
+/* Add the monoarticular tendon s across joint j, at motor angle theta of motor mj (a passive
+ * tendon: theta = 0 and mj = j; its motor outputs are exactly zero, so adding them to joint
+ * j's motor entries changes no bit of the sums). */
+BB_INLINE void add_mono(const bb_mono *m, int s, int j, int mj, const double *cq,
+                        const double *sq, double theta, bb_leg_out *o) {
   bb_mono_out r;
-  bbu_mono_eval_cs(m, cq[j], sq[j], structure_motor[s] >= 0 ? theta[mj] : 0.0, &r);
+  bbu_mono_eval_cs(m, cq[j], sq[j], theta, &r);
   o->tau_joint[j] += r.tau_joint;
   o->tau_motor[mj] += r.tau_motor;
   o->dtau_joint[j][j] += r.dtau_joint_dq;
@@ -179,10 +178,9 @@ static void add_mono(const bb_mono *m, int s, const double *cq, const double *sq
   o->force_struct[s] = r.force;
 }
 
-/* Add the biarticular tendon s across its two joints. */
-static void add_biart(const bb_biart *b, int s, const double *cq, const double *sq,
-                      bb_leg_out *o) {
-  const int j1 = structure_j1[s], j2 = structure_j2[s];
+/* Add the biarticular tendon s across joints j1 and j2. */
+BB_INLINE void add_biart(const bb_biart *b, int s, int j1, int j2, const double *cq,
+                         const double *sq, bb_leg_out *o) {
   bb_biart_out r;
   bbu_biart_eval_cs(b, cq[j1], sq[j1], cq[j2], sq[j2], &r);
   o->tau_joint[j1] += r.tau_joint[0];
@@ -210,17 +208,22 @@ void bbu_leg_eval_cs(const bb_leg *leg, const double q[BB_NJOINT], const double 
                      const double qdot[BB_NJOINT], const double thetadot[BB_NJOINT],
                      bb_leg_out *o) {
   const unsigned en = leg->enabled;
-  int i, j, s;
+  int i, j;
   memset(o, 0, sizeof(*o));
-  /* In table order, so the sums are the same bits whatever the leg. */
-  for (s = 0; s < BB_NSTRUCT; s++) {
-    if (!(en & BB_MASK(s))) continue;
-    switch (structure_kind[s]) {
-    case BB_KIND_BSEA: add_bsea(leg_bsea_const(leg, s), s, q, theta, qdot, thetadot, o); break;
-    case BB_KIND_BIART: add_biart(bbu_leg_biart_const(leg, s), s, cq, sq, o); break;
-    default: add_mono(bbu_leg_mono_const(leg, s), s, cq, sq, theta, o); break;
-    }
-  }
+  /* One call per row of BB_STRUCTURES, in table order, each with its joints and motor as
+   * constants and its member by name: the table unrolled at compile time. */
+#define ADD_BB_KIND_BSEA(m, S, j1, j2, motor) add_bsea(m, S, j1, motor, q, theta, qdot, thetadot, o)
+#define ADD_BB_KIND_USEA(m, S, j1, j2, motor) add_mono(m, S, j1, motor, cq, sq, theta[motor], o)
+#define ADD_BB_KIND_PASSIVE(m, S, j1, j2, motor) add_mono(m, S, j1, j1, cq, sq, 0.0, o)
+#define ADD_BB_KIND_BIART(m, S, j1, j2, motor) add_biart(m, S, j1, j2, cq, sq, o)
+#define ADD_(E, n, kind, type, j1, j2, motor, desc)                                            \
+  if (en & BB_MASK(BB_##E)) ADD_##kind(&leg->n, BB_##E, j1, j2, motor);
+  BB_STRUCTURES(ADD_)
+#undef ADD_
+#undef ADD_BB_KIND_BSEA
+#undef ADD_BB_KIND_USEA
+#undef ADD_BB_KIND_PASSIVE
+#undef ADD_BB_KIND_BIART
   for (i = 0; i < BB_NJOINT; i++) {
     double sum = 0.0;
     for (j = 0; j < 2 * BB_NJOINT; j++) sum += o->dtau_joint[i][j];

@@ -228,6 +228,26 @@ void bb_mono_eval(const bb_mono *s, double q, double theta, bb_mono_out *out) {
   bbu_mono_eval_cs(s, c, sn, theta, out);
 }
 
+/* The formulas' values into a bb_mono_out (its lever is the vector). */
+#define MONO_POINT(out, g, dl, sg)                                                             \
+  {                                                                                            \
+    MONO_FORMULAS(POINT_, (g).L, (g).dL, (g).d2L, (g).px, (g).py, dl, sg)                      \
+    (out)->length = length;                                                                    \
+    (out)->elongation = elongation;                                                            \
+    (out)->force = force;                                                                      \
+    (out)->lever[0] = lever_x;                                                                 \
+    (out)->lever[1] = lever_y;                                                                 \
+    (out)->lever_length = lever_length;                                                        \
+    (out)->moment_arm = moment_arm;                                                            \
+    (out)->tau_joint = tau_joint;                                                              \
+    (out)->tau_motor = tau_motor;                                                              \
+    (out)->dtau_joint_dq = dtau_joint_dq;                                                      \
+    (out)->dtau_joint_dtheta = dtau_joint_dtheta;                                              \
+    (out)->dtau_motor_dq = dtau_motor_dq;                                                      \
+    (out)->dtau_motor_dtheta = dtau_motor_dtheta;                                              \
+  }
+#define POINT_(field, expr) const double field = expr;
+
 void bbu_mono_eval_cs(const bb_mono *s, double c, double sn, double theta, bb_mono_out *out) {
   const double k = s->k, rm = s->r_m;
   mono_geom g;
@@ -235,24 +255,12 @@ void bbu_mono_eval_cs(const bb_mono *s, double c, double sn, double theta, bb_mo
   mono_geom_eval(s, c, sn, &g);
   dl = g.L - s->length0 + fabs(theta) * rm;
   sg = bbu_sign(theta);
-  {
-#define POINT_(field, expr) const double field = expr;
-    MONO_FORMULAS(POINT_, g.L, g.dL, g.d2L, g.px, g.py, dl, sg)
-#undef POINT_
-    out->length = length;
-    out->elongation = elongation;
-    out->force = force;
-    out->lever[0] = lever_x;
-    out->lever[1] = lever_y;
-    out->lever_length = lever_length;
-    out->moment_arm = moment_arm;
-    out->tau_joint = tau_joint;
-    out->tau_motor = tau_motor;
-    out->dtau_joint_dq = dtau_joint_dq;
-    out->dtau_joint_dtheta = dtau_joint_dtheta;
-    out->dtau_motor_dq = dtau_motor_dq;
-    out->dtau_motor_dtheta = dtau_motor_dtheta;
-  }
+  /* The same formulas on both sides of the branch: in each the compiler knows whether the
+   * tendon is taut and folds taut() away, so a slack tendon costs no arithmetic. */
+  if (dl > 0.0)
+    MONO_POINT(out, g, dl, sg)
+  else
+    MONO_POINT(out, g, dl, sg)
 }
 
 /* A block of geometries (structure of arrays). */
@@ -453,6 +461,25 @@ void bb_biart_eval(const bb_biart *s, double q1, double q2, bb_biart_out *out) {
   bbu_biart_eval_cs(s, c1, s1, c2, s2, out);
 }
 
+/* The formulas' values into a bb_biart_out (its lever vectors are set apart). */
+#define BIART_POINT(out, p, dl)                                                                \
+  {                                                                                            \
+    BIART_FORMULAS(POINT_, (p).L, (p).L1, (p).L2, (p).H11, (p).H12, (p).H22, (p).p1x, (p).p1y, \
+                   (p).p2x, (p).p2y, dl)                                                       \
+    (out)->length = length;                                                                    \
+    (out)->elongation = elongation;                                                            \
+    (out)->force = force;                                                                      \
+    (out)->lever_length[0] = lever_length1;                                                    \
+    (out)->lever_length[1] = lever_length2;                                                    \
+    (out)->moment_arm[0] = moment_arm1;                                                        \
+    (out)->moment_arm[1] = moment_arm2;                                                        \
+    (out)->tau_joint[0] = tau_joint1;                                                          \
+    (out)->tau_joint[1] = tau_joint2;                                                          \
+    (out)->stiffness[0][0] = stiffness11;                                                      \
+    (out)->stiffness[0][1] = stiffness12;                                                      \
+    (out)->stiffness[1][1] = stiffness22;                                                      \
+  }
+
 void bbu_biart_eval_cs(const bb_biart *s, double c1, double s1, double c2, double s2,
                        bb_biart_out *out) {
   const double k = s->k;
@@ -462,23 +489,11 @@ void bbu_biart_eval_cs(const bb_biart *s, double c1, double s1, double c2, doubl
   biart_col(s, c2, s2, &ex, &ey);
   biart_pt_eval(s, ppx, ppy, ex, ey, &p);
   dl = p.L - s->length0;
-  {
-#define POINT_(field, expr) const double field = expr;
-    BIART_FORMULAS(POINT_, p.L, p.L1, p.L2, p.H11, p.H12, p.H22, p.p1x, p.p1y, p.p2x, p.p2y, dl)
-#undef POINT_
-    out->length = length;
-    out->elongation = elongation;
-    out->force = force;
-    out->lever_length[0] = lever_length1;
-    out->lever_length[1] = lever_length2;
-    out->moment_arm[0] = moment_arm1;
-    out->moment_arm[1] = moment_arm2;
-    out->tau_joint[0] = tau_joint1;
-    out->tau_joint[1] = tau_joint2;
-    out->stiffness[0][0] = stiffness11;
-    out->stiffness[0][1] = stiffness12;
-    out->stiffness[1][1] = stiffness22;
-  }
+  /* Both sides of the branch expand the same formulas (see bbu_mono_eval_cs). */
+  if (dl > 0.0)
+    BIART_POINT(out, p, dl)
+  else
+    BIART_POINT(out, p, dl)
   /* The lever vectors in the joints' own frames (the arrays give only their lengths).
    * Joint 1's back to the joint-1 frame: rotate by +q1; joint 2's to the distal frame: by -q2. */
   out->lever[0][0] = c1 * p.p1x - s1 * p.p1y;
