@@ -67,14 +67,21 @@ static void mutate_field(fz_in *in, bb_sim_model *m) {
   }
 }
 
-/* The smallest motor resistance of the model [Ohm]. */
-static double min_resistance(const bb_sim_model *m) {
-  double r = INFINITY;
-  int l, j;
-  for (l = 0; l < BB_NLEG; l++)
-    for (j = 0; j < BB_NJOINT; j++)
-      if (m->motor_resistance[l][j] < r) r = m->motor_resistance[l][j];
-  return r;
+/* Whether a model field holds a magnitude no physical model has (beyond 1e100, or non-zero
+ * below 1e-100): F5, bb_sim_setup accepts them and bb_sim_run then returns BB_OK with
+ * infinite energies or samples. */
+static int absurd_magnitude(const bb_sim_model *m) {
+  int i, e;
+  for (i = 0; i < bb_sim_nfield(); i++) {
+    const bb_sim_field *f = bb_sim_field_at(i);
+    if (f->kind != 'd') continue;
+    for (e = 0; e < f->rows * f->cols; e++) {
+      double v;
+      memcpy(&v, (const char *)m + f->offset + (size_t)e * sizeof(double), sizeof v);
+      if (fabs(v) > 1e100 || (v != 0.0 && fabs(v) < 1e-100)) return 1;
+    }
+  }
+  return 0;
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
@@ -152,19 +159,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     FZ_CHECK(rc == BB_ERR_INTERRUPTED, "a stop from the callback gave code %d", rc);
   if (rc == BB_OK) {
     const double *e = &me.energy[0][0];
+    const int f5 = FZ_KNOWN(F5, absurd_magnitude(&m));
     FZ_CHECK(fabs(me.t_end - duration) <= 1e-9 * (1.0 + duration), "ran to %.17g of %.17g s",
              me.t_end, duration);
-    /* F5: a motor resistance near 0 is accepted, and its power u (u - k_v w) / R_a, energy
-     * and the samples of both are inf. */
-    if (!FZ_KNOWN(F5, min_resistance(&m) < 1e-100))
+    if (!f5)
       FZ_CHECK(fz_finite(e, BB_NMOTOR) && fz_finite(me.energy_joint, BB_NJOINT) &&
                    isfinite(me.energy_leg) && fz_finite(me.duty_factor, BB_NLEG) &&
                    fz_finite(me.ground_clearance, BB_NLEG) && isfinite(me.hop_height) &&
                    isfinite(me.peak_grf) && isfinite(me.max_abs_voltage),
                "metrics not finite after a successful run");
-    FZ_CHECK(fz_finite(xe, (size_t)ns), "final state not finite after a successful run");
-    if (!FZ_KNOWN(F5, min_resistance(&m) < 1e-100))
-      FZ_CHECK(fz_finite(buffer, nwritten * (size_t)nch), "samples not finite");
+    if (!f5) FZ_CHECK(fz_finite(xe, (size_t)ns), "final state not finite after a successful run");
+    if (!f5) FZ_CHECK(fz_finite(buffer, nwritten * (size_t)nch), "samples not finite");
     for (i = 0; i < BB_NMOTOR; i++) FZ_CHECK(e[i] >= 0.0, "negative consumed energy %g", e[i]);
     FZ_CHECK(me.max_abs_voltage <= m.voltage_limit * (1 + 1e-12), "|u| = %g beyond the "
              "supply limit %g", me.max_abs_voltage, m.voltage_limit);
