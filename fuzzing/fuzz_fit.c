@@ -11,13 +11,8 @@
  *     1e100, so that their squares cannot overflow) the objective, its gradient and the
  *     constraints are finite, and the objective is >= 0.
  *
- * Known, reported defects (fuzzing/README.md, "Findings"). F2: an attachment-radius limit
- * r_max below about 1e-154 m or above 1e154 m is accepted, and the constraints, scaled by
- * 1 / r_max^2, are then infinite or NaN. F3: bb_fit_setup does not yet check the
- * bounds against the parameter ranges of tendon.h (k <= BB_MAX_STIFFNESS, r_m <= BB_MAX_PULLEY,
- * points within BB_MAX_LENGTH, |q0| <= BB_MAX_REST_ANGLE, the absolute BB_MIN_LENGTH), so a
- * box that leaves them is accepted and bb_fit_eval then fails there. Such boxes are skipped
- * unless the harness is built with -DFZ_STRICT (make fuzz FUZZ_DEFS=-DFZ_STRICT).
+ *   - accepted bounds lie within tendon.h's ranges everywhere (box_in_ranges); F2 and F3 of
+ *     fuzzing/README.md, found by this harness, are fixed.
  */
 #include "fuzz_common.h"
 
@@ -36,8 +31,8 @@ static void radius_range(const double *lo, const double *hi, int ix, double r[2]
   r[1] = hypot(far[0], far[1]);
 }
 
-/* Whether every design of the box lies within tendon.h's ranges (the rules bb_fit_setup does
- * not check yet); lo, hi: every parameter, the varied ones widened to their bounds. */
+/* Whether every design of the box lies within tendon.h's ranges, an oracle independent of
+ * bb_fit_setup's own check; lo, hi: every parameter, the varied ones widened to their bounds. */
 static int box_in_ranges(int biart, const double *lo, const double *hi) {
   double rp[2], ra[2], rd[2];
   if (biart) {
@@ -144,6 +139,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     lo[vary[j]] = lower[j];
     hi[vary[j]] = upper[j];
   }
+  FZ_CHECK(box_in_ranges(biart, lo, hi), "bb_fit_setup accepted bounds beyond set-up's ranges");
   /* Designs in the box: both corners, then interior points. */
   for (tries = 0; tries < 4; tries++) {
     double x[BB_FIT_MAXVARY], g[BB_FIT_MAXVARY], c[2], cg[2 * BB_FIT_MAXVARY], f = -1.0;
@@ -160,12 +156,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     FZ_CHECK((rc == BB_OK) == (rc_apply == BB_OK), "bb_fit_eval (%d) and bb_fit_apply (%d) "
              "disagree", rc, rc_apply);
     if (rc != BB_OK) {
-      if (FZ_KNOWN(F3, !box_in_ranges(biart, lo, hi))) return 0;
       FZ_CHECK(0, "bb_fit_eval fails inside accepted bounds (design %d): %s", tries, msg);
     }
     if (!valid) continue;
-    if (FZ_KNOWN(F2, fit.ncon > 0 && !(fit.attach_radius[1] > 1e-150 && fit.attach_radius[1] < 1e150)))
-      continue;
     FZ_CHECK(isfinite(f) && f >= 0.0 && fz_finite(g, fit.nvary) &&
                  (fit.ncon == 0 || (fz_finite(c, 2) && fz_finite(cg, 2 * fit.nvary))),
              "fit (kind %d, quantity %d, %zu points) not finite at design %d: f = %g", fit.kind,

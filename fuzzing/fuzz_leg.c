@@ -164,7 +164,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       rc = bb_leg_setpoint(&leg, joint, q, tau, &theta, msg, sizeof msg);
       FZ_CHECK(fz_known_code(rc) && (rc == BB_OK || msg[0]), "setpoint: code %d", rc);
       if (rc != BB_OK || !valid || !(fabs(tau) <= 1e6)) continue;
-      if (FZ_KNOWN(F1, !isfinite(theta))) continue;
       FZ_CHECK(isfinite(theta) && (joint == BB_HIP || theta >= 0.0),
                "setpoint of joint %d for %.17g N m at q=(%.17g, %.17g, %.17g) is %.17g", joint,
                tau, q[0], q[1], q[2], theta);

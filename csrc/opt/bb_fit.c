@@ -119,18 +119,58 @@ static void radius_range(const double *lo, const double *hi, int ix, double out[
 }
 
 /* Relative margin by which the geometry must stay clear of a zero-length tendon everywhere in
- * the bounds; larger than the set-up functions' own, so set-up never fails inside them. */
+ * the bounds, and never less than set-up's shortest tendon length BB_MIN_LENGTH, so that
+ * set-up never fails inside them. */
 #define BOX_GEOM_MARGIN 1e-6
+
+/* Set-up's ranges (tendon.h) hold for every design in the box: stiffness, pulley radius, rest
+ * angles, and the points' distances from their joints (the box's farthest corner). */
+static int box_ranges(int biart, const double *lo, const double *hi, char *errbuf,
+                      size_t errlen) {
+  static const int mono_points[2] = {BB_MONO_FIXED_X, BB_MONO_ATTACH_X};
+  static const int biart_points[3] = {BB_BIART_FIXED_X, BB_BIART_OFFSET_X, BB_BIART_ATTACH_X};
+  const int *points = biart ? biart_points : mono_points, npoint = biart ? 3 : 2;
+  const int kp = biart ? BB_BIART_K : BB_MONO_K;
+  int i;
+  if (hi[kp] > BB_MAX_STIFFNESS)
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen,
+                     "bounds of k: high (%g) must not exceed %g N/m, set-up's largest stiffness",
+                     hi[kp], BB_MAX_STIFFNESS);
+  if (!biart && hi[BB_MONO_R_M] > BB_MAX_PULLEY)
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen,
+                     "bounds of r_m: high (%g) must not exceed %g m, set-up's largest pulley",
+                     hi[BB_MONO_R_M], BB_MAX_PULLEY);
+  for (i = 0; i < (biart ? 2 : 1); i++) {
+    const int p = biart ? BB_BIART_Q0_1 + i : BB_MONO_Q0;
+    if (fabs(lo[p]) > BB_MAX_REST_ANGLE || fabs(hi[p]) > BB_MAX_REST_ANGLE)
+      return bbu_error(BB_ERR_RANGE, errbuf, errlen,
+                       "bounds of %s: [%g, %g] must lie within +-%g rad, set-up's rest angles",
+                       biart ? bb_biart_param_name(p) : bb_mono_param_name(p), lo[p], hi[p],
+                       BB_MAX_REST_ANGLE);
+  }
+  for (i = 0; i < npoint; i++) {
+    double r[2];
+    radius_range(lo, hi, points[i], r);
+    if (r[1] > BB_MAX_LENGTH)
+      return bbu_error(BB_ERR_RANGE, errbuf, errlen,
+                       "bounds of %s: a point up to %g m from its joint, beyond set-up's %g m",
+                       biart ? bb_biart_param_name(points[i]) : bb_mono_param_name(points[i]),
+                       r[1], BB_MAX_LENGTH);
+  }
+  return BB_OK;
+}
 
 int bbu_box_geometry(int biart, const double *lo, const double *hi, char *errbuf,
                      size_t errlen) {
   double rp[2], ra[2];
+  int rc;
+  if ((rc = box_ranges(biart, lo, hi, errbuf, errlen)) != BB_OK) return rc;
   if (biart) {
     double rd[2], margin;
     radius_range(lo, hi, BB_BIART_FIXED_X, rp);
     radius_range(lo, hi, BB_BIART_ATTACH_X, ra);
     radius_range(lo, hi, BB_BIART_OFFSET_X, rd);
-    margin = BOX_GEOM_MARGIN * (rp[1] + ra[1] + rd[1]);
+    margin = fmax(BOX_GEOM_MARGIN * (rp[1] + ra[1] + rd[1]), BB_MIN_LENGTH);
     /* The circles P and A run on, seen from the middle segment, stay apart for every design in
      * the box if the offset is always longer than both radii together, or one radius always
      * exceeds the other by more than the offset. */
@@ -145,9 +185,10 @@ int bbu_box_geometry(int biart, const double *lo, const double *hi, char *errbuf
   }
   radius_range(lo, hi, BB_MONO_FIXED_X, rp);
   radius_range(lo, hi, BB_MONO_ATTACH_X, ra);
-  if (rp[0] - ra[1] > BOX_GEOM_MARGIN * (rp[1] + ra[1]) ||
-      ra[0] - rp[1] > BOX_GEOM_MARGIN * (rp[1] + ra[1]))
-    return BB_OK;
+  {
+    const double margin = fmax(BOX_GEOM_MARGIN * (rp[1] + ra[1]), BB_MIN_LENGTH);
+    if (rp[0] - ra[1] > margin || ra[0] - rp[1] > margin) return BB_OK;
+  }
   return bbu_error(BB_ERR_GEOMETRY, errbuf, errlen,
                    "bounds: the tendon can reach zero length (over the bounds |fixed| spans "
                    "[%g, %g] m and |attach| [%g, %g] m, which meet); narrow the bounds of "
@@ -278,10 +319,13 @@ int bb_fit_setup(bb_fit *fit, char *errbuf, size_t errlen) {
   /* The attachment-radius limits: constraints when the attachment moves, else a check. */
   fit->ncon = 0;
   if (!isfinite(fit->attach_radius[0]) || !isfinite(fit->attach_radius[1]) ||
-      fit->attach_radius[0] < 0.0 || fit->attach_radius[0] > fit->attach_radius[1])
+      fit->attach_radius[0] < 0.0 || fit->attach_radius[0] > fit->attach_radius[1] ||
+      fit->attach_radius[1] > BB_MAX_LENGTH ||
+      (fit->attach_radius[1] > 0.0 && fit->attach_radius[1] < BB_MIN_LENGTH))
     return bbu_error(BB_ERR_RANGE, errbuf, errlen,
-                     "attach_radius: need 0 <= r_min <= r_max (got %g, %g)",
-                     fit->attach_radius[0], fit->attach_radius[1]);
+                     "attach_radius: need 0 <= r_min <= r_max <= %g m, and r_max = 0 (no limit) "
+                     "or >= %g m (got %g, %g)",
+                     BB_MAX_LENGTH, BB_MIN_LENGTH, fit->attach_radius[0], fit->attach_radius[1]);
   if (fit->attach_radius[1] > 0.0) {
     const double *a = fit->kind == BB_FIT_BIART ? fit->biart.attach : fit->mono.attach;
     const double r = hypot(a[0], a[1]);

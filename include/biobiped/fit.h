@@ -37,10 +37,12 @@ typedef enum bbtFitQuantity {
  * (1 for monoarticular tendons, 2 or 3 for biarticular ones, see bbtFitQuantity).
  *
  * Infeasible geometry: bb_fit_setup refuses bounds that contain a design whose tendon can
- * reach zero length (bb_mono_setup / bb_biart_setup would fail there), and bounds that allow
- * k < 0 or r_m < 0, so every design the optimizer can try is valid and the objective is smooth
- * apart from the slack kinks. The optional attachment-radius limits are inequality constraints
- * (bb_opt_problem.m = 2): r_min^2 <= attach_x^2 + attach_y^2 <= r_max^2. */
+ * come closer than BB_MIN_LENGTH to zero length (bb_mono_setup / bb_biart_setup would fail
+ * there), bounds that allow k < 0 or r_m < 0, and bounds beyond set-up's ranges (tendon.h: k,
+ * r_m, rest angles, the points' distances), so every design the optimizer can try is valid and
+ * the objective is smooth apart from the slack kinks. The optional attachment-radius limits are
+ * inequality constraints (bb_opt_problem.m = 2): r_min^2 <= attach_x^2 + attach_y^2 <= r_max^2,
+ * with r_max = 0 (none) or BB_MIN_LENGTH <= r_max <= BB_MAX_LENGTH. */
 typedef struct bb_fit {
   int kind;        /* bbtFitKind */
   bb_mono mono;    /* the structure (BB_FIT_USEA, BB_FIT_PASSIVE), passed set-up */

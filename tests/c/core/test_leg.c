@@ -212,6 +212,14 @@ static void test_setpoint(void) {
     BB_CHECK(strstr(msg, "only pulls") != NULL);
     BB_CHECK(bb_leg_setpoint(&one, BB_HIP, q, 0.0, &th, msg, sizeof msg) == BB_ERR_INVALID);
     BB_CHECK(bb_leg_setpoint(&one, 3, q, 0.0, &th, msg, sizeof msg) == BB_ERR_RANGE);
+    /* Stiffnesses so small that the motor angle would be infinite (fuzzing/README.md, F1). */
+    one = leg;
+    one.glil.k = 5e-324;
+    one.vas.k = 5e-324;
+    BB_CHECK(bb_leg_setpoint(&one, BB_HIP, q, 1.0, &th, msg, sizeof msg) == BB_ERR_NOSOLUTION);
+    BB_CHECK_MSG(strstr(msg, "too small") != NULL, "'%s'", msg);
+    BB_CHECK(bb_leg_setpoint(&one, BB_KNEE, q, 5.0, &th, msg, sizeof msg) == BB_ERR_NOSOLUTION);
+    BB_CHECK_MSG(strstr(msg, "too small") != NULL, "'%s'", msg);
   }
 }
 

@@ -404,9 +404,37 @@ static void test_refusals(void) {
   f.attach_radius[0] = 0.07;
   f.attach_radius[1] = 0.05;
   expect_refused(&f, BB_ERR_RANGE, "attach_radius: need 0 <= r_min <= r_max");
+  /* Radius limits whose constraint scaling 1 / r_max^2 overflows (fuzzing/README.md, F2). */
   f.attach_radius[0] = 0.0;
+  f.attach_radius[1] = 1.2e-319;
+  expect_refused(&f, BB_ERR_RANGE, "attach_radius: need 0 <= r_min <= r_max");
+  f.attach_radius[1] = 1e300;
+  expect_refused(&f, BB_ERR_RANGE, "attach_radius: need 0 <= r_min <= r_max");
+  f.attach_radius[1] = 0.0;
   f.mono.k = -1.0;
   expect_refused(&f, BB_ERR_NEGATIVE, "structure: k: must be >= 0");
+  /* Bounds that leave set-up's ranges (tendon.h): a design inside them would fail set-up
+   * (fuzzing/README.md, F3). */
+  {
+    static const int vk[1] = {BB_MONO_K}, vq[1] = {BB_MONO_Q0}, vx[1] = {BB_MONO_ATTACH_X};
+    const double lk[1] = {0.0}, hk[1] = {1e300}, lq[1] = {-7.0}, hq[1] = {0.0};
+    const double lx[1] = {0.0}, hx[1] = {11.0};
+    bb_fit g = f;
+    g.mono.k = 15000.0; /* f's structure was made invalid above */
+    g.nvary = 1;
+    g.vary = vk;
+    g.lower = lk;
+    g.upper = hk;
+    expect_refused(&g, BB_ERR_RANGE, "bounds of k: high (1e+300) must not exceed");
+    g.vary = vq;
+    g.lower = lq;
+    g.upper = hq;
+    expect_refused(&g, BB_ERR_RANGE, "bounds of q0: [-7, 0] must lie within");
+    g.vary = vx;
+    g.lower = lx;
+    g.upper = hx;
+    expect_refused(&g, BB_ERR_RANGE, "bounds of attach_x: a point up to");
+  }
   /* A biarticular box that lets the circles touch. */
   {
     static const int vb[2] = {BB_BIART_OFFSET_X, BB_BIART_OFFSET_Y};
