@@ -3,6 +3,7 @@
  *
  *   sim_fields()                      the model's field table: (name, kind, rows, cols, unit, doc)
  *   sim_channels()                    output channels: (name, unit)
+ *   sim_channel_groups()              channel groups: (name, alias, unit, doc, rows, cols, first)
  *   sim_defaults(experiment, preset)  (fields dict, legs) of an experiment
  *   sim_run(fields, legs, duration, rate, x0, progress) -> dict with rc, message, data,
  *       metrics, setpoints: the run happens without the GIL; progress(t, t_end) is called
@@ -93,6 +94,23 @@ static PyObject *sim_channels(PyObject *self, PyObject *noargs) {
     const char *unit = "";
     bb_sim_channel(i, name, sizeof name, &unit);
     if (bbpy_append(list, Py_BuildValue("(ss)", name, unit)) < 0) {
+      Py_DECREF(list);
+      return NULL;
+    }
+  }
+  return list;
+}
+
+static PyObject *sim_channel_groups(PyObject *self, PyObject *noargs) {
+  PyObject *list = PyList_New(0);
+  int g;
+  (void)self;
+  (void)noargs;
+  if (list == NULL) return NULL;
+  for (g = 0; g < bb_sim_nchannel_group(); g++) {
+    const bb_sim_channel_group *c = bb_sim_channel_group_at(g);
+    if (bbpy_append(list, Py_BuildValue("(ssssiii)", c->name, c->alias, c->unit, c->doc,
+                                        c->rows, c->cols, c->first)) < 0) {
       Py_DECREF(list);
       return NULL;
     }
@@ -217,6 +235,7 @@ PyObject *bbpy_metrics_dict(const bb_sim_metrics *me) {
       bbpy_set_item(d, "max_voltage_motors", matrix23(&me->max_voltage[0][0])) < 0 ||
       bbpy_set_item(d, "time_at_limit", matrix23(&me->time_at_limit[0][0])) < 0 ||
       set_double_item(d, "max_voltage", me->max_abs_voltage) < 0 ||
+      set_double_item(d, "max_abs_voltage", me->max_abs_voltage) < 0 ||
       set_double_item(d, "max_command_voltage", me->max_command_voltage) < 0 ||
       set_double_item(d, "standing_height", me->standing_height) < 0) {
     Py_DECREF(d);
@@ -421,6 +440,8 @@ static PyMethodDef sim_methods[] = {
     {"sim_fields", (PyCFunction)sim_fields, METH_NOARGS,
      "The simulation model's fields: (name, kind, rows, cols, unit, doc)."},
     {"sim_channels", (PyCFunction)sim_channels, METH_NOARGS, "Output channels: (name, unit)."},
+    {"sim_channel_groups", (PyCFunction)sim_channel_groups, METH_NOARGS,
+     "Channel groups: (name, alias, unit, doc, rows, cols, first channel)."},
     {"sim_defaults", (PyCFunction)(void (*)(void))sim_defaults, METH_VARARGS | METH_KEYWORDS,
      "sim_defaults(experiment, preset=None) -> fields dict"},
     {"sim_run", (PyCFunction)(void (*)(void))sim_run, METH_VARARGS | METH_KEYWORDS,

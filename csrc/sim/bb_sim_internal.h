@@ -1,6 +1,19 @@
 /*
  * Internal declarations of the simulator (csrc/sim/); not installed.
  *
+ * The simulator is split by area, MuJoCo-style; every file includes this header:
+ *   bb_sim_model.c      field table, validation (bb_sim_setup), state names
+ *   bb_sim_defaults.c   BioBiped1's defaults (bb_sim_default)
+ *   bb_sim_tree.c       the planar rigid-body tree: kinematics, bias forces, mass matrix, LTDL
+ *   bb_sim_contact.c    compliant ground contact at heel and toe
+ *   bb_sim_actuator.c   joints (friction, limits) and motors (eq. (1), (2), gear, elastic load)
+ *   bb_sim_control.c    control modes: references, control laws, saturation, trajectories
+ *   bb_sim_forward.c    the whole model at one instant (bbs_evaluate) and its energy
+ *   bb_sim_integrate.c  integrators (ROS34PW2, DP5, RK4), error norm, step-size control
+ *   bb_sim_metrics.c    the paper's metrics and the consumed-energy quadrature
+ *   bb_sim_output.c     the output channels, declared once (BBS_CHANNELS)
+ *   bb_sim_step.c       bb_sim_data, reset, step, run
+ *
  * State vector of a set-up model (nq = 6 with the trunk fixed, 7 on the guide):
  *   [0, nq)            link positions: the hip height z (guide only), then leg l joint j
  *   [nq, 2 nq)         link velocities, same order
@@ -12,7 +25,7 @@
  * goes wrong with the Rosenbrock-W method, whose stage values of the stiff rotor speeds are
  * far from the solution at large h (low stage order), so P at the stages is too. They are
  * integrated along each accepted step instead, by Gauss-Legendre quadrature of the power on
- * the step's interpolant (bb_sim_integrate.c).
+ * the step's interpolant (bb_sim_metrics.c).
  */
 #ifndef BIOBIPED_SIM_INTERNAL_H
 #define BIOBIPED_SIM_INTERNAL_H
@@ -21,7 +34,8 @@
 
 #include "biobiped/biobiped.h"
 
-enum { BBS_NCONTACT = 4, BBS_NBODY = 7 };
+enum { BBS_NCONTACT = 4, BBS_NBODY = 7, BBS_MAXQ = 7 };
+#define BBS_MAXS BB_SIM_MAXSTATE
 
 static inline int bbs_q(const bb_sim_model *m, int l, int j) { return (m->nq - 6) + 3 * l + j; }
 static inline int bbs_qd(const bb_sim_model *m, int l, int j) { return m->nq + bbs_q(m, l, j); }
@@ -33,30 +47,33 @@ static inline int bbs_slip(const bb_sim_model *m, int l, int c) {
   return 2 * m->nq + 12 + 2 * l + c;
 }
 
-/* Everything the dynamics computes at one (t, x), for the derivative, the outputs and the
- * metrics. */
-typedef struct bbs_eval {
-  double qdd[7];                            /* link accelerations */
-  double thdd[BB_NLEG][BB_NJOINT];          /* rotor accelerations */
-  double slipd[BBS_NCONTACT];                /* tangential deflection rates */
-  double power[BB_NLEG][BB_NJOINT];         /* electrical power u i [W] */
-  double u[BB_NLEG][BB_NJOINT];             /* voltage after saturation [V] */
-  double current[BB_NLEG][BB_NJOINT];       /* [A] */
-  double tau_m[BB_NLEG][BB_NJOINT];         /* motor torque k_t i [N m] */
-  double theta_des[BB_NLEG][BB_NJOINT];     /* desired motor angles */
-  int saturated[BB_NLEG][BB_NJOINT];        /* |u| at the limit */
-  bb_leg_out leg[BB_NLEG];                  /* every structure's torques and Jacobians (its
-                                               tau_joint: the structures' joint torques) */
-  double contact_pos[BBS_NCONTACT][2];       /* world positions of heel and toe [m] */
-  double contact_force[BBS_NCONTACT][2];     /* ground force on the foot [N], world frame */
-  double hip_height;                        /* [m] */
-  /* For the Rosenbrock-W step: the diagonal stiff part of the rotor dynamics,
-   * d thetadd / d theta = -a and d thetadd / d thetadot = -b, and of the joints: the joint
-   * stiffness of the structures K = -d tau / d q and damping D = -d tau / d qdot (diagonal). */
-  double rotor_a[BB_NLEG][BB_NJOINT], rotor_b[BB_NLEG][BB_NJOINT];
-  double link_damping[7], link_stiffness[7];
-  double mass[7][7];                        /* link mass matrix M(q) */
-} bbs_eval;
+/* ---- small helpers ------------------------------------------------------------------------ */
+
+/* The supply limit: u clipped to [-limit, limit]; *at_limit is 1 where |u| >= limit (at the
+ * limit or beyond it), the one definition of a saturated motor (the integrator's Jacobian, the
+ * metrics' time at the limit and the energy all use it). */
+static inline double bbs_saturate(double u, double limit, int *at_limit) {
+  if (u >= limit) {
+    *at_limit = 1;
+    return limit;
+  }
+  if (u <= -limit) {
+    *at_limit = 1;
+    return -limit;
+  }
+  *at_limit = 0;
+  return u;
+}
+
+/* The raised cosine of the built-in motion between the values a (at phase angle 0) and b (at
+ * phase angle pi), given the cosine c and sine s of the phase angle and its rate w [rad/s]:
+ * writes a + (b - a) (1 - c) / 2 and its time derivative (b - a) w s / 2. */
+static inline void bbs_raised_cosine(double a, double b, double c, double s, double w,
+                                     double *value, double *rate) {
+  const double d = b - a;
+  *value = a + 0.5 * d * (1.0 - c);
+  *rate = 0.5 * d * w * s;
+}
 
 /* Eq. (4)'s |theta| for a u-SEA motor angle, with the reversal of the tendon's winding at
  * theta = 0 spread over |theta| < band by the even C2 polynomial
@@ -79,46 +96,326 @@ static inline double bbs_winding(double theta, double band, double *d1, double *
   }
 }
 
-/* Evaluate the model at (t, x): fills e and, if dxdt is not NULL, the state derivative.
- * Returns BB_OK or BB_ERR_DIVERGED (a singular mass matrix). With dxdt NULL (an output
- * sample: all bbs_output_row reads) it stops before the link dynamics: e->qdd and e->mass are
- * left unset, and the return is BB_OK. */
-int bbs_evaluate(const bb_sim_model *m, double t, const double *x, bbs_eval *e, double *dxdt);
+/* ---- the whole model at one instant (bb_sim_forward.c) ----------------------------------- */
 
-/* Desired motor angles and speeds of leg l at time t. */
-void bbs_desired_leg(const bb_sim_model *m, int l, double t, double theta[BB_NJOINT],
-                     double thetadot[BB_NJOINT]);
+/* Everything the dynamics computes at one (t, x), for the derivative, the outputs and the
+ * metrics. */
+typedef struct bbs_eval {
+  double qdd[BBS_MAXQ];                     /* link accelerations */
+  double thdd[BB_NLEG][BB_NJOINT];          /* rotor accelerations */
+  double slipd[BBS_NCONTACT];               /* tangential deflection rates */
+  double power[BB_NLEG][BB_NJOINT];         /* electrical power u i [W] */
+  double u[BB_NLEG][BB_NJOINT];             /* voltage after saturation [V] */
+  double u_command[BB_NLEG][BB_NJOINT];     /* the control's demand, before saturation [V] */
+  double current[BB_NLEG][BB_NJOINT];       /* [A] */
+  double tau_m[BB_NLEG][BB_NJOINT];         /* motor torque k_t i [N m] */
+  double theta_des[BB_NLEG][BB_NJOINT];     /* reference motor angles (NAN: none) */
+  double thetadot_des[BB_NLEG][BB_NJOINT];  /* reference motor speeds (NAN: none) */
+  int saturated[BB_NLEG][BB_NJOINT];        /* |u| at the limit */
+  bb_leg_out leg[BB_NLEG];                  /* every structure's torques and Jacobians (its
+                                               tau_joint: the structures' joint torques) */
+  double contact_pos[BBS_NCONTACT][2];      /* world positions of heel and toe [m] */
+  double contact_force[BBS_NCONTACT][2];    /* ground force on the foot [N], world frame */
+  double hip_height;                        /* [m] */
+  /* For the Rosenbrock-W step: the diagonal stiff part of the rotor dynamics,
+   * d thetadd / d theta = -a and d thetadd / d thetadot = -b, and of the joints: the joint
+   * stiffness of the structures K = -d tau / d q and damping D = -d tau / d qdot (diagonal). */
+  double rotor_a[BB_NLEG][BB_NJOINT], rotor_b[BB_NLEG][BB_NJOINT];
+  double link_damping[BBS_MAXQ], link_stiffness[BBS_MAXQ];
+  double mass[BBS_MAXQ][BBS_MAXQ];          /* link mass matrix M(q) */
+} bbs_eval;
 
-/* Contact point positions (world) of a state, without dynamics (cheap). */
-void bbs_contact_points(const bb_sim_model *m, const double *x, double pos[BBS_NCONTACT][2]);
+/* Evaluate the model at (t, x) with the control inputs c (NULL: the built-in control of every
+ * motor): fills e and, if dxdt is not NULL, the state derivative. Returns BB_OK or
+ * BB_ERR_DIVERGED (a singular mass matrix). With dxdt NULL (an output sample: all
+ * bbs_output_row reads) it stops before the link dynamics: e->qdd and e->mass are left unset,
+ * and the return is BB_OK. */
+int bbs_evaluate(const bb_sim_model *m, const bb_sim_ctrl *c, double t, const double *x,
+                 bbs_eval *e, double *dxdt);
 
 /* What the metrics need at a sample, without the dynamics: kinematics, normal contact forces
- * and the controller's voltages. */
+ * and the control's voltages. */
 typedef struct bbs_obs {
   double hip_height;
   double fn[BBS_NCONTACT];      /* normal force of each contact point [N] */
   double height[BBS_NCONTACT];  /* height of each contact point [m] */
   double u[BB_NLEG][BB_NJOINT]; /* voltage after saturation [V] */
-  double u_command[BB_NLEG][BB_NJOINT]; /* the controller's demand, before saturation [V] */
+  double u_command[BB_NLEG][BB_NJOINT]; /* the control's demand, before saturation [V] */
   int saturated[BB_NLEG][BB_NJOINT];
 } bbs_obs;
 
-void bbs_observe(const bb_sim_model *m, double t, const double *x, bbs_obs *o);
+void bbs_observe(const bb_sim_model *m, const bb_sim_ctrl *c, double t, const double *x,
+                 bbs_obs *o);
 
-/* The electrical power u i [W] of every motor at (t, x), with the voltage saturated as in
- * bbs_observe: all the consumed energy's quadrature needs (the hot loop of a run). */
-void bbs_power(const bb_sim_model *m, double t, const double *x,
+/* The electrical power u i [W] of every motor at (t, x), with the voltage saturated: all the
+ * consumed energy's quadrature needs (the hot loop of a run). */
+void bbs_power(const bb_sim_model *m, const bb_sim_ctrl *c, double t, const double *x,
                double power[BB_NLEG][BB_NJOINT]);
 
-/* Fill one output row (bb_sim_nchannel values) from an evaluation and the consumed energies
- * up to t. */
-void bbs_output_row(const bb_sim_model *m, double t, const double *x, const bbs_eval *e,
-                    double energy[BB_NLEG][BB_NJOINT], double *row);
+/* ---- the planar rigid-body tree (bb_sim_tree.c) ------------------------------------------ */
+
+/* A planar coordinate transform: the child frame sits at (x, y) in the parent frame, rotated
+ * by the angle whose cosine and sine are c, s (spatial_v2's plnr). */
+typedef struct bbs_plnr {
+  double c, s, x, y;
+} bbs_plnr;
+
+/* Body inertia in its own frame: mass, first moment h = m c, inertia about the origin. */
+typedef struct bbs_inertia {
+  double m, hx, hy, io;
+} bbs_inertia;
+
+/* The tree of a model at one configuration: bodies 0 (trunk), 1 + 3 l + s (leg l, segment s). */
+typedef struct bbs_tree {
+  int parent[BBS_NBODY], type[BBS_NBODY], dof[BBS_NBODY];
+  bbs_plnr X[BBS_NBODY];                   /* parent -> body */
+  bbs_inertia I[BBS_NBODY];
+  double cphi[BBS_NBODY], sphi[BBS_NBODY]; /* cosine and sine of the world orientation */
+  double o[BBS_NBODY][2];                  /* world origin */
+  double v[BBS_NBODY][3];                  /* velocity, body coordinates */
+} bbs_tree;
+
+/* Kinematics: transforms, world poses and velocities of every body. */
+void bbs_tree_kinematics(const bb_sim_model *m, const double *x, bbs_tree *t);
+
+/* World position and velocity (vel may be NULL) of point p (body coordinates) of body b. */
+void bbs_point_state(const bbs_tree *t, int b, const double p[2], double pos[2], double vel[2]);
+
+/* Contact point positions (world) of a state, without dynamics (cheap). */
+void bbs_contact_points(const bb_sim_model *m, const double *x, double pos[BBS_NCONTACT][2]);
+
+/* Bias forces (gravity, velocity products, the external forces fext on the bodies in body
+ * coordinates) by Newton-Euler with zero joint accelerations, and the mass matrix by the
+ * composite-rigid-body algorithm; both indexed by degree of freedom. */
+void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t,
+                       double fext[BBS_NBODY][3], double *bias, double mass[BBS_MAXQ][BBS_MAXQ]);
+
+/* The link accelerations qdd = M^-1 (tau - bias) with the tree's LTDL factorisation; also
+ * writes the mass matrix. Returns BB_OK or BB_ERR_DIVERGED (M not positive definite). */
+int bbs_link_accelerations(const bb_sim_model *m, const double *x, const bbs_tree *t,
+                           double fext[BBS_NBODY][3], const double *tau,
+                           double mass[BBS_MAXQ][BBS_MAXQ], double *qdd);
 
 /* Factorise a tree-structured mass matrix H = L^T D L in place (lambda: parent of each degree
  * of freedom, numbered after it; -1 for roots); returns 0, or -1 if H is not positive
  * definite. Then solve H x = b in place. */
-int bbs_ltdl_factor(double h[7][7], int n, const int *lambda);
-void bbs_ltdl_solve(double l[7][7], int n, const int *lambda, double *x);
+int bbs_ltdl_factor(double h[BBS_MAXQ][BBS_MAXQ], int n, const int *lambda);
+void bbs_ltdl_solve(double l[BBS_MAXQ][BBS_MAXQ], int n, const int *lambda, double *x);
+
+/* ---- ground contact (bb_sim_contact.c) ---------------------------------------------------- */
+
+/* Force f of the ground on a contact point at pos with velocity vel (world frame) and the rate
+ * sdot of its tangential deflection s. */
+void bbs_contact_force(const bb_sim_model *m, const double pos[2], const double vel[2],
+                       double s, double f[2], double *sdot);
+
+/* Every contact point of state x: positions, forces and deflection rates into e, and the
+ * forces as spatial forces on the feet (body coordinates) added to fext. */
+void bbs_contacts(const bb_sim_model *m, const bbs_tree *t, const double *x, bbs_eval *e,
+                  double fext[BBS_NBODY][3]);
+
+/* ---- control (bb_sim_control.c) ----------------------------------------------------------- */
+
+/* What the control of one motor asks of it at one instant. The integrator sees only this:
+ * the demanded voltage and its partial derivatives with respect to the motor's own angle and
+ * speed (the stiff part of its Jacobian). A new control law (a torque reading of the PD
+ * gains, say) is a new case in bbs_control_leg, not a change to the integrator. */
+typedef struct bbs_command {
+  double u;            /* demanded voltage, before saturation [V] */
+  double kp, kd;       /* -du/dtheta [V/rad] and -du/dthetadot [V s/rad] */
+  double theta_ref;    /* the reference the law tracks [rad] (NAN: none) */
+  double thetadot_ref; /* [rad/s] (NAN: none) */
+} bbs_command;
+
+/* The command of every motor of leg l at time t, motor angles theta and speeds thetadot, under
+ * the control inputs c (NULL: built-in). */
+void bbs_control_leg(const bb_sim_model *m, const bb_sim_ctrl *c, int l, double t,
+                     const double theta[BB_NJOINT], const double thetadot[BB_NJOINT],
+                     bbs_command cmd[BB_NJOINT]);
+
+/* The built-in desired motor angles and speeds of leg l at time t (the raised cosine between
+ * the two postures' set-points). */
+void bbs_builtin_reference(const bb_sim_model *m, int l, double t, double theta[BB_NJOINT],
+                           double thetadot[BB_NJOINT]);
+
+/* Check control inputs against the model: modes in range, finite inputs, a trajectory where a
+ * motor follows one. Returns BB_OK or a code with a message naming the entry ("ctrl.mode[0][1]"). */
+int bbs_control_check(const bb_sim_ctrl *c, char *errbuf, size_t errlen);
+
+/* Whether any motor's input is held between writes (set-point or voltage modes): a step that
+ * ends then must end exactly where the caller may write the next input. */
+int bbs_control_held(const bb_sim_ctrl *c);
+
+/* The built-in control of every motor, zero inputs, no trajectory. */
+void bbs_control_builtin(bb_sim_ctrl *c);
+
+/* ---- joints and motors (bb_sim_actuator.c) ------------------------------------------------ */
+
+/* The generalized forces on the joints of leg l (structures, friction, limits) into tau, and
+ * the joints' stiffness and damping for the integrator into e. ql, qdl: the leg's joint
+ * angles and speeds. */
+void bbs_joints(const bb_sim_model *m, int l, const double ql[BB_NJOINT],
+                const double qdl[BB_NJOINT], bbs_eval *e, double *tau);
+
+/* The motors of leg l under the commands cmd: saturated voltage, current, torque, power
+ * (eq. (1)), the rotor acceleration (eq. (2) with the gear and the elastic load of the
+ * structure, whose winding derivatives are w1 = dw/dtheta and w2 = d2w/dtheta2) and its stiff
+ * part into e. thetadot: the leg's motor speeds. */
+void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
+                const double w1[BB_NJOINT], const double w2[BB_NJOINT],
+                const bbs_command cmd[BB_NJOINT], bbs_eval *e);
+
+/* ---- integration (bb_sim_integrate.c) ----------------------------------------------------- */
+
+/* One step of size h of the model's integrator from (t, x), whose derivative f and evaluation
+ * e are given: the end state x1, its derivative f1 and evaluation e1, and the embedded error
+ * estimate err (0 for the fixed-step methods). Adds its right-hand sides to *nrhs. Returns
+ * BB_OK or BB_ERR_DIVERGED (a singular mass matrix at a stage). */
+int bbs_integrator_step(const bb_sim_model *m, const bb_sim_ctrl *c, double t, double h,
+                        const double *x, const double *f, const bbs_eval *e, double *x1,
+                        double *f1, bbs_eval *e1, double *err, long *nrhs);
+
+/* Whether the model's integrator adapts its step, and its error exponent 1 / (order + 1) of
+ * the embedded estimate. */
+int bbs_integrator_adaptive(const bb_sim_model *m);
+double bbs_integrator_exponent(const bb_sim_model *m);
+
+/* Per-state absolute tolerances (bb_sim_nstate values). */
+void bbs_tolerances(const bb_sim_model *m, double *atol);
+
+/* The step's error relative to the tolerances (accept when <= 1): the weighted RMS norm of
+ * err over the states and the largest armature-voltage error of any motor. */
+double bbs_error_norm(const bb_sim_model *m, const double *atol, const double *x,
+                      const double *x1, const double *err);
+
+/* The state with the largest error relative to its tolerance, for messages. */
+int bbs_worst_state(const bb_sim_model *m, const double *atol, const double *x, const double *err);
+
+/* Step-size control of the adaptive integrators. */
+typedef struct bbs_stepsize {
+  double h;         /* next step [s] */
+  double err_prev;  /* the last accepted step's error norm (PI control) */
+  int last_rejected;
+} bbs_stepsize;
+
+/* The size of the next trial after a rejected step of size hstep with error norm errn. */
+double bbs_step_after_reject(const bb_sim_model *m, double hstep, double errn);
+
+/* The size of the next step after an accepted step of size hstep with error norm errn; hsave
+ * is the size the controller had asked for before the step was cut short. */
+void bbs_step_after_accept(const bb_sim_model *m, bbs_stepsize *s, double hstep, double hsave,
+                           double errn);
+
+/* Whether state i is a speed: a link velocity or a motor speed. */
+static inline int bbs_is_speed(const bb_sim_model *m, int i) {
+  return (i >= m->nq && i < 2 * m->nq) || (i >= 2 * m->nq + 6 && i < 2 * m->nq + 12);
+}
+
+/* BB_OK, or BB_ERR_DIVERGED with a message naming the time and the state, for a non-finite
+ * state, a speed beyond max_speed or a hip height outside [-1, 100] m. */
+int bbs_diverged(const bb_sim_model *m, double t, const double *x, char *errbuf, size_t errlen);
+
+/* The cubic Hermite interpolant of a step of size h from (x0, f0) to (x1, f1) at fraction s. */
+void bbs_hermite(int n, double h, double s, const double *x0, const double *f0, const double *x1,
+                 const double *f1, double *y);
+
+/* ---- metrics (bb_sim_metrics.c) ----------------------------------------------------------- */
+
+/* The running state of the metrics: flights, contact phases, clearances. */
+typedef struct bbs_meter {
+  double dt, skip, weight;
+  long nsamp, contact[BB_NLEG];
+  int airborne[BB_NLEG], counting[BB_NLEG];
+  double foot_max[BB_NLEG], clear_sum[BB_NLEG], hip_max, apex_sum;
+  int nclear[BB_NLEG], nflight;
+  int in_contact, counting_contact;
+  double grf_peak_cur, grf_peak_sum;
+  int ngrf;
+} bbs_meter;
+
+/* A fresh meter for model m; the standing height (the hop height's reference) into out. */
+void bbs_meter_init(const bb_sim_model *m, bbs_meter *mt, bb_sim_metrics *out);
+
+/* One metrics sample at time t. */
+void bbs_meter_sample(bbs_meter *mt, bb_sim_metrics *out, double t, const bbs_obs *o);
+
+/* The time averages of the metrics up to now into out (the meter is not changed). */
+void bbs_meter_finish(const bbs_meter *mt, bb_sim_metrics *out);
+
+/* Add the consumed energy, eq. (27) with positive power only, over the fractions [sa, sb] of
+ * the step of size h from (t0, x0, f0) to (x1, f1), by 2-point Gauss-Legendre quadrature on
+ * its interpolant. */
+void bbs_energy_add(const bb_sim_model *m, const bb_sim_ctrl *c, double t0, double h, double sa,
+                    double sb, const double *x0, const double *f0, const double *x1,
+                    const double *f1, double energy[BB_NLEG][BB_NJOINT]);
+
+/* ---- outputs (bb_sim_output.c) ------------------------------------------------------------ */
+
+/* Fill one output row (bb_sim_nchannel values) from an evaluation and the consumed energies
+ * up to t. */
+void bbs_output_row(const bb_sim_model *m, double t, const double *x, const bbs_eval *e,
+                    const double energy[BB_NLEG][BB_NJOINT], double *row);
+
+/* ---- the data block (bb_sim_step.c) ------------------------------------------------------- */
+
+/* Samples of one stream (outputs or metrics) at k / rate, k = next .. last. */
+typedef struct bbs_sampler {
+  double rate;
+  long next, last;
+} bbs_sampler;
+
+#define BBS_DATA_MAGIC 0x62627364u /* "bbsd" */
+#define BBS_MSGLEN 512
+
+/* Everything a run needs to continue: a bb_sim_data holds no pointer into itself or into the
+ * model, so a memcpy of bb_sim_data_size() bytes copies a run (the pointers it holds are the
+ * caller's: the trajectory, the output buffer and the callbacks with their contexts). */
+struct bb_sim_data {
+  unsigned magic;
+  int nstate;          /* of the model the block was initialised for */
+  /* The current instant: time, state, control inputs and what follows from them. */
+  double t;
+  double x[BBS_MAXS];
+  bbs_eval e;          /* at (t, x, ctrl); e.qdd and e.mass may be unset (bbs_evaluate) */
+  bb_sim_ctrl ctrl;    /* the inputs the caller writes between steps */
+  /* The integrator's front: its last accepted step, from (t0, x0, f0) to (t1, x1, f1, e1),
+   * computed with the inputs ctrl_front. The current time lies in [t0, t1]: when the inputs
+   * are a smooth function of time, a step may end beyond the time asked for and the state
+   * there is interpolated, so that stepping in small increments takes the same steps as one
+   * long call. s_done: the fraction of the step whose energy and samples are processed. */
+  double t0, t1, h_front, s_done;
+  double x0[BBS_MAXS], f0[BBS_MAXS], x1[BBS_MAXS], f1[BBS_MAXS];
+  bbs_eval e1;
+  int have_step;
+  int force_restart;   /* start a new front at the current instant before the next step */
+  bb_sim_ctrl ctrl_front;
+  bbs_stepsize step;
+  double atol[BBS_MAXS];
+  double t_stop;       /* no step ends beyond it (bb_sim_run: its duration); INFINITY: none */
+  long nsteps, nrejected, nrhs, npass;
+  double next_progress;
+  /* The control callback, called at k * control_period (zero-order hold). */
+  bb_sim_control_fn control;
+  void *control_user;
+  long control_next;
+  bb_sim_progress_fn progress;
+  void *progress_ctx;
+  /* Outputs (the caller's buffer) and metrics. */
+  bb_sim_output out;
+  int have_out;
+  size_t nout;
+  bbs_sampler so, sm;
+  bbs_meter meter;
+  bb_sim_metrics met;  /* the running maxima and times (averages: bbs_meter_finish) */
+  double energy[BB_NLEG][BB_NJOINT];
+  char msg[BBS_MSGLEN];
+};
+
+/* Initialise a data block (any memory of bb_sim_data_size() bytes) for model m: built-in
+ * control, no callbacks, no outputs; then bb_sim_reset. */
+void bbs_data_init(const bb_sim_model *m, bb_sim_data *d);
+
+/* Advance d to time target (> d->t). Returns a code; the message is in d->msg. */
+int bbs_advance(const bb_sim_model *m, bb_sim_data *d, double target);
 
 #endif /* BIOBIPED_SIM_INTERNAL_H */

@@ -15,9 +15,15 @@
  * every default.
  *
  * MuJoCo-style split: bb_sim_model holds every parameter (a plain struct, filled by
- * bb_sim_default and edited by the caller, then validated once by bb_sim_setup); a run writes
- * its outputs into caller-provided buffers (bb_sim_output) and a bb_sim_metrics struct. The
- * library allocates nothing and keeps no state between calls.
+ * bb_sim_default and edited by the caller, then validated once by bb_sim_setup); a bb_sim_data
+ * block holds everything a simulation needs to continue (time, state, control inputs, the
+ * integrator's memory, the running metrics and the latest derived quantities). bb_sim_reset
+ * starts it, bb_sim_step advances it by any time (adaptive sub-steps inside), bb_sim_read gives
+ * every output channel at the current instant; between steps the caller writes the control
+ * inputs (bb_sim_data_ctrl), or installs a control callback. bb_sim_run is one such loop over a
+ * data block on its stack: it writes caller-provided buffers (bb_sim_output) and a
+ * bb_sim_metrics struct. The library keeps no state between calls; one model serves any number
+ * of data blocks (one per thread), since nothing writes the model during a simulation.
  *
  * Indices: leg 0 is the left leg, 1 the right; joints BB_HIP, BB_KNEE, BB_ANKLE; segments
  * BB_THIGH, BB_SHANK, BB_FOOT. SI units throughout.
@@ -101,6 +107,8 @@ typedef enum bbtIntegrator {
   BB_M(kp, 2, 3, "V/rad", "P gain of the motor-angle PD controller (Table IV)")                \
   BB_M(kd, 2, 3, "V s/rad", "D gain (Table IV)")                                               \
   BB_S(period, "s", "cycle time of the desired motor trajectories")                            \
+  BB_S(control_period, "s", "period of a control callback (or a Python controller): its "      \
+       "output is held for one period (zero-order hold)")                                      \
   BB_V(phase, 2, "1", "phase offset of each leg, in cycles (0, 0: synchronous; 0, 0.5: "       \
        "alternate)")                                                                           \
   BB_M(posture_stretched, 2, 3, "rad", "joint angles of the stretched posture (hip, knee, "    \
@@ -192,12 +200,30 @@ typedef struct bb_sim_output {
 } bb_sim_output;
 
 /* The fixed list of output channels (time, joint and motor states, every structure's torques,
- * motor torque, voltage, current and power, contact forces, hip height, energies). */
+ * motor torque, voltage, current and power, contact forces, hip height, energies, the
+ * demanded voltages and the references), declared once in csrc/sim/bb_sim_output.c; new
+ * channels are appended, so a channel's index never changes. */
 int bb_sim_nchannel(void);
-/* Name and unit of channel i: the name, e.g. "q[0][1]" (left knee angle), "tau[1][vas]",
- * "grf_y[0][toe]", is written into name (len bytes, NUL-terminated); *unit points to static
- * storage. Returns BB_ERR_RANGE for a bad index. */
+/* Name and unit of channel i: the name, e.g. "q[0][knee]" (left knee angle),
+ * "tau_proximal[1][vas]", "grf_y[0][toe]", "t", is written into name (len bytes,
+ * NUL-terminated); *unit points to static storage. Returns BB_ERR_RANGE for a bad index. */
 int bb_sim_channel(int i, char *name, size_t len, const char **unit);
+/* The index of the channel called name, or -1. Former names of renamed channels are accepted
+ * too: "tau_m[l][j]" (now tau_em), "tau[l][s]" (tau_proximal), "tau2[l][s]" (tau_distal) and
+ * "taum[l][s]" (tau_structure_motor). */
+int bb_sim_channel_find(const char *name);
+
+/* The channels in groups of one quantity each, in channel order: a scalar (rows = cols = 1), or
+ * one channel per leg and joint (BB_NLEG x BB_NJOINT), per leg and structure (BB_NLEG x
+ * BB_NSTRUCT, bbtStructure order) or per leg and contact point (BB_NLEG x 2: heel, toe), row
+ * by row from channel `first` on. alias is the group's former name ("" for none). */
+typedef struct bb_sim_channel_group {
+  const char *name, *alias, *unit, *doc;
+  int rows, cols, first;
+} bb_sim_channel_group;
+/* The number of groups, and group g (NULL when out of range); static storage. */
+int bb_sim_nchannel_group(void);
+const bb_sim_channel_group *bb_sim_channel_group_at(int g);
 
 /* What a run reports: the paper's figures and the integrator's statistics. Time averages
  * leave out the first metrics_skip seconds. */
@@ -218,46 +244,190 @@ typedef struct bb_sim_metrics {
   double mean_peak_grf;                  /* mean over contact phases of their peak, / weight */
   double max_voltage[BB_NLEG][BB_NJOINT];   /* largest |u| [V] */
   double time_at_limit[BB_NLEG][BB_NJOINT]; /* time with |u| at the voltage limit [s] */
-  double max_abs_voltage;                /* largest of max_voltage [V] */
-  double max_command_voltage;            /* largest |u| the PD controllers demand, before
-                                            saturation [V]: <= voltage_limit exactly when no
-                                            motor ever saturates */
+  double max_abs_voltage;                /* largest of max_voltage [V] (Python: max_voltage) */
+  double max_command_voltage;            /* largest |u| the control demands (PD, voltage
+                                            input or callback), before saturation [V]:
+                                            <= voltage_limit exactly when no motor ever
+                                            saturates */
   double standing_height;                /* hip height standing still in the stretched
                                             posture, the reference of hop_height [m] */
 } bb_sim_metrics;
 
-/* Called about every 20 ms of simulated time with the current time; a nonzero return stops
- * the run with BB_ERR_INTERRUPTED (how Python's Ctrl-C and progress bars work). */
+/* Called about every 20 ms of simulated time (and at least every 256 passes of the
+ * integrator's loop) with the current time and the time the call is heading for; a nonzero
+ * return stops the run with BB_ERR_INTERRUPTED (how Python's Ctrl-C and progress bars work). */
 typedef int (*bb_sim_progress_fn)(void *ctx, double t, double t_end);
 
-/* Length of the state vector of a set-up model (at most BB_SIM_MAXSTATE). */
+/* Length of the state vector of a set-up model (at most BB_SIM_MAXSTATE; 0 when m is not set
+ * up). */
 #define BB_SIM_MAXSTATE 64
 int bb_sim_nstate(const bb_sim_model *m);
 
-/* The initial state: the stretched posture, motors at its set-points, at rest; on the
- * guide with trunk_height <= 0, the lowest contact point on the ground. */
+/* The initial state: the stretched posture (each leg at its phase of the built-in motion),
+ * motors at the built-in motion's set-points, at rest; on the guide with trunk_height <= 0,
+ * the lowest contact point on the ground. */
 int bb_sim_initial_state(const bb_sim_model *m, double *x, char *errbuf, size_t errlen);
 
 /* Name of state i of the model, for messages ("q[1][0]" = right hip angle, "z" = hip height,
- * "theta[0][2]", "qdot...", "slip[1][heel]"). Returns BB_ERR_RANGE for a bad index. */
+ * "theta[0][2]", "qdot...", "slip[1][heel]"). Returns BB_ERR_RANGE for a bad index and
+ * BB_ERR_INVALID for a model that is not set up. */
 int bb_sim_state_name(const bb_sim_model *m, int i, char *buf, size_t len);
 
-/* Integrate from the initial state (x0 NULL) or from x0 for `duration` seconds; the final
- * state goes to x_end (bb_sim_nstate values) if not NULL, so a run can be continued. On
- * failure (BB_ERR_DIVERGED, BB_ERR_STEPSIZE, BB_ERR_INTERRUPTED) the message says when and
- * where, and the outputs, metrics and x_end hold what was computed up to then. out, metrics,
- * x_end and progress may be NULL. */
+/* The longest time a run can simulate: the step budget max_steps at the largest step (h_max
+ * for the adaptive integrators, h_fixed for the fixed-step ones) [s]. bb_sim_run and
+ * bb_sim_step stop at once with BB_ERR_STEPSIZE, the code of a run out of steps, for a longer
+ * duration (one that could only run into the budget, after hours for a long one); 0 when m is
+ * not set up. */
+double bb_sim_max_duration(const bb_sim_model *m);
+
+/* Integrate from the initial state (x0 NULL) or from x0 for `duration` seconds (at most
+ * bb_sim_max_duration); the final state goes to x_end (bb_sim_nstate values) if not NULL, so a
+ * run can be continued. The motors follow the built-in control. On failure (BB_ERR_DIVERGED,
+ * BB_ERR_STEPSIZE, BB_ERR_INTERRUPTED) the message says when and where, and the outputs,
+ * metrics and x_end hold what was computed up to then. out, metrics, x_end and progress may be
+ * NULL. Equivalent to bb_sim_reset, bb_sim_step(duration) and bb_sim_data_metrics on a data
+ * block of its own (it is that loop). */
 int bb_sim_run(const bb_sim_model *m, const double *x0, double duration,
                const bb_sim_output *out, bb_sim_metrics *metrics, double *x_end,
                bb_sim_progress_fn progress, void *ctx, char *errbuf, size_t errlen);
 
-/* The state derivative at time t (for tests and custom integrators). */
+/* The state derivative at time t under the built-in control (for tests and custom
+ * integrators). BB_ERR_NULL for a NULL argument, BB_ERR_INVALID for a model that is not set
+ * up, BB_ERR_DIVERGED for a singular mass matrix. */
 int bb_sim_derivative(const bb_sim_model *m, double t, const double *x, double *dxdt);
 
 /* Mechanical energy of the links and rotors: kinetic + gravitational + elastic (every
  * structure's spring) + contact springs [J]. Conserved by a passive, frictionless,
- * contact-free, undamped model (tests/c/sim/test_sim.c). */
+ * contact-free, undamped model (tests/c/sim/test_sim.c). NaN when m is NULL or not set up. */
 double bb_sim_mechanical_energy(const bb_sim_model *m, const double *x);
+
+/* ------------------------------------------------------------------------------------------ */
+/* Control                                                                                    */
+/* ------------------------------------------------------------------------------------------ */
+
+/* How a motor is controlled. Every mode drives the motor through its voltage, saturated at
+ * voltage_limit; the demand before saturation is recorded (channel u_command, metric
+ * max_command_voltage). The PD law is u = kp (theta_ref - theta) + kd (thetadot_ref -
+ * thetadot) with the model's gains (Table IV, read as V/rad and V s/rad). */
+typedef enum bbtControl {
+  BB_CTRL_BUILTIN = 0,    /* PD on the built-in raised cosine between the two postures'
+                             set-points (the paper's experiments; the default) */
+  BB_CTRL_TRAJECTORY = 1, /* PD on the tabulated reference ctrl.trajectory */
+  BB_CTRL_SETPOINT = 2,   /* PD on the reference ctrl.theta, ctrl.thetadot, held between
+                             writes */
+  BB_CTRL_VOLTAGE = 3     /* the voltage ctrl.voltage, held between writes */
+} bbtControl;
+
+/* A tabulated reference theta_desired(t) of every motor: n knots t[i] (strictly increasing)
+ * with n rows of BB_NMOTOR motor angles theta[i * BB_NMOTOR + 3 l + j] [rad]. Between knots it
+ * is the cubic spline through them (C2, so that the PD law's reference speed, its derivative,
+ * is continuous and so is the voltage: a kink in the reference would be a jump of the
+ * voltage, which costs the adaptive integrator rejected steps and the energy a spike).
+ * period > 0 makes it periodic with that period (the periodic spline; t[n-1] - t[0] <
+ * period, the segment from t[n-1] to t[0] + period closes the loop); period = 0 makes it start
+ * and end at rest (the clamped spline with zero end slopes) and hold its end values before
+ * t[0] and after t[n-1], so that the reference stays C1 there. Like any interpolating spline
+ * it can overshoot between widely spaced knots of a steep step: tabulate such steps densely.
+ * bb_sim_trajectory_create copies the table (the caller keeps its arrays) and returns NULL
+ * with a message for a bad table (fewer than 2 knots, non-increasing or non-finite times or
+ * angles, a period too short) or when out of memory; bb_sim_trajectory_free releases it. A
+ * trajectory is read-only once created: any number of data blocks may share it. */
+typedef struct bb_sim_trajectory bb_sim_trajectory;
+bb_sim_trajectory *bb_sim_trajectory_create(int n, const double *t, const double *theta,
+                                            double period, char *errbuf, size_t errlen);
+void bb_sim_trajectory_free(bb_sim_trajectory *tr);
+/* The reference angles [rad] and speeds [rad/s] at time t; either output may be NULL. */
+void bb_sim_trajectory_eval(const bb_sim_trajectory *tr, double t,
+                            double theta[BB_NLEG][BB_NJOINT], double thetadot[BB_NLEG][BB_NJOINT]);
+
+/* The control inputs of a data block (the mjData ctrl role), written by the caller between
+ * steps; bb_sim_step reads them at its start (an input changed since the last step restarts
+ * the integrator there, so held inputs are exact zero-order holds). */
+typedef struct bb_sim_ctrl {
+  int mode[BB_NLEG][BB_NJOINT];          /* bbtControl of each motor */
+  double theta[BB_NLEG][BB_NJOINT];      /* BB_CTRL_SETPOINT: reference motor angle [rad] */
+  double thetadot[BB_NLEG][BB_NJOINT];   /* BB_CTRL_SETPOINT: reference motor speed [rad/s]
+                                            (0: a pure set-point) */
+  double voltage[BB_NLEG][BB_NJOINT];    /* BB_CTRL_VOLTAGE: demanded voltage [V] */
+  const bb_sim_trajectory *trajectory;   /* BB_CTRL_TRAJECTORY: the table (the caller's; it
+                                            must outlive its use) */
+} bb_sim_ctrl;
+
+/* ------------------------------------------------------------------------------------------ */
+/* Step by step: the data block                                                               */
+/* ------------------------------------------------------------------------------------------ */
+
+/* The state of one simulation (opaque; the mjData role). It holds no pointer into itself or
+ * into the model, so that memcpy of bb_sim_data_size() bytes copies a simulation (a checkpoint
+ * that can be resumed) and blocks can sit side by side in one array. */
+typedef struct bb_sim_data bb_sim_data;
+
+/* A control callback, called with the data at time k * control_period (k = 0, 1, ...) before
+ * the step that starts there. u holds each motor's current input in its mode: the voltage [V]
+ * for BB_CTRL_VOLTAGE, the reference angle [rad] for BB_CTRL_SETPOINT (its reference speed
+ * stays ctrl.thetadot); motors in the other modes ignore it. What the callback writes into u
+ * is held until its next call (zero-order hold, as on a real motor driver). A nonzero return
+ * stops the step with BB_ERR_INTERRUPTED. The data's channels (bb_sim_read) are those of the
+ * current instant under the inputs held so far. */
+typedef int (*bb_sim_control_fn)(const bb_sim_model *m, const bb_sim_data *d,
+                                 double u[BB_NLEG][BB_NJOINT], void *user);
+
+/* The size in bytes of a data block (a multiple of sizeof(double)). */
+size_t bb_sim_data_size(void);
+
+/* Make a data block in caller memory (at least bb_sim_data_size() bytes, aligned for double)
+ * for the set-up model m and reset it (bb_sim_reset with x0 NULL); *d points to it. Returns
+ * BB_ERR_NULL, BB_ERR_INVALID (m not set up, or the memory too small or misaligned) or a code
+ * of bb_sim_reset. The block needs no freeing. */
+int bb_sim_data_init(const bb_sim_model *m, void *mem, size_t size, bb_sim_data **d,
+                     char *errbuf, size_t errlen);
+/* The same with memory from malloc: NULL with a message on failure; free it with
+ * bb_sim_data_free (which takes NULL). */
+bb_sim_data *bb_sim_data_create(const bb_sim_model *m, char *errbuf, size_t errlen);
+void bb_sim_data_free(bb_sim_data *d);
+
+/* Start over at time 0 from the initial state (x0 NULL) or from x0 (bb_sim_nstate values):
+ * clears the integrator's memory, the metrics and the outputs written; the control inputs,
+ * the callbacks and the output buffer stay as set. Evaluates the model there (bb_sim_forward).
+ * BB_ERR_DIVERGED for a state that is not finite or out of range. */
+int bb_sim_reset(const bb_sim_model *m, bb_sim_data *d, const double *x0);
+
+/* Advance the simulation by dt > 0 seconds (at most bb_sim_max_duration minus the time
+ * already taken by the step budget) with the model's integrator: adaptive sub-steps, the
+ * control callback at its instants, outputs and metrics sampled on the way. When every motor
+ * follows a smooth reference (built-in or trajectory) the integrator may step beyond t + dt and
+ * interpolate there (cubic Hermite, order 3), so a run taken in many small steps takes the
+ * same integrator steps, and gives the same states, as one long step; when some input is held
+ * (set-point or voltage modes, or a callback) steps end exactly at t + dt and at the control
+ * instants. On failure (BB_ERR_DIVERGED, BB_ERR_STEPSIZE, BB_ERR_INTERRUPTED, or a bad input:
+ * BB_ERR_RANGE, BB_ERR_NONFINITE, BB_ERR_INVALID naming it) the block holds the last good
+ * instant and bb_sim_data_error says what happened. */
+int bb_sim_step(const bb_sim_model *m, bb_sim_data *d, double dt);
+
+/* Recompute the derived quantities at the current instant (after writing the inputs, to read
+ * the channels they give) without stepping. */
+int bb_sim_forward(const bb_sim_model *m, bb_sim_data *d);
+
+/* Every output channel at the current instant (bb_sim_nchannel values, in channel order) as
+ * of the last bb_sim_reset, bb_sim_step or bb_sim_forward. */
+int bb_sim_read(const bb_sim_model *m, const bb_sim_data *d, double *row);
+
+/* Read access: the current time [s], the current state (bb_sim_nstate values, owned by the
+ * block), the message of the last failure ("" after success). */
+double bb_sim_data_time(const bb_sim_data *d);
+const double *bb_sim_data_state(const bb_sim_data *d);
+const char *bb_sim_data_error(const bb_sim_data *d);
+/* The control inputs, for writing between steps. */
+bb_sim_ctrl *bb_sim_data_ctrl(bb_sim_data *d);
+/* The metrics of everything simulated since the reset (as bb_sim_run reports them). */
+int bb_sim_data_metrics(const bb_sim_model *m, const bb_sim_data *d, bb_sim_metrics *out);
+
+/* Install (fn NULL: remove) the control callback, the progress callback, or the output
+ * buffer (out NULL: none). Outputs are sampled at k / out->rate from time 0 on, written from
+ * row *out->nwritten on (the caller sets it, 0 to start) while rows are left. */
+int bb_sim_set_control(bb_sim_data *d, bb_sim_control_fn fn, void *user);
+int bb_sim_set_progress(bb_sim_data *d, bb_sim_progress_fn fn, void *ctx);
+int bb_sim_set_output(bb_sim_data *d, const bb_sim_output *out);
 
 #ifdef __cplusplus
 }

@@ -37,6 +37,21 @@ for _name, _kind, _rows, _cols, _unit, _doc in _core.sim_fields():
 #: Output channels of the C simulator: (name, unit), in column order.
 CHANNELS = tuple(_core.sim_channels())
 
+#: The channels by quantity, from the C table (csrc/sim/bb_sim_output.c): SimResult attribute
+#: -> (C name, unit, meaning, shape per sample, first column). Scalars have shape (); per leg
+#: and joint (2, 3), per leg and structure (2, len(STRUCTURES)), per leg and contact point
+#: (heel, toe) (2, 2). Two attributes differ from the C names: "energy_t" (the channel
+#: "energy": ``SimResult.energy`` is the metric) and "grf" (the channel "grf_total").
+CHANNEL_GROUPS = {}
+#: Former names of renamed channel groups -> their SimResult attribute.
+CHANNEL_ALIASES = {}
+_PYNAME = {"energy": "energy_t", "grf_total": "grf"}
+for _name, _alias, _unit, _doc, _rows, _cols, _first in _core.sim_channel_groups():
+    _shape = () if _rows == 1 and _cols == 1 else (_rows, _cols)
+    CHANNEL_GROUPS[_PYNAME.get(_name, _name)] = (_name, _unit, _doc, _shape, _first)
+    if _alias:
+        CHANNEL_ALIASES[_alias] = _PYNAME.get(_name, _name)
+
 #: The paper's Table V (energy in J per joint and leg) and the reported hopping figures.
 PAPER_TABLE5 = {
     1: {"hip": 39.0458, "knee": 43.9008, "ankle": 6.3861, "leg": 89.3327},
@@ -155,19 +170,24 @@ def experiment(n: int = 3, preset=None) -> SimConfig:
 class SimResult:
     """A simulation's time series and the paper's figures.
 
-    Time series are numpy arrays over ``t`` (shape (n,)): per leg and joint ``q``, ``qdot``,
-    ``theta``, ``thetadot``, ``theta_des``, ``tau_joint`` (sum of the structures), ``tau_m``
-    (motor torque), ``u`` (voltage), ``current``, ``power``, ``energy_t`` (consumed so far) with
-    shape (n, 2, 3); per leg and structure (order :data:`biobiped.STRUCTURES`) ``tau``
-    (torque on its proximal joint), ``tau2`` (distal joint), ``taum`` (motor) and ``force``
-    with shape (n, 2, 8); per leg and contact point (heel, toe) ``grf_x``, ``grf_y``,
-    ``foot_x``, ``foot_y`` with shape (n, 2, 2); ``grf`` the total vertical ground force (n,)
-    [N]; ``z`` the hip height [m].
+    Time series are numpy arrays over ``t`` (shape (n,)), one per channel group of
+    :data:`CHANNEL_GROUPS` (units and meanings there): per leg and joint ``q``, ``qdot``,
+    ``theta``, ``thetadot``, ``theta_des``, ``thetadot_des`` (the PD law's reference),
+    ``tau_joint`` (sum of the structures), ``tau_em`` (the motor's torque k_t i), ``u``
+    (voltage), ``u_command`` (the control's demand before saturation), ``current``,
+    ``power``, ``energy_t`` (consumed so far) with shape (n, 2, 3); per leg and structure
+    (order :data:`biobiped.STRUCTURES`) ``tau_proximal`` (torque on its proximal joint),
+    ``tau_distal`` (distal joint), ``tau_structure_motor`` (on its motor) and ``force`` with
+    shape (n, 2, 8); per leg and contact point (heel, toe) ``grf_x``, ``grf_y``, ``foot_x``,
+    ``foot_y`` with shape (n, 2, 2); ``grf`` the total vertical ground force (n,) [N]; ``z``
+    the hip height [m]. The former names ``tau_m``, ``tau``, ``tau2`` and ``taum`` still
+    work (:data:`CHANNEL_ALIASES`).
 
     Metrics: ``energy`` (J, one leg as in Table V: keys "hip", "knee", "ankle", "leg"; the mean
     of both legs), ``duty_factor``, ``ground_clearance`` [m], ``hop_height`` [m],
-    ``peak_grf`` and ``mean_peak_grf`` [body weights], ``max_voltage`` [V] (after saturation;
-    ``metrics["max_command_voltage"]`` is the controllers' largest demand before it), plus
+    ``peak_grf`` and ``mean_peak_grf`` [body weights], ``max_abs_voltage`` [V] (the largest
+    |u| after saturation, C's name; ``max_voltage`` is the same;
+    ``metrics["max_command_voltage"]`` is the controls' largest demand before it), plus
     per-motor arrays and the integrator's statistics in ``metrics``. ``x_end`` is the final state
     (``simulate(cfg, x0=res.x_end)`` continues the run; the desired motion restarts at phase 0).
     """
@@ -185,6 +205,8 @@ class SimResult:
         series = self.__dict__.get("series", {})
         if name in series:
             return series[name]
+        if name in CHANNEL_ALIASES and CHANNEL_ALIASES[name] in series:
+            return series[CHANNEL_ALIASES[name]]
         raise AttributeError(f"SimResult has no attribute {name!r}")
 
     @property
@@ -213,8 +235,14 @@ class SimResult:
         return self.metrics["mean_peak_grf"]
 
     @property
+    def max_abs_voltage(self) -> float:
+        """The largest |u| of any motor after saturation [V] (C: max_abs_voltage)."""
+        return self.metrics["max_abs_voltage"]
+
+    @property
     def max_voltage(self) -> float:
-        return self.metrics["max_voltage"]
+        """The same as :attr:`max_abs_voltage` (the name it had first)."""
+        return self.metrics["max_abs_voltage"]
 
     @property
     def realtime_factor(self) -> float:
@@ -243,25 +271,14 @@ class SimResult:
         }
 
 
-# Channel groups -> result attribute and shape per sample.
-_GROUPS = [("q", (2, 3)), ("qdot", (2, 3)), ("theta", (2, 3)), ("thetadot", (2, 3)),
-           ("theta_des", (2, 3)), ("tau_joint", (2, 3)), ("tau_m", (2, 3)), ("u", (2, 3)),
-           ("current", (2, 3)), ("power", (2, 3)), ("energy", (2, 3)), ("tau", (2, 8)),
-           ("tau2", (2, 8)), ("taum", (2, 8)), ("force", (2, 8)), ("grf_x", (2, 2)),
-           ("grf_y", (2, 2)), ("foot_x", (2, 2)), ("foot_y", (2, 2))]
-
-
 def _split(data):
-    names = [c[0] for c in CHANNELS]
-    col = {n: i for i, n in enumerate(names)}
-    series = {"z": data[:, col["z"]], "zdot": data[:, col["zdot"]],
-              "grf": data[:, col["grf_total"]]}
-    for group, shape in _GROUPS:
-        first = next(i for i, n in enumerate(names) if n.startswith(group + "["))
-        k = shape[0] * shape[1]
-        block = data[:, first:first + k].reshape(len(data), *shape)
-        series["energy_t" if group == "energy" else group] = block
-    return data[:, col["t"]], series
+    """The time and the series of a block of output rows (n x len(CHANNELS))."""
+    series = {}
+    for attr, (_, _, _, shape, first) in CHANNEL_GROUPS.items():
+        k = int(np.prod(shape)) if shape else 1
+        block = data[:, first:first + k]
+        series[attr] = block.reshape(len(data), *shape) if shape else block[:, 0]
+    return series.pop("t"), series
 
 
 class _Progress:

@@ -265,7 +265,7 @@ static void test_winding_force_is_potential(void) {
       const double h = 1e-7;
       double ep, em, fd;
       x[it] = ths[i];
-      bbs_evaluate(&m, 0.0, x, &e, f);
+      bbs_evaluate(&m, NULL, 0.0, x, &e, f);
       BB_CHECK_MSG(e.leg[l].force_struct[s] > 0.0, "joint %d theta %g: slack", j, ths[i]);
       x[it] = ths[i] + h;
       ep = bb_sim_mechanical_energy(&m, x);
@@ -307,7 +307,7 @@ static void test_energy_conservation_through_the_reversal(void) {
     BB_CHECK_MSG(rc == BB_OK, "%s", msg);
     if ((x[bbs_th(&m, 0, BB_KNEE)] > 0.0) != (prev > 0.0)) {
       bbs_eval e;
-      bbs_evaluate(&m, 0.0, x, &e, NULL);
+      bbs_evaluate(&m, NULL, 0.0, x, &e, NULL);
       if (e.leg[0].force_struct[BB_VAS] > 0.0) crossings++; /* taut through the reversal */
     }
     prev = x[bbs_th(&m, 0, BB_KNEE)];

@@ -1,0 +1,113 @@
+/*
+ * Joints and motors of the simulator.
+ *
+ * Joints: the structures' torques (the core kernel's bb_leg, generalized forces on the joint
+ * coordinates), viscous and smoothed Coulomb friction c tanh(v / friction_speed), and optional
+ * limits as one-sided spring-dampers. Motors (one per joint, reflected to the joint side):
+ * eq. (1) without inductance, i = (u - k_v thetadot) / R_a with the voltage saturated at the
+ * supply, tau_m = k_t i; the rotor, eq. (2), I_m thetadd = tau_m - d_m thetadot
+ * - c_m tanh(thetadot / v_s) + g(Q), with Q the structure's generalized force on the rotor and
+ * g the gear (docs/simulator.md).
+ */
+#include "core/bb_internal.h"
+#include "sim/bb_sim_internal.h"
+
+static inline int limit_hit(const bb_sim_model *m, int l, int j, double q) {
+  return m->limits_enabled && (q > m->limit_hi[l][j] || q < m->limit_lo[l][j]);
+}
+
+void bbs_joints(const bb_sim_model *m, int l, const double ql[BB_NJOINT],
+                const double qdl[BB_NJOINT], bbs_eval *e, double *tau) {
+  int j;
+  for (j = 0; j < BB_NJOINT; j++) {
+    const int d = bbs_q(m, l, j);
+    const double v = qdl[j], vs = m->friction_speed;
+    const double tv = m->joint_coulomb[l][j] > 0.0 ? tanh(v / vs) : 0.0;
+    double tj = e->leg[l].tau_joint[j], damp = m->joint_damping[l][j];
+    /* Joint friction (the paper: u-SEA joints only, by default) and optional limits. */
+    tj -= m->joint_damping[l][j] * v + m->joint_coulomb[l][j] * tv;
+    damp += m->joint_coulomb[l][j] / vs * (1.0 - tv * tv);
+    if (j == BB_HIP && (m->legs[l].enabled & BB_MASK(BB_GLIL))) damp += m->legs[l].glil.d;
+    if (m->limits_enabled) {
+      if (ql[j] > m->limit_hi[l][j]) {
+        tj -= m->limit_stiffness * (ql[j] - m->limit_hi[l][j]) + m->limit_damping * v;
+        damp += m->limit_damping;
+      } else if (ql[j] < m->limit_lo[l][j]) {
+        tj -= m->limit_stiffness * (ql[j] - m->limit_lo[l][j]) + m->limit_damping * v;
+        damp += m->limit_damping;
+      }
+    }
+    tau[d] = tj;
+    e->link_damping[d] = damp;
+    e->link_stiffness[d] =
+        -e->leg[l].dtau_joint[j][j] + (limit_hit(m, l, j, ql[j]) ? m->limit_stiffness : 0.0);
+  }
+}
+
+/* The elastic load on motor j of leg l, the generalized force -dV/dtheta on the rotor
+ * (docs/conventions.md), and minus its derivative with respect to theta. */
+static void motor_load(const bb_sim_model *m, int l, int j, const bbs_eval *e, double w1,
+                       double w2, double *load, double *dload) {
+  const int s = bbu_motor_structure(j);
+  *load = 0.0;
+  *dload = 0.0;
+  if (m->legs[l].enabled & BB_MASK(s)) {
+    const double tm = e->leg[l].tau_struct_motor[s], dtm = e->leg[l].dtau_motor[j][3 + j];
+    if (j == BB_HIP) {
+      *load = -tm;
+      *dload = dtm;
+    } else {
+      /* tau_M is the generalized force on the winding w: on theta it is w' tau_M. */
+      *load = tm * w1;
+      *dload = -(dtm * w1 * w1 + tm * w2);
+    }
+  }
+}
+
+/* The gearhead's factor on the load: eq. (2) scales it by mu; the dissipative gear loses
+ * (1 - mu) of the power in the direction it flows (smoothed over 0.1 W). */
+static inline double gear_factor(const bb_sim_model *m, int l, int j, double load, double w) {
+  if (m->gear_model == BB_GEAR_PAPER) return m->motor_efficiency[l][j];
+  {
+    const double mu = m->motor_efficiency[l][j], p = load * w;
+    return 0.5 * (mu + 1.0 / mu) + 0.5 * (mu - 1.0 / mu) * tanh(p / 0.1);
+  }
+}
+
+void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
+                const double w1[BB_NJOINT], const double w2[BB_NJOINT],
+                const bbs_command cmd[BB_NJOINT], bbs_eval *e) {
+  int j;
+  for (j = 0; j < BB_NJOINT; j++) {
+    const double vs = m->friction_speed, w = thetadot[j];
+    const double R = m->motor_resistance[l][j], kt = m->motor_kt[l][j];
+    const double Im = m->motor_inertia[l][j];
+    const double tw = m->motor_coulomb[l][j] > 0.0 ? tanh(w / vs) : 0.0;
+    double u, load, dload, factor, a_el, b_el = 0.0;
+    int sat;
+    /* The control's demand, saturated at the supply; eq. (1). */
+    e->theta_des[l][j] = cmd[j].theta_ref;
+    e->thetadot_des[l][j] = cmd[j].thetadot_ref;
+    e->u_command[l][j] = cmd[j].u;
+    u = bbs_saturate(cmd[j].u, m->voltage_limit, &sat);
+    e->saturated[l][j] = sat;
+    e->u[l][j] = u;
+    e->current[l][j] = (u - m->motor_kv[l][j] * w) / R;
+    e->tau_m[l][j] = kt * e->current[l][j];
+    e->power[l][j] = u * e->current[l][j];
+    motor_load(m, l, j, e, w1[j], w2[j], &load, &dload);
+    factor = gear_factor(m, l, j, load, w);
+    /* Rotor, eq. (2). */
+    e->thdd[l][j] = (e->tau_m[l][j] - m->motor_damping[l][j] * w - m->motor_coulomb[l][j] * tw +
+                     factor * load) / Im;
+    /* Its stiff diagonal part, for the Rosenbrock-W step: the control law's partials (none
+     * while saturated), back-EMF, friction and the elastic load. */
+    a_el = factor * dload;
+    if (j == BB_HIP && (m->legs[l].enabled & BB_MASK(BB_GLIL))) b_el = factor * m->legs[l].glil.d;
+    e->rotor_a[l][j] = ((sat ? 0.0 : kt / R * cmd[j].kp) + a_el) / Im;
+    e->rotor_b[l][j] = (kt / R * ((sat ? 0.0 : cmd[j].kd) + m->motor_kv[l][j]) +
+                        m->motor_damping[l][j] + m->motor_coulomb[l][j] / vs * (1.0 - tw * tw) +
+                        b_el) / Im;
+    if (e->rotor_a[l][j] < 0.0) e->rotor_a[l][j] = 0.0;
+  }
+}

@@ -1,0 +1,323 @@
+/*
+ * Control of the simulator's motors: the reference each motor tracks, the law that turns it
+ * into a voltage, and tabulated trajectories.
+ *
+ * The layer answers one question for the rest of the simulator: what voltage does motor (l, j)
+ * demand at (t, theta, thetadot), and how does that demand change with the motor's own angle
+ * and speed (bbs_command; the integrator's Jacobian needs the latter). The reference comes from
+ * the mode (bbtControl): the built-in raised cosine, a tabulated trajectory, or a set-point
+ * written between steps; the law is the PD law with the model's gains read as V/rad and
+ * V s/rad (Table IV), or no law at all for a voltage input. Saturation happens in the motor
+ * (bb_sim_actuator.c), so every mode honours the supply limit in the same place.
+ *
+ * A further reading of the gains (issue 8: Table IV's gains as N m/rad of a torque loop, the
+ * motor current set through the voltage) is a new case in bbs_control_leg: its voltage
+ * u = R / k_t (kp e + kd edot) + k_v thetadot and partials kp' = R kp / k_t,
+ * kd' = R kd / k_t - k_v. Nothing else changes.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/bb_internal.h"
+#include "sim/bb_sim_internal.h"
+
+#define PI 3.14159265358979323846
+
+/* ---- the built-in reference -------------------------------------------------------------- */
+
+void bbs_builtin_reference(const bb_sim_model *m, int l, double t, double theta[BB_NJOINT],
+                           double thetadot[BB_NJOINT]) {
+  /* A raised cosine between the two set-points: stretched at phase 0, bent at phase 1/2. */
+  const double w = 2.0 * PI / m->period;
+  double s, c;
+  int j;
+  bbu_sincos(w * t + 2.0 * PI * m->phase[l], &s, &c);
+  for (j = 0; j < BB_NJOINT; j++)
+    bbs_raised_cosine(m->theta_stretched[l][j], m->theta_bent[l][j], c, s, w, &theta[j],
+                      &thetadot[j]);
+}
+
+/* ---- tabulated trajectories -------------------------------------------------------------- */
+
+/* Knots t[0..nk) (periodic: the closing knot t[0] + period appended, its values those of knot
+ * 0), values y and second derivatives m2, nk x BB_NMOTOR each. */
+struct bb_sim_trajectory {
+  int nk;
+  double period;
+  double *t, *y, *m2;
+};
+
+/* Solve the tridiagonal system a[i] x[i-1] + b[i] x[i] + c[i] x[i+1] = d[i], i < n (a[0] and
+ * c[n-1] unused) for the strided vector d (stride s) in place; cp: n doubles of work. The
+ * systems here are diagonally dominant, so no pivoting is needed. */
+static void thomas(int n, const double *a, const double *b, const double *c, double *cp,
+                   double *d, int s) {
+  int i;
+  cp[0] = c[0] / b[0];
+  d[0] /= b[0];
+  for (i = 1; i < n; i++) {
+    const double den = b[i] - a[i] * cp[i - 1];
+    cp[i] = i < n - 1 ? c[i] / den : 0.0;
+    d[i * s] = (d[i * s] - a[i] * d[(i - 1) * s]) / den;
+  }
+  for (i = n - 2; i >= 0; i--) d[i * s] -= cp[i] * d[(i + 1) * s];
+}
+
+/* The spline's second derivatives, column by column: with zero end slopes (clamped) or
+ * periodic over n distinct knots (the cyclic system by Sherman-Morrison; two knots directly).
+ * h[i] = t[i + 1] - t[i] for i < n - 1, and for the periodic spline h[n - 1] closes the loop.
+ * work: 5 n doubles. */
+static void spline_solve(int n, int periodic, const double *h, const double *y, double *m2,
+                         double *work) {
+  double *a = work, *b = work + n, *c = work + 2 * n, *cp = work + 3 * n, *z = work + 4 * n;
+  int i, k;
+  for (i = 0; i < n; i++) {
+    const double hp = i > 0 ? h[i - 1] : (periodic ? h[n - 1] : 0.0);
+    const double hn = i < n - 1 || periodic ? h[i] : 0.0;
+    a[i] = hp;
+    b[i] = 2.0 * (hp + hn);
+    c[i] = hn;
+  }
+  for (k = 0; k < BB_NMOTOR; k++)
+    for (i = 0; i < n; i++) {
+      const int ip = i > 0 ? i - 1 : n - 1, in = i < n - 1 ? i + 1 : 0;
+      const double yi = y[i * BB_NMOTOR + k];
+      const double sn = (i < n - 1 || periodic) ? (y[in * BB_NMOTOR + k] - yi) / h[i] : 0.0;
+      const double sp = (i > 0 || periodic) ? (yi - y[ip * BB_NMOTOR + k]) / h[ip] : 0.0;
+      m2[i * BB_NMOTOR + k] = 6.0 * (sn - sp);
+    }
+  if (!periodic) {
+    for (k = 0; k < BB_NMOTOR; k++) thomas(n, a, b, c, cp, m2 + k, BB_NMOTOR);
+    return;
+  }
+  if (n == 2) {
+    /* Both rows couple the two knots through both segments: a 2 x 2 system. */
+    const double hs = h[0] + h[1];
+    for (k = 0; k < BB_NMOTOR; k++) {
+      const double r0 = m2[k], r1 = m2[BB_NMOTOR + k];
+      m2[k] = (2.0 * r0 - r1) / (3.0 * hs);
+      m2[BB_NMOTOR + k] = (2.0 * r1 - r0) / (3.0 * hs);
+    }
+    return;
+  }
+  {
+    /* Cyclic: corners alpha (row n-1, column 0) = c[n-1] and beta (row 0, column n-1) = a[0];
+     * solve the tridiagonal part with b[0] - gamma and b[n-1] - alpha beta / gamma for the
+     * right-hand side and for u = (gamma, 0, ..., 0, alpha), then correct. */
+    const double alpha = c[n - 1], beta = a[0], gamma = -b[0];
+    double fz;
+    b[0] -= gamma;
+    b[n - 1] -= alpha * beta / gamma;
+    for (i = 0; i < n; i++) z[i] = 0.0;
+    z[0] = gamma;
+    z[n - 1] = alpha;
+    thomas(n, a, b, c, cp, z, 1);
+    fz = 1.0 + z[0] + beta * z[n - 1] / gamma;
+    for (k = 0; k < BB_NMOTOR; k++) {
+      double *xk = m2 + k, f;
+      thomas(n, a, b, c, cp, xk, BB_NMOTOR);
+      f = (xk[0] + beta * xk[(n - 1) * BB_NMOTOR] / gamma) / fz;
+      for (i = 0; i < n; i++) xk[i * BB_NMOTOR] -= f * z[i];
+    }
+  }
+}
+
+static int check_table(int n, const double *t, const double *theta, double period,
+                       char *errbuf, size_t errlen) {
+  int i, k;
+  if (t == NULL || theta == NULL) return bbu_error(BB_ERR_NULL, errbuf, errlen, "t, theta: NULL");
+  if (n < 2)
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "n: a trajectory needs at least 2 knots (got %d)",
+                     n);
+  if (!bbu_finite(period) || period < 0.0)
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "period: must be finite and >= 0 (got %g)",
+                     period);
+  for (i = 0; i < n; i++) {
+    if (!bbu_finite(t[i]))
+      return bbu_error(BB_ERR_NONFINITE, errbuf, errlen, "t[%d]: must be finite (got %g)", i, t[i]);
+    if (i > 0 && !(t[i] > t[i - 1]))
+      return bbu_error(BB_ERR_RANGE, errbuf, errlen, "t[%d]: must be > t[%d] (%g <= %g)", i,
+                       i - 1, t[i], t[i - 1]);
+    for (k = 0; k < BB_NMOTOR; k++)
+      if (!bbu_finite(theta[i * BB_NMOTOR + k]))
+        return bbu_error(BB_ERR_NONFINITE, errbuf, errlen,
+                         "theta[%d][%d][%d]: must be finite (got %g)", i, k / BB_NJOINT,
+                         k % BB_NJOINT, theta[i * BB_NMOTOR + k]);
+  }
+  if (period > 0.0 && !(t[n - 1] - t[0] < period))
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen,
+                     "period: must be > t[n-1] - t[0] = %g for a periodic trajectory (got %g)",
+                     t[n - 1] - t[0], period);
+  return BB_OK;
+}
+
+bb_sim_trajectory *bb_sim_trajectory_create(int n, const double *t, const double *theta,
+                                            double period, char *errbuf, size_t errlen) {
+  bb_sim_trajectory *tr;
+  double *work, *h;
+  int i, nk;
+  if (check_table(n, t, theta, period, errbuf, errlen) != BB_OK) return NULL;
+  nk = period > 0.0 ? n + 1 : n;
+  tr = malloc(sizeof *tr + (size_t)nk * (1 + 2 * BB_NMOTOR) * sizeof(double));
+  work = malloc(6 * (size_t)nk * sizeof(double));
+  if (tr == NULL || work == NULL) {
+    free(tr);
+    free(work);
+    bbu_error(BB_ERR_NOMEM, errbuf, errlen, "trajectory: out of memory (%d knots)", n);
+    return NULL;
+  }
+  tr->nk = nk;
+  tr->period = period;
+  tr->t = (double *)(tr + 1);
+  tr->y = tr->t + nk;
+  tr->m2 = tr->y + (size_t)nk * BB_NMOTOR;
+  memcpy(tr->t, t, (size_t)n * sizeof(double));
+  memcpy(tr->y, theta, (size_t)n * BB_NMOTOR * sizeof(double));
+  if (period > 0.0) { /* the closing knot */
+    tr->t[n] = t[0] + period;
+    memcpy(tr->y + (size_t)n * BB_NMOTOR, theta, BB_NMOTOR * sizeof(double));
+  }
+  h = work + 5 * nk;
+  for (i = 0; i < nk - 1; i++) h[i] = tr->t[i + 1] - tr->t[i];
+  spline_solve(n, period > 0.0, h, tr->y, tr->m2, work);
+  if (period > 0.0) memcpy(tr->m2 + (size_t)n * BB_NMOTOR, tr->m2, BB_NMOTOR * sizeof(double));
+  free(work);
+  if (errbuf && errlen) errbuf[0] = '\0';
+  return tr;
+}
+
+void bb_sim_trajectory_free(bb_sim_trajectory *tr) { free(tr); }
+
+/* The reference of the motors k0 .. k0 + nmot - 1 at time t. */
+static void trajectory_eval(const bb_sim_trajectory *tr, double t, int k0, int nmot,
+                            double *theta, double *thetadot) {
+  const int nk = tr->nk;
+  int lo = 0, hi = nk - 1, k;
+  double h, A, B;
+  if (tr->period > 0.0) {
+    t = tr->t[0] + fmod(t - tr->t[0], tr->period);
+    if (t < tr->t[0]) t += tr->period;
+    if (t >= tr->t[nk - 1]) t = tr->t[0]; /* fmod rounding at the period's end */
+  } else if (t <= tr->t[0] || t >= tr->t[nk - 1]) {
+    const double *y = tr->y + (size_t)(t <= tr->t[0] ? 0 : nk - 1) * BB_NMOTOR;
+    for (k = 0; k < nmot; k++) {
+      theta[k] = y[k0 + k];
+      thetadot[k] = 0.0;
+    }
+    return;
+  }
+  while (hi - lo > 1) { /* t[lo] <= t < t[hi] */
+    const int mid = (lo + hi) / 2;
+    if (tr->t[mid] <= t)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  h = tr->t[hi] - tr->t[lo];
+  A = (tr->t[hi] - t) / h;
+  B = 1.0 - A;
+  for (k = 0; k < nmot; k++) {
+    const double y0 = tr->y[lo * BB_NMOTOR + k0 + k], y1 = tr->y[hi * BB_NMOTOR + k0 + k];
+    const double m0 = tr->m2[lo * BB_NMOTOR + k0 + k], m1 = tr->m2[hi * BB_NMOTOR + k0 + k];
+    theta[k] = A * y0 + B * y1 + ((A * A * A - A) * m0 + (B * B * B - B) * m1) * (h * h) / 6.0;
+    thetadot[k] = (y1 - y0) / h - (3.0 * A * A - 1.0) / 6.0 * h * m0 +
+                  (3.0 * B * B - 1.0) / 6.0 * h * m1;
+  }
+}
+
+void bb_sim_trajectory_eval(const bb_sim_trajectory *tr, double t,
+                            double theta[BB_NLEG][BB_NJOINT], double thetadot[BB_NLEG][BB_NJOINT]) {
+  double th[BB_NMOTOR], thd[BB_NMOTOR];
+  int l, j;
+  if (tr == NULL) return;
+  trajectory_eval(tr, t, 0, BB_NMOTOR, th, thd);
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++) {
+      if (theta) theta[l][j] = th[BB_NJOINT * l + j];
+      if (thetadot) thetadot[l][j] = thd[BB_NJOINT * l + j];
+    }
+}
+
+/* ---- control inputs and laws ------------------------------------------------------------- */
+
+void bbs_control_builtin(bb_sim_ctrl *c) {
+  memset(c, 0, sizeof *c);
+  c->trajectory = NULL;
+}
+
+int bbs_control_held(const bb_sim_ctrl *c) {
+  int l, j;
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++)
+      if (c->mode[l][j] == BB_CTRL_SETPOINT || c->mode[l][j] == BB_CTRL_VOLTAGE) return 1;
+  return 0;
+}
+
+int bbs_control_check(const bb_sim_ctrl *c, char *errbuf, size_t errlen) {
+  int l, j;
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++) {
+      const int mode = c->mode[l][j];
+      if (mode < BB_CTRL_BUILTIN || mode > BB_CTRL_VOLTAGE)
+        return bbu_error(BB_ERR_RANGE, errbuf, errlen,
+                         "ctrl.mode[%d][%d]: must be 0 (built-in), 1 (trajectory), 2 (set-point) "
+                         "or 3 (voltage), got %d", l, j, mode);
+      if (mode == BB_CTRL_TRAJECTORY && c->trajectory == NULL)
+        return bbu_error(BB_ERR_INVALID, errbuf, errlen,
+                         "ctrl.trajectory: motor [%d][%d] follows a trajectory, but none is set",
+                         l, j);
+      if (mode == BB_CTRL_SETPOINT && !bbu_finite(c->theta[l][j]))
+        return bbu_error(BB_ERR_NONFINITE, errbuf, errlen, "ctrl.theta[%d][%d]: must be finite "
+                         "(got %g)", l, j, c->theta[l][j]);
+      if (mode == BB_CTRL_SETPOINT && !bbu_finite(c->thetadot[l][j]))
+        return bbu_error(BB_ERR_NONFINITE, errbuf, errlen, "ctrl.thetadot[%d][%d]: must be "
+                         "finite (got %g)", l, j, c->thetadot[l][j]);
+      if (mode == BB_CTRL_VOLTAGE && !bbu_finite(c->voltage[l][j]))
+        return bbu_error(BB_ERR_NONFINITE, errbuf, errlen, "ctrl.voltage[%d][%d]: must be "
+                         "finite (got %g)", l, j, c->voltage[l][j]);
+    }
+  return BB_OK;
+}
+
+void bbs_control_leg(const bb_sim_model *m, const bb_sim_ctrl *c, int l, double t,
+                     const double theta[BB_NJOINT], const double thetadot[BB_NJOINT],
+                     bbs_command cmd[BB_NJOINT]) {
+  double ref[BB_NJOINT], refd[BB_NJOINT];
+  int j, builtin = 0, table = 0;
+  for (j = 0; j < BB_NJOINT; j++) {
+    const int mode = c ? c->mode[l][j] : BB_CTRL_BUILTIN;
+    builtin |= mode == BB_CTRL_BUILTIN;
+    table |= mode == BB_CTRL_TRAJECTORY;
+  }
+  /* The references of the leg, once per source. */
+  if (builtin) bbs_builtin_reference(m, l, t, ref, refd);
+  if (table) {
+    double tref[BB_NJOINT], trefd[BB_NJOINT];
+    trajectory_eval(c->trajectory, t, BB_NJOINT * l, BB_NJOINT, tref, trefd);
+    for (j = 0; j < BB_NJOINT; j++)
+      if (c->mode[l][j] == BB_CTRL_TRAJECTORY) {
+        ref[j] = tref[j];
+        refd[j] = trefd[j];
+      }
+  }
+  for (j = 0; j < BB_NJOINT; j++) {
+    const int mode = c ? c->mode[l][j] : BB_CTRL_BUILTIN;
+    if (mode == BB_CTRL_VOLTAGE) {
+      cmd[j].u = c->voltage[l][j];
+      cmd[j].kp = cmd[j].kd = 0.0;
+      cmd[j].theta_ref = cmd[j].thetadot_ref = NAN;
+      continue;
+    }
+    if (mode == BB_CTRL_SETPOINT) {
+      ref[j] = c->theta[l][j];
+      refd[j] = c->thetadot[l][j];
+    }
+    /* The PD law on the motor angle (Table IV's gains as V/rad and V s/rad). */
+    cmd[j].u = m->kp[l][j] * (ref[j] - theta[j]) + m->kd[l][j] * (refd[j] - thetadot[j]);
+    cmd[j].kp = m->kp[l][j];
+    cmd[j].kd = m->kd[l][j];
+    cmd[j].theta_ref = ref[j];
+    cmd[j].thetadot_ref = refd[j];
+  }
+}

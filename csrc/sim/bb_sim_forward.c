@@ -1,0 +1,202 @@
+/*
+ * The simulator's model at one instant: everything the dynamics computes at (t, x) under the
+ * control inputs (bbs_evaluate), the cheaper views the metrics and the energy need
+ * (bbs_observe, bbs_power) and the mechanical energy.
+ *
+ * Structures act as generalized forces: every tendon's potential depends on joint and motor
+ * angles only, so its torques from the core kernel (bb_leg_eval, the same code as the
+ * characteristic curves) enter the joint and rotor equations directly.
+ */
+#include <string.h>
+
+#include "core/bb_internal.h"
+#include "sim/bb_sim_internal.h"
+
+/* The joint and motor variables of leg l and the winding w(theta) the u-SEAs see for |theta|
+ * (the hip b-SEA sees the angle itself), with its derivatives w1, w2. */
+typedef struct leg_vars {
+  double q[BB_NJOINT], qd[BB_NJOINT], th[BB_NJOINT], thd[BB_NJOINT];
+  double wind[BB_NJOINT], w1[BB_NJOINT], w2[BB_NJOINT];
+} leg_vars;
+
+static void gather_leg(const bb_sim_model *m, int l, const double *x, leg_vars *v) {
+  int j;
+  for (j = 0; j < BB_NJOINT; j++) {
+    v->q[j] = x[bbs_q(m, l, j)];
+    v->qd[j] = x[bbs_qd(m, l, j)];
+    v->th[j] = x[bbs_th(m, l, j)];
+    v->thd[j] = x[bbs_thd(m, l, j)];
+    if (j == BB_HIP) {
+      v->wind[j] = v->th[j];
+      v->w1[j] = 1.0;
+      v->w2[j] = 0.0;
+    } else {
+      v->wind[j] = bbs_winding(v->th[j], m->winding_band, &v->w1[j], &v->w2[j]);
+    }
+  }
+}
+
+int bbs_evaluate(const bb_sim_model *m, const bb_sim_ctrl *c, double t, const double *x,
+                 bbs_eval *e, double *dxdt) {
+  const int nq = m->nq;
+  bbs_tree tr;
+  double fext[BBS_NBODY][3], tau[BBS_MAXQ];
+  int l, j, i, rc;
+  memset(fext, 0, sizeof fext);
+  bbs_tree_kinematics(m, x, &tr);
+  e->hip_height = tr.o[0][1];
+  bbs_contacts(m, &tr, x, e, fext);
+  /* Structures, joint friction and limits, control, motors. */
+  for (i = 0; i < nq; i++) {
+    tau[i] = 0.0;
+    e->link_damping[i] = 0.0;
+    e->link_stiffness[i] = 0.0;
+  }
+  for (l = 0; l < BB_NLEG; l++) {
+    leg_vars v;
+    bbs_command cmd[BB_NJOINT];
+    double cq[BB_NJOINT], sq[BB_NJOINT];
+    gather_leg(m, l, x, &v);
+    for (j = 0; j < BB_NJOINT; j++) {
+      cq[j] = tr.X[1 + 3 * l + j].c; /* the joint transforms hold cos q and sin q */
+      sq[j] = tr.X[1 + 3 * l + j].s;
+    }
+    bbu_leg_eval_cs(&m->legs[l], v.q, cq, sq, v.wind, v.qd, v.thd, &e->leg[l]);
+    bbs_joints(m, l, v.q, v.qd, e, tau);
+    bbs_control_leg(m, c, l, t, v.th, v.thd, cmd);
+    bbs_motors(m, l, v.thd, v.w1, v.w2, cmd, e);
+  }
+  /* Everything an output sample needs is there: without dxdt, the link dynamics (bias
+   * forces, mass matrix and its factorisation) are skipped. */
+  if (dxdt == NULL) return BB_OK;
+  if ((rc = bbs_link_accelerations(m, x, &tr, fext, tau, e->mass, e->qdd)) != BB_OK) return rc;
+  for (i = 0; i < nq; i++) {
+    dxdt[i] = x[nq + i];
+    dxdt[nq + i] = e->qdd[i];
+  }
+  for (l = 0; l < BB_NLEG; l++) {
+    for (j = 0; j < BB_NJOINT; j++) {
+      dxdt[bbs_th(m, l, j)] = x[bbs_thd(m, l, j)];
+      dxdt[bbs_thd(m, l, j)] = e->thdd[l][j];
+    }
+    for (i = 0; i < 2; i++) dxdt[bbs_slip(m, l, i)] = e->slipd[2 * l + i];
+  }
+  return BB_OK;
+}
+
+int bb_sim_derivative(const bb_sim_model *m, double t, const double *x, double *dxdt) {
+  bbs_eval e;
+  if (m == NULL || x == NULL || dxdt == NULL) return BB_ERR_NULL;
+  if (!m->ready) return BB_ERR_INVALID;
+  return bbs_evaluate(m, NULL, t, x, &e, dxdt);
+}
+
+/* The leg's motor angles and speeds from the state. */
+static void leg_motors(const bb_sim_model *m, int l, const double *x, double th[BB_NJOINT],
+                       double thd[BB_NJOINT]) {
+  int j;
+  for (j = 0; j < BB_NJOINT; j++) {
+    th[j] = x[bbs_th(m, l, j)];
+    thd[j] = x[bbs_thd(m, l, j)];
+  }
+}
+
+void bbs_observe(const bb_sim_model *m, const bb_sim_ctrl *c, double t, const double *x,
+                 bbs_obs *o) {
+  bbs_tree tr;
+  int l, j, k;
+  bbs_tree_kinematics(m, x, &tr);
+  o->hip_height = tr.o[0][1];
+  for (l = 0; l < BB_NLEG; l++) {
+    double th[BB_NJOINT], thd[BB_NJOINT];
+    bbs_command cmd[BB_NJOINT];
+    for (k = 2 * l; k < 2 * l + 2; k++) {
+      double pos[2], vel[2], f[2], sdot;
+      bbs_point_state(&tr, 3 + 3 * l, k == 2 * l ? m->heel[l] : m->toe[l], pos, vel);
+      bbs_contact_force(m, pos, vel, x[bbs_slip(m, l, k - 2 * l)], f, &sdot);
+      o->fn[k] = f[1];
+      o->height[k] = pos[1];
+    }
+    leg_motors(m, l, x, th, thd);
+    bbs_control_leg(m, c, l, t, th, thd, cmd);
+    for (j = 0; j < BB_NJOINT; j++) {
+      o->u_command[l][j] = cmd[j].u;
+      o->u[l][j] = bbs_saturate(cmd[j].u, m->voltage_limit, &o->saturated[l][j]);
+    }
+  }
+}
+
+void bbs_power(const bb_sim_model *m, const bb_sim_ctrl *c, double t, const double *x,
+               double power[BB_NLEG][BB_NJOINT]) {
+  int l, j, sat;
+  for (l = 0; l < BB_NLEG; l++) {
+    double th[BB_NJOINT], thd[BB_NJOINT];
+    bbs_command cmd[BB_NJOINT];
+    leg_motors(m, l, x, th, thd);
+    bbs_control_leg(m, c, l, t, th, thd, cmd);
+    for (j = 0; j < BB_NJOINT; j++) {
+      const double u = bbs_saturate(cmd[j].u, m->voltage_limit, &sat);
+      power[l][j] = u * (u - m->motor_kv[l][j] * thd[j]) / m->motor_resistance[l][j];
+    }
+  }
+}
+
+/* ---- mechanical energy ------------------------------------------------------------------- */
+
+/* Add the structures' springs of leg l to *E: tendons F^2 / 2k, the b-SEA (k (theta - q))^2 / 2k. */
+static void spring_energy(const bb_sim_model *m, int l, const double *x, double *E) {
+  double ql[BB_NJOINT], tl[BB_NJOINT];
+  bb_leg_out o;
+  int j, k;
+  for (j = 0; j < BB_NJOINT; j++) {
+    double d1, d2;
+    ql[j] = x[bbs_q(m, l, j)];
+    tl[j] = x[bbs_th(m, l, j)];
+    if (j != BB_HIP) tl[j] = bbs_winding(tl[j], m->winding_band, &d1, &d2);
+  }
+  bb_leg_eval(&m->legs[l], ql, tl, NULL, NULL, &o);
+  for (k = BB_VAS; k < BB_NSTRUCT; k++) {
+    const bb_mono *mono = bbu_leg_mono_const(&m->legs[l], k);
+    const double kk = mono ? mono->k : bbu_leg_biart_const(&m->legs[l], k)->k;
+    if ((m->legs[l].enabled & BB_MASK(k)) && kk > 0.0)
+      *E += o.force_struct[k] * o.force_struct[k] / (2.0 * kk);
+  }
+  if ((m->legs[l].enabled & BB_MASK(BB_GLIL)) && m->legs[l].glil.k > 0.0) {
+    const double d = tl[BB_HIP] - ql[BB_HIP];
+    *E += 0.5 * m->legs[l].glil.k * d * d;
+  }
+}
+
+double bb_sim_mechanical_energy(const bb_sim_model *m, const double *x) {
+  bbs_tree tr;
+  double fext[BBS_NBODY][3], bias[BBS_MAXQ], mass[BBS_MAXQ][BBS_MAXQ], E = 0.0;
+  int i, k, l, j, c;
+  if (m == NULL || x == NULL || !m->ready) return NAN;
+  memset(fext, 0, sizeof fext);
+  bbs_tree_kinematics(m, x, &tr);
+  bbs_tree_dynamics(m, x, &tr, fext, bias, mass);
+  for (i = 0; i < m->nq; i++)
+    for (k = 0; k < m->nq; k++) E += 0.5 * x[m->nq + i] * mass[i][k] * x[m->nq + k];
+  /* Gravity: the height of every body's centre of mass. */
+  for (i = 0; i < BBS_NBODY; i++) {
+    const double s = tr.sphi[i], cph = tr.cphi[i];
+    const double cy = tr.o[i][1] + (s * tr.I[i].hx + cph * tr.I[i].hy) / tr.I[i].m;
+    E += tr.I[i].m * m->gravity * cy;
+  }
+  for (l = 0; l < BB_NLEG; l++) {
+    for (j = 0; j < BB_NJOINT; j++)
+      E += 0.5 * m->motor_inertia[l][j] * x[bbs_thd(m, l, j)] * x[bbs_thd(m, l, j)];
+    spring_energy(m, l, x, &E);
+    /* Ground springs. */
+    for (c = 0; c < 2; c++) {
+      double pos[2];
+      const double s = x[bbs_slip(m, l, c)];
+      bbs_point_state(&tr, 3 + 3 * l, c == 0 ? m->heel[l] : m->toe[l], pos, NULL);
+      if (m->ground_enabled && pos[1] < 0.0)
+        E += m->ground_stiffness * pow(-pos[1], m->ground_exponent + 1.0) /
+             (m->ground_exponent + 1.0);
+      E += 0.5 * m->ground_tangent_stiffness * s * s;
+    }
+  }
+  return E;
+}

@@ -1,0 +1,122 @@
+/*
+ * The simulator's metrics: the paper's figures from samples at metrics_rate, and the consumed
+ * energy, eq. (27), by quadrature along every step.
+ *
+ * All time averages leave out the first metrics_skip seconds (the settling from the standing
+ * start); the energies cover the whole run. Definitions: docs/simulator.md, "Metrics".
+ */
+#include <string.h>
+
+#include "core/bb_internal.h"
+#include "sim/bb_sim_internal.h"
+
+void bbs_meter_init(const bb_sim_model *m, bbs_meter *mt, bb_sim_metrics *out) {
+  double xs[BBS_MAXS];
+  int l, j;
+  memset(mt, 0, sizeof *mt);
+  mt->dt = 1.0 / m->metrics_rate;
+  mt->skip = m->metrics_skip;
+  mt->weight = m->trunk_mass;
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NSEG; j++) mt->weight += m->seg_mass[l][j];
+  mt->weight *= m->gravity > 0.0 ? m->gravity : 9.81;
+  /* Reference of the hop height: standing in the stretched posture, lowest point on the
+   * ground (with the trunk on the guide). */
+  out->standing_height = 0.0;
+  if (m->trunk_mode == BB_TRUNK_VERTICAL) {
+    bb_sim_model stand = *m;
+    stand.trunk_height = 0.0;
+    for (l = 0; l < BB_NLEG; l++) stand.phase[l] = 0.0;
+    if (bb_sim_initial_state(&stand, xs, NULL, 0) == BB_OK) out->standing_height = xs[0];
+  }
+}
+
+void bbs_meter_sample(bbs_meter *mt, bb_sim_metrics *out, double t, const bbs_obs *o) {
+  double grf = 0.0;
+  int l, j, c, any = 0;
+  for (c = 0; c < BBS_NCONTACT; c++) grf += o->fn[c];
+  grf /= mt->weight;
+  if (grf > out->peak_grf) out->peak_grf = grf;
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++) {
+      const double au = fabs(o->u[l][j]);
+      if (au > out->max_voltage[l][j]) out->max_voltage[l][j] = au;
+      if (au > out->max_abs_voltage) out->max_abs_voltage = au;
+      if (fabs(o->u_command[l][j]) > out->max_command_voltage)
+        out->max_command_voltage = fabs(o->u_command[l][j]);
+    }
+  if (t < mt->skip) return;
+  mt->nsamp++;
+  for (l = 0; l < BB_NLEG; l++) {
+    const int touch = o->fn[2 * l] > 0.0 || o->fn[2 * l + 1] > 0.0;
+    const double foot = fmin(o->height[2 * l], o->height[2 * l + 1]);
+    any |= touch;
+    for (j = 0; j < BB_NJOINT; j++)
+      if (o->saturated[l][j]) out->time_at_limit[l][j] += mt->dt;
+    if (touch) mt->contact[l]++;
+    /* A flight phase counts once it has begun after the transient and when it ends. */
+    if (!touch) {
+      if (!mt->airborne[l]) {
+        mt->airborne[l] = 1;
+        mt->counting[l] = t > mt->skip + 0.5 * mt->dt;
+        mt->foot_max[l] = foot;
+        if (l == 0) mt->hip_max = o->hip_height;
+      }
+      if (foot > mt->foot_max[l]) mt->foot_max[l] = foot;
+      if (l == 0 && o->hip_height > mt->hip_max) mt->hip_max = o->hip_height;
+    } else if (mt->airborne[l]) {
+      mt->airborne[l] = 0;
+      if (mt->counting[l]) {
+        mt->clear_sum[l] += mt->foot_max[l];
+        mt->nclear[l]++;
+        if (l == 0) {
+          mt->apex_sum += mt->hip_max;
+          mt->nflight++;
+        }
+      }
+    }
+  }
+  /* Contact phases of the robot: their peak vertical force. */
+  if (any) {
+    if (!mt->in_contact) {
+      mt->in_contact = 1;
+      mt->counting_contact = t > mt->skip + 0.5 * mt->dt;
+      mt->grf_peak_cur = 0.0;
+    }
+    if (grf > mt->grf_peak_cur) mt->grf_peak_cur = grf;
+  } else if (mt->in_contact) {
+    mt->in_contact = 0;
+    if (mt->counting_contact) {
+      mt->grf_peak_sum += mt->grf_peak_cur;
+      mt->ngrf++;
+    }
+  }
+}
+
+void bbs_meter_finish(const bbs_meter *mt, bb_sim_metrics *out) {
+  int l;
+  for (l = 0; l < BB_NLEG; l++) {
+    out->duty_factor[l] = mt->nsamp ? (double)mt->contact[l] / (double)mt->nsamp : 0.0;
+    out->ground_clearance[l] = mt->nclear[l] ? mt->clear_sum[l] / mt->nclear[l] : 0.0;
+  }
+  out->nflights = mt->nflight;
+  out->hop_height = mt->nflight ? mt->apex_sum / mt->nflight - out->standing_height : 0.0;
+  out->mean_peak_grf = mt->ngrf ? mt->grf_peak_sum / mt->ngrf : 0.0;
+}
+
+void bbs_energy_add(const bb_sim_model *m, const bb_sim_ctrl *c, double t0, double h, double sa,
+                    double sb, const double *x0, const double *f0, const double *x1,
+                    const double *f1, double energy[BB_NLEG][BB_NJOINT]) {
+  static const double node[2] = {0.5 - 0.28867513459481287, 0.5 + 0.28867513459481287};
+  double xs[BBS_MAXS];
+  int g, l, j;
+  for (g = 0; g < 2; g++) {
+    const double sg = sa + (sb - sa) * node[g];
+    double power[BB_NLEG][BB_NJOINT];
+    bbs_hermite(m->nstate, h, sg, x0, f0, x1, f1, xs);
+    bbs_power(m, c, t0 + sg * h, xs, power);
+    for (l = 0; l < BB_NLEG; l++)
+      for (j = 0; j < BB_NJOINT; j++)
+        if (power[l][j] > 0.0) energy[l][j] += 0.5 * (sb - sa) * h * power[l][j];
+  }
+}

@@ -1,0 +1,547 @@
+/*
+ * The simulator's data block and its step: bb_sim_data, bb_sim_reset, bb_sim_step, and
+ * bb_sim_run as one loop over them.
+ *
+ * A data block holds the current instant (t, x, the control inputs and the evaluation there)
+ * and the integrator's front, its last accepted step [t0, t1] with both end points and
+ * derivatives (the cubic Hermite interpolant between them is the dense output). Advancing to a
+ * time T processes the front up to min(T, t1) (output samples, metrics samples and the
+ * consumed energy, all from the interpolant) and takes new steps while T lies beyond the
+ * front. A step ends exactly at T only where something may change there that the integrator
+ * cannot know: an input held between writes (set-point or voltage modes), a control instant
+ * of the callback, the end of a bb_sim_run; otherwise it may end beyond T, and the next call
+ * continues from the same front, so that the steps taken do not depend on how the time is cut
+ * into calls. An input written between calls restarts the integrator at the current instant
+ * (a new front, with the derivative under the new inputs).
+ */
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/bb_internal.h"
+#include "sim/bb_sim_internal.h"
+
+#define MAXS BBS_MAXS
+
+/* ---- initial state ----------------------------------------------------------------------- */
+
+int bb_sim_initial_state(const bb_sim_model *m, double *x, char *errbuf, size_t errlen) {
+  int l, j, c;
+  if (m == NULL || x == NULL) return bbu_error(BB_ERR_NULL, errbuf, errlen, "NULL argument");
+  if (!m->ready)
+    return bbu_error(BB_ERR_INVALID, errbuf, errlen, "model: call bb_sim_setup first");
+  memset(x, 0, (size_t)m->nstate * sizeof(double));
+  for (l = 0; l < BB_NLEG; l++) {
+    /* Each leg starts where its built-in motion starts (phase offsets included). */
+    const double a = 2.0 * 3.14159265358979323846 * m->phase[l];
+    double th[BB_NJOINT], thd[BB_NJOINT], rate;
+    bbs_builtin_reference(m, l, 0.0, th, thd);
+    for (j = 0; j < BB_NJOINT; j++) {
+      bbs_raised_cosine(m->posture_stretched[l][j], m->posture_bent[l][j], cos(a), sin(a), 0.0,
+                        &x[bbs_q(m, l, j)], &rate);
+      x[bbs_th(m, l, j)] = th[j];
+      x[bbs_thd(m, l, j)] = thd[j];
+    }
+  }
+  if (m->trunk_mode == BB_TRUNK_VERTICAL) {
+    if (m->trunk_height > 0.0) {
+      x[0] = m->trunk_height;
+    } else {
+      /* Lowest contact point on the ground. */
+      double pos[BBS_NCONTACT][2], low = 1e300;
+      x[0] = 0.0;
+      bbs_contact_points(m, x, pos);
+      for (c = 0; c < BBS_NCONTACT; c++)
+        if (pos[c][1] < low) low = pos[c][1];
+      x[0] = -low;
+    }
+  }
+  return BB_OK;
+}
+
+/* ---- checks ------------------------------------------------------------------------------ */
+
+static int check_model(const bb_sim_model *m, char *errbuf, size_t errlen) {
+  if (m == NULL) return bbu_error(BB_ERR_NULL, errbuf, errlen, "model: NULL");
+  if (!m->ready)
+    return bbu_error(BB_ERR_INVALID, errbuf, errlen, "model: call bb_sim_setup first");
+  return BB_OK;
+}
+
+static int check_data(const bb_sim_model *m, const bb_sim_data *d, char *errbuf, size_t errlen) {
+  int rc;
+  if ((rc = check_model(m, errbuf, errlen)) != BB_OK) return rc;
+  if (d == NULL) return bbu_error(BB_ERR_NULL, errbuf, errlen, "data: NULL");
+  if (d->magic != BBS_DATA_MAGIC)
+    return bbu_error(BB_ERR_INVALID, errbuf, errlen,
+                     "data: not initialised (bb_sim_data_init or bb_sim_data_create)");
+  if (d->nstate != m->nstate)
+    return bbu_error(BB_ERR_INVALID, errbuf, errlen,
+                     "data: made for a model with %d states, this one has %d", d->nstate,
+                     m->nstate);
+  return BB_OK;
+}
+
+/* A duration must be finite and > 0 (BB_ERR_RANGE), and within reach of the steps left at the
+ * largest step: one beyond it would only run into max_steps, after a long time for a long
+ * duration, so it stops at once (BB_ERR_STEPSIZE, the code of a run out of steps). */
+static int check_duration(const bb_sim_model *m, const bb_sim_data *d, const char *name,
+                          double dt, char *errbuf, size_t errlen) {
+  const long left = m->max_steps - (d ? d->nsteps + d->nrejected : 0);
+  const double hmax = bbs_integrator_adaptive(m) ? m->h_max : m->h_fixed;
+  if (!(dt > 0.0) || !bbu_finite(dt))
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be finite and > 0 (got %g)", name,
+                     dt);
+  if (dt > (double)left * hmax)
+    return bbu_error(BB_ERR_STEPSIZE, errbuf, errlen,
+                     "%s: %g s cannot finish within the %ld steps left of max_steps = %d at the "
+                     "largest step %s = %g s (at most %g s)", name, dt, left, m->max_steps,
+                     bbs_integrator_adaptive(m) ? "h_max" : "h_fixed", hmax, (double)left * hmax);
+  return BB_OK;
+}
+
+/* ---- samplers ---------------------------------------------------------------------------- */
+
+static int sample_due(const bbs_sampler *sp, double t_end_step, double *tau) {
+  if (sp->rate <= 0.0 || sp->next > sp->last) return 0;
+  *tau = (double)sp->next / sp->rate;
+  return *tau <= t_end_step * (1.0 + 1e-12) + 1e-15;
+}
+
+/* The last sample index of the outputs: none beyond t_stop, none beyond the buffer. */
+static void output_limit(bb_sim_data *d) {
+  const double big = 9e15; /* beyond any sample index a run within its step budget reaches */
+  d->so.rate = d->have_out ? d->out.rate : 0.0;
+  d->so.last = -1;
+  if (d->so.rate > 0.0) {
+    const double room = (double)d->so.next + (double)(d->out.capacity - d->nout) - 1.0;
+    d->so.last = (long)fmin(fmin(big, room), floor(d->t_stop * d->so.rate + 1e-9));
+  }
+}
+
+/* The last sample index of each stream. */
+static void sampler_limits(const bb_sim_model *m, bb_sim_data *d) {
+  d->sm.rate = m->metrics_rate;
+  d->sm.last = (long)fmin(9e15, floor(d->t_stop * d->sm.rate + 1e-9));
+  output_limit(d);
+}
+
+static void write_row(const bb_sim_model *m, bb_sim_data *d, double tau, const double *x,
+                      const bbs_eval *e) {
+  bbs_output_row(m, tau, x, e, (const double(*)[BB_NJOINT])d->energy,
+                 d->out.buffer + d->nout * (size_t)bb_sim_nchannel());
+  d->nout++;
+  if (d->out.nwritten) *d->out.nwritten = d->nout;
+}
+
+/* Samples due at the current instant, from its state and evaluation (time 0; after an output
+ * buffer was set). */
+static void flush_samples(const bb_sim_model *m, bb_sim_data *d) {
+  double tau;
+  while (sample_due(&d->so, d->t, &tau)) {
+    write_row(m, d, tau, d->x, &d->e);
+    d->so.next++;
+  }
+  while (sample_due(&d->sm, d->t, &tau)) {
+    bbs_obs o;
+    bbs_observe(m, &d->ctrl_front, tau, d->x, &o);
+    bbs_meter_sample(&d->meter, &d->met, tau, &o);
+    d->sm.next++;
+  }
+}
+
+/* ---- the front --------------------------------------------------------------------------- */
+
+/* The current instant from the front: its end, or the interpolant inside it. */
+static void finish_instant(const bb_sim_model *m, bb_sim_data *d) {
+  if (!d->have_step || d->t >= d->t1) {
+    memcpy(d->x, d->x1, (size_t)m->nstate * sizeof(double));
+    d->e = d->e1;
+    return;
+  }
+  bbs_hermite(m->nstate, d->h_front, (d->t - d->t0) / d->h_front, d->x0, d->f0, d->x1, d->f1,
+              d->x);
+  bbs_evaluate(m, &d->ctrl_front, d->t, d->x, &d->e, NULL);
+}
+
+/* Samples, metrics and energy of the front from where its processing stopped up to
+ * min(target, t1); the current time moves there. The energy integrates up to each output
+ * sample and on, piece by piece, so that it never decreases. */
+static void process_front(const bb_sim_model *m, bb_sim_data *d, double target) {
+  const double h = d->h_front;
+  const int whole = d->t1 <= target * (1.0 + 1e-14);
+  const double bound = whole ? d->t1 : target;
+  double xs[MAXS], tau, sb;
+  while (sample_due(&d->so, bound, &tau)) {
+    const double frac = fmin(1.0, (tau - d->t0) / h);
+    bbs_eval es;
+    bbs_energy_add(m, &d->ctrl_front, d->t0, h, d->s_done, frac, d->x0, d->f0, d->x1, d->f1,
+                   d->energy);
+    d->s_done = frac;
+    bbs_hermite(m->nstate, h, frac, d->x0, d->f0, d->x1, d->f1, xs);
+    bbs_evaluate(m, &d->ctrl_front, tau, xs, &es, NULL);
+    write_row(m, d, tau, xs, &es);
+    d->so.next++;
+  }
+  while (sample_due(&d->sm, bound, &tau)) {
+    bbs_obs o;
+    bbs_hermite(m->nstate, h, (tau - d->t0) / h, d->x0, d->f0, d->x1, d->f1, xs);
+    bbs_observe(m, &d->ctrl_front, tau, xs, &o);
+    bbs_meter_sample(&d->meter, &d->met, tau, &o);
+    d->sm.next++;
+  }
+  sb = whole ? 1.0 : (target - d->t0) / h;
+  bbs_energy_add(m, &d->ctrl_front, d->t0, h, d->s_done, sb, d->x0, d->f0, d->x1, d->f1,
+                 d->energy);
+  d->s_done = sb;
+  d->t = whole ? d->t1 : target;
+}
+
+/* A new front at the current instant under the current inputs (after a reset, or when the
+ * inputs changed): no step to interpolate in, the derivative evaluated afresh. */
+static int restart(const bb_sim_model *m, bb_sim_data *d) {
+  int rc;
+  if ((rc = bbs_control_check(&d->ctrl, d->msg, BBS_MSGLEN)) != BB_OK) return rc;
+  d->ctrl_front = d->ctrl;
+  d->nrhs++;
+  if (bbs_evaluate(m, &d->ctrl_front, d->t, d->x, &d->e1, d->f1) != BB_OK)
+    return bbu_error(BB_ERR_DIVERGED, d->msg, BBS_MSGLEN,
+                     "diverged at t = %g: singular mass matrix", d->t);
+  d->e = d->e1;
+  d->t0 = d->t1 = d->t;
+  memcpy(d->x1, d->x, (size_t)m->nstate * sizeof(double));
+  d->have_step = 0;
+  d->s_done = 1.0;
+  d->force_restart = 0;
+  return BB_OK;
+}
+
+/* The time the next step must not pass. */
+static double step_stop(const bb_sim_model *m, const bb_sim_data *d, double target) {
+  double stop = d->t_stop;
+  if (d->control) stop = fmin(stop, (double)d->control_next * m->control_period);
+  if (d->control || bbs_control_held(&d->ctrl_front)) stop = fmin(stop, target);
+  return stop;
+}
+
+/* A rejected step: a smaller trial (a failed or diverging trial step is retried too), unless
+ * the step falls below h_min. */
+static int reject(const bb_sim_model *m, bb_sim_data *d, double hstep, double errn,
+                  const double *err) {
+  d->nrejected++;
+  d->step.last_rejected = 1;
+  d->step.h = bbs_step_after_reject(m, hstep, errn);
+  if (d->step.h < m->h_min) {
+    char name[64] = "?";
+    const int i = bbs_worst_state(m, d->atol, d->x1, err);
+    if (i >= 0) bb_sim_state_name(m, i, name, sizeof name);
+    return bbu_error(BB_ERR_STEPSIZE, d->msg, BBS_MSGLEN,
+                     "step size %g s below h_min = %g s at t = %.6f s (largest error in %s)",
+                     d->step.h, m->h_min, d->t1, name);
+  }
+  return BB_OK;
+}
+
+/* One pass of the integrator's loop from the front: an accepted step (the new front), a
+ * rejected one, or a failure. Every pass counts toward max_steps; the progress callback
+ * (Ctrl-C in Python) also runs every 256 passes, so a run whose steps shrink without advancing
+ * time can still be stopped. */
+static int take_step(const bb_sim_model *m, bb_sim_data *d, double target) {
+  const double hstep = fmin(d->step.h, step_stop(m, d, target) - d->t1);
+  const double hsave = d->step.h;
+  double xn[MAXS], fn[MAXS], err[MAXS], errn = 1.0;
+  bbs_eval en;
+  int rc;
+  if (d->progress && (d->t1 >= d->next_progress || (++d->npass & 255) == 0)) {
+    d->next_progress = d->t1 + 0.02;
+    if (d->progress(d->progress_ctx, d->t1, target))
+      return bbu_error(BB_ERR_INTERRUPTED, d->msg, BBS_MSGLEN, "interrupted at t = %.6f s",
+                       d->t1);
+  }
+  if (d->nsteps + d->nrejected >= m->max_steps)
+    return bbu_error(BB_ERR_STEPSIZE, d->msg, BBS_MSGLEN,
+                     "stopped at t = %.6f s after max_steps = %d steps", d->t1, m->max_steps);
+  rc = bbs_integrator_step(m, &d->ctrl_front, d->t1, hstep, d->x1, d->f1, &d->e1, xn, fn, &en,
+                           err, &d->nrhs);
+  if (rc == BB_OK) rc = bbs_diverged(m, d->t1 + hstep, xn, NULL, 0) ? BB_ERR_DIVERGED : BB_OK;
+  if (bbs_integrator_adaptive(m)) {
+    errn = rc == BB_OK ? bbs_error_norm(m, d->atol, d->x1, xn, err) : 1e10;
+    if (!(errn <= 1.0)) return reject(m, d, hstep, errn, err);
+  } else if (rc != BB_OK) {
+    if (rc == BB_ERR_DIVERGED) rc = bbs_diverged(m, d->t1 + hstep, xn, d->msg, BBS_MSGLEN);
+    if (rc == BB_OK)
+      rc = bbu_error(BB_ERR_DIVERGED, d->msg, BBS_MSGLEN,
+                     "diverged at t = %.6f s: singular mass matrix", d->t1);
+    return rc;
+  }
+  d->nsteps++;
+  /* The new front. */
+  d->t0 = d->t1;
+  d->t1 = d->t0 + hstep;
+  d->h_front = hstep;
+  memcpy(d->x0, d->x1, (size_t)m->nstate * sizeof(double));
+  memcpy(d->f0, d->f1, (size_t)m->nstate * sizeof(double));
+  memcpy(d->x1, xn, (size_t)m->nstate * sizeof(double));
+  memcpy(d->f1, fn, (size_t)m->nstate * sizeof(double));
+  d->e1 = en;
+  d->have_step = 1;
+  d->s_done = 0.0;
+  bbs_step_after_accept(m, &d->step, hstep, hsave, errn);
+  return BB_OK;
+}
+
+/* ---- the control callback ---------------------------------------------------------------- */
+
+/* The callback at its instant, when the current time has reached it: it sees the current
+ * instant and writes the inputs held until its next call. */
+static int control_due(const bb_sim_model *m, bb_sim_data *d) {
+  double u[BB_NLEG][BB_NJOINT], tk;
+  int l, j, rc;
+  if (d->control == NULL) return BB_OK;
+  if (d->control_next < 0) d->control_next = (long)ceil(d->t / m->control_period - 1e-9);
+  tk = (double)d->control_next * m->control_period;
+  if (d->t < tk * (1.0 - 1e-12) - 1e-15) return BB_OK;
+  finish_instant(m, d);
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++)
+      u[l][j] = d->ctrl.mode[l][j] == BB_CTRL_VOLTAGE    ? d->ctrl.voltage[l][j]
+                : d->ctrl.mode[l][j] == BB_CTRL_SETPOINT ? d->ctrl.theta[l][j]
+                                                         : 0.0;
+  rc = d->control(m, d, u, d->control_user);
+  d->control_next++;
+  if (rc != 0)
+    return bbu_error(BB_ERR_INTERRUPTED, d->msg, BBS_MSGLEN,
+                     "interrupted by the control callback at t = %.6f s (it returned %d)", d->t,
+                     rc);
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++) {
+      if (d->ctrl.mode[l][j] == BB_CTRL_VOLTAGE) d->ctrl.voltage[l][j] = u[l][j];
+      if (d->ctrl.mode[l][j] == BB_CTRL_SETPOINT) d->ctrl.theta[l][j] = u[l][j];
+    }
+  return BB_OK;
+}
+
+/* ---- advancing --------------------------------------------------------------------------- */
+
+int bbs_advance(const bb_sim_model *m, bb_sim_data *d, double target) {
+  int rc = BB_OK;
+  d->msg[0] = '\0';
+  for (;;) {
+    if ((rc = control_due(m, d)) != BB_OK) break;
+    if ((d->force_restart || memcmp(&d->ctrl, &d->ctrl_front, sizeof d->ctrl) != 0) &&
+        (rc = restart(m, d)) != BB_OK)
+      break;
+    flush_samples(m, d);
+    if (!(d->t < target * (1.0 - 1e-14))) break;
+    if (d->have_step && d->t < d->t1)
+      process_front(m, d, target);
+    else if ((rc = take_step(m, d, target)) != BB_OK)
+      break;
+  }
+  finish_instant(m, d);
+  return rc;
+}
+
+/* ---- the public data API ----------------------------------------------------------------- */
+
+size_t bb_sim_data_size(void) {
+  return (sizeof(bb_sim_data) + sizeof(double) - 1) / sizeof(double) * sizeof(double);
+}
+
+void bbs_data_init(const bb_sim_model *m, bb_sim_data *d) {
+  memset(d, 0, sizeof *d);
+  d->magic = BBS_DATA_MAGIC;
+  d->nstate = m->nstate;
+  bbs_control_builtin(&d->ctrl);
+  d->ctrl_front = d->ctrl;
+  d->control = NULL;
+  d->control_user = NULL;
+  d->progress = NULL;
+  d->progress_ctx = NULL;
+  d->out.buffer = NULL;
+  d->out.nwritten = NULL;
+  d->t_stop = INFINITY;
+}
+
+int bb_sim_data_init(const bb_sim_model *m, void *mem, size_t size, bb_sim_data **d,
+                     char *errbuf, size_t errlen) {
+  int rc;
+  if ((rc = check_model(m, errbuf, errlen)) != BB_OK) return rc;
+  if (mem == NULL || d == NULL) return bbu_error(BB_ERR_NULL, errbuf, errlen, "mem, d: NULL");
+  if (size < bb_sim_data_size() || (uintptr_t)mem % sizeof(double) != 0)
+    return bbu_error(BB_ERR_INVALID, errbuf, errlen,
+                     "mem: needs %zu bytes aligned for double (got %zu bytes at %p)",
+                     bb_sim_data_size(), size, mem);
+  bbs_data_init(m, (bb_sim_data *)mem);
+  *d = (bb_sim_data *)mem;
+  rc = bb_sim_reset(m, *d, NULL);
+  if (rc != BB_OK) bbu_error(rc, errbuf, errlen, "%s", (*d)->msg);
+  return rc;
+}
+
+bb_sim_data *bb_sim_data_create(const bb_sim_model *m, char *errbuf, size_t errlen) {
+  void *mem;
+  bb_sim_data *d = NULL;
+  if (check_model(m, errbuf, errlen) != BB_OK) return NULL;
+  mem = malloc(bb_sim_data_size());
+  if (mem == NULL) {
+    bbu_error(BB_ERR_NOMEM, errbuf, errlen, "data: out of memory");
+    return NULL;
+  }
+  if (bb_sim_data_init(m, mem, bb_sim_data_size(), &d, errbuf, errlen) != BB_OK) {
+    free(mem);
+    return NULL;
+  }
+  return d;
+}
+
+void bb_sim_data_free(bb_sim_data *d) { free(d); }
+
+int bb_sim_reset(const bb_sim_model *m, bb_sim_data *d, const double *x0) {
+  int rc;
+  if ((rc = check_data(m, d, d ? d->msg : NULL, BBS_MSGLEN)) != BB_OK) return rc;
+  d->msg[0] = '\0';
+  if (x0)
+    memcpy(d->x, x0, (size_t)m->nstate * sizeof(double));
+  else if ((rc = bb_sim_initial_state(m, d->x, d->msg, BBS_MSGLEN)) != BB_OK)
+    return rc;
+  if ((rc = bbs_diverged(m, 0.0, d->x, d->msg, BBS_MSGLEN)) != BB_OK) return rc;
+  d->t = 0.0;
+  d->nsteps = d->nrejected = d->nrhs = d->npass = 0;
+  d->next_progress = 0.0;
+  d->control_next = -1;
+  memset(&d->met, 0, sizeof d->met);
+  memset(d->energy, 0, sizeof d->energy);
+  bbs_meter_init(m, &d->meter, &d->met);
+  bbs_tolerances(m, d->atol);
+  d->nout = 0;
+  if (d->have_out && d->out.nwritten) *d->out.nwritten = 0;
+  d->so.next = d->sm.next = 0;
+  sampler_limits(m, d);
+  d->step.h = bbs_integrator_adaptive(m) ? fmin(m->h_max, 1e-4) : m->h_fixed;
+  d->step.err_prev = 1.0;
+  d->step.last_rejected = 0;
+  return restart(m, d);
+}
+
+int bb_sim_step(const bb_sim_model *m, bb_sim_data *d, double dt) {
+  int rc;
+  if ((rc = check_data(m, d, d ? d->msg : NULL, BBS_MSGLEN)) != BB_OK) return rc;
+  if ((rc = check_duration(m, d, "dt", dt, d->msg, BBS_MSGLEN)) != BB_OK) return rc;
+  return bbs_advance(m, d, d->t + dt);
+}
+
+int bb_sim_forward(const bb_sim_model *m, bb_sim_data *d) {
+  int rc;
+  if ((rc = check_data(m, d, d ? d->msg : NULL, BBS_MSGLEN)) != BB_OK) return rc;
+  if ((rc = bbs_control_check(&d->ctrl, d->msg, BBS_MSGLEN)) != BB_OK) return rc;
+  return bbs_evaluate(m, &d->ctrl, d->t, d->x, &d->e, NULL);
+}
+
+int bb_sim_read(const bb_sim_model *m, const bb_sim_data *d, double *row) {
+  int rc;
+  if ((rc = check_data(m, d, NULL, 0)) != BB_OK) return rc;
+  if (row == NULL) return BB_ERR_NULL;
+  bbs_output_row(m, d->t, d->x, &d->e, d->energy, row);
+  return BB_OK;
+}
+
+double bb_sim_data_time(const bb_sim_data *d) { return d ? d->t : NAN; }
+
+const double *bb_sim_data_state(const bb_sim_data *d) { return d ? d->x : NULL; }
+
+const char *bb_sim_data_error(const bb_sim_data *d) { return d ? d->msg : "data: NULL"; }
+
+bb_sim_ctrl *bb_sim_data_ctrl(bb_sim_data *d) { return d ? &d->ctrl : NULL; }
+
+int bb_sim_data_metrics(const bb_sim_model *m, const bb_sim_data *d, bb_sim_metrics *out) {
+  int rc, l, j;
+  if ((rc = check_data(m, d, NULL, 0)) != BB_OK) return rc;
+  if (out == NULL) return BB_ERR_NULL;
+  *out = d->met;
+  out->t_end = d->t;
+  out->nsteps = d->nsteps;
+  out->nrejected = d->nrejected;
+  out->nrhs = d->nrhs;
+  bbs_meter_finish(&d->meter, out);
+  out->energy_leg = 0.0;
+  for (j = 0; j < BB_NJOINT; j++) {
+    out->energy_joint[j] = 0.0;
+    for (l = 0; l < BB_NLEG; l++) {
+      out->energy[l][j] = d->energy[l][j];
+      out->energy_joint[j] += out->energy[l][j] / BB_NLEG;
+    }
+    out->energy_leg += out->energy_joint[j];
+  }
+  return BB_OK;
+}
+
+int bb_sim_set_control(bb_sim_data *d, bb_sim_control_fn fn, void *user) {
+  if (d == NULL) return BB_ERR_NULL;
+  d->control = fn;
+  d->control_user = user;
+  d->control_next = -1;
+  /* A front computed beyond the current time did not stop at the callback's instants. */
+  if (d->have_step && d->t < d->t1) d->force_restart = 1;
+  return BB_OK;
+}
+
+int bb_sim_set_progress(bb_sim_data *d, bb_sim_progress_fn fn, void *ctx) {
+  if (d == NULL) return BB_ERR_NULL;
+  d->progress = fn;
+  d->progress_ctx = ctx;
+  return BB_OK;
+}
+
+int bb_sim_set_output(bb_sim_data *d, const bb_sim_output *out) {
+  if (d == NULL) return BB_ERR_NULL;
+  if (out == NULL || !(out->rate > 0.0)) {
+    if (out && (!(out->rate >= 0.0) || !bbu_finite(out->rate))) return BB_ERR_RANGE;
+    d->have_out = 0;
+    d->so.rate = 0.0;
+    d->so.last = -1;
+    return BB_OK;
+  }
+  if (!bbu_finite(out->rate)) return BB_ERR_RANGE;
+  if (out->buffer == NULL || out->nwritten == NULL || *out->nwritten > out->capacity)
+    return BB_ERR_INVALID;
+  /* The next sample: the same stream continues at the same rate; a new one starts at the
+   * first sample time not yet passed. */
+  if (!(d->have_out && d->out.rate == out->rate))
+    d->so.next = (long)ceil(d->t * out->rate - 1e-9);
+  d->out = *out;
+  d->have_out = 1;
+  d->nout = *out->nwritten;
+  output_limit(d);
+  return BB_OK;
+}
+
+/* ---- the one-call run -------------------------------------------------------------------- */
+
+int bb_sim_run(const bb_sim_model *m, const double *x0, double duration,
+               const bb_sim_output *out, bb_sim_metrics *metrics, double *x_end,
+               bb_sim_progress_fn progress, void *ctx, char *errbuf, size_t errlen) {
+  bb_sim_data d;
+  bb_sim_metrics local;
+  int rc;
+  if ((rc = check_model(m, errbuf, errlen)) != BB_OK) return rc;
+  if ((rc = check_duration(m, NULL, "duration", duration, errbuf, errlen)) != BB_OK) return rc;
+  if (out && (!(out->rate >= 0.0) || !bbu_finite(out->rate) ||
+              (out->rate > 0.0 && (out->buffer == NULL || out->nwritten == NULL))))
+    return bbu_error(BB_ERR_INVALID, errbuf, errlen,
+                     "out: rate must be >= 0 and a buffer and nwritten given when rate > 0");
+  if (metrics == NULL) metrics = &local;
+  memset(metrics, 0, sizeof(*metrics));
+  if (out && out->nwritten) *out->nwritten = 0;
+  bbs_data_init(m, &d);
+  d.t_stop = duration;
+  if (out && out->rate > 0.0) bb_sim_set_output(&d, out);
+  if ((rc = bb_sim_reset(m, &d, x0)) != BB_OK) return bbu_error(rc, errbuf, errlen, "%s", d.msg);
+  bb_sim_set_progress(&d, progress, ctx);
+  rc = bbs_advance(m, &d, duration);
+  bb_sim_data_metrics(m, &d, metrics);
+  if (x_end) memcpy(x_end, d.x, (size_t)m->nstate * sizeof(double));
+  if (rc != BB_OK) bbu_error(rc, errbuf, errlen, "%s", d.msg);
+  return rc;
+}

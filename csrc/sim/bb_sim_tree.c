@@ -1,0 +1,254 @@
+/*
+ * The planar rigid-body tree of the simulator: kinematics, bias forces, mass matrix and its
+ * factorisation.
+ *
+ * Links: a kinematic tree of seven bodies (trunk; thigh, shank, foot per leg) in planar
+ * spatial algebra (Featherstone, Rigid Body Dynamics Algorithms, ch. 2 and 4, planar form):
+ * motion vectors (omega, vx, vy) and force vectors (n, fx, fy) in body coordinates. The
+ * recursive Newton-Euler algorithm gives the bias forces (gravity, velocity products and
+ * contact forces), the composite-rigid-body algorithm the mass matrix; M qdd = tau - bias is
+ * solved by the mass matrix's tree-structured LTDL factorisation (below). A trunk joint is
+ * "fixed" (held in the air) or prismatic along y (the vertical guide); a planar floating
+ * trunk is a chain x -> y -> rotation of the same joint types, with no change to the
+ * algorithms.
+ */
+#include <string.h>
+
+#include "core/bb_internal.h"
+#include "core/bb_math.h"
+#include "sim/bb_sim_internal.h"
+
+enum { J_FIXED = 0, J_PY = 1, J_RZ = 2 };
+
+/* X v: a motion vector from parent to child coordinates. */
+static inline void x_motion(const bbs_plnr *X, const double *v, double *out) {
+  const double w = v[0];
+  out[0] = w;
+  out[1] = (X->s * X->x - X->c * X->y) * w + X->c * v[1] + X->s * v[2];
+  out[2] = (X->c * X->x + X->s * X->y) * w - X->s * v[1] + X->c * v[2];
+}
+
+/* X^T f: a force vector from child to parent coordinates, added to out. */
+static inline void xt_force_add(const bbs_plnr *X, const double *f, double *out) {
+  out[0] += f[0] + (X->s * X->x - X->c * X->y) * f[1] + (X->c * X->x + X->s * X->y) * f[2];
+  out[1] += X->c * f[1] - X->s * f[2];
+  out[2] += X->s * f[1] + X->c * f[2];
+}
+
+/* I v for a rigid-body inertia. */
+static inline void i_mul(const bbs_inertia *I, const double *v, double *out) {
+  out[0] = I->io * v[0] - I->hy * v[1] + I->hx * v[2];
+  out[1] = -I->hy * v[0] + I->m * v[1];
+  out[2] = I->hx * v[0] + I->m * v[2];
+}
+
+/* X^T I X: a child's (composite) bbs_inertia in parent coordinates, added to out. */
+static inline void xt_inertia_add(const bbs_plnr *X, const bbs_inertia *I, bbs_inertia *out) {
+  /* A point c of the child is R c + r in the parent. */
+  const double hx = X->c * I->hx - X->s * I->hy, hy = X->s * I->hx + X->c * I->hy;
+  out->m += I->m;
+  out->hx += hx + I->m * X->x;
+  out->hy += hy + I->m * X->y;
+  out->io += I->io + 2.0 * (X->x * hx + X->y * hy) + I->m * (X->x * X->x + X->y * X->y);
+}
+
+static inline bbs_inertia body_inertia(double m, double cx, double cy, double ic) {
+  bbs_inertia I;
+  I.m = m;
+  I.hx = m * cx;
+  I.hy = m * cy;
+  I.io = ic + m * (cx * cx + cy * cy);
+  return I;
+}
+
+void bbs_tree_kinematics(const bb_sim_model *m, const double *x, bbs_tree *t) {
+  const double *q = x, *qd = x + m->nq;
+  int l, b;
+  /* Trunk. */
+  t->parent[0] = -1;
+  t->I[0] = body_inertia(m->trunk_mass, m->trunk_com[0], m->trunk_com[1], m->trunk_inertia);
+  t->X[0].c = 1.0;
+  t->X[0].s = 0.0;
+  t->X[0].x = 0.0;
+  if (m->trunk_mode == BB_TRUNK_VERTICAL) {
+    t->type[0] = J_PY;
+    t->dof[0] = 0;
+    t->X[0].y = q[0];
+    t->v[0][0] = 0.0;
+    t->v[0][1] = 0.0;
+    t->v[0][2] = qd[0];
+  } else {
+    t->type[0] = J_FIXED;
+    t->dof[0] = -1;
+    t->X[0].y = m->trunk_height;
+    t->v[0][0] = t->v[0][1] = t->v[0][2] = 0.0;
+  }
+  t->cphi[0] = 1.0;
+  t->sphi[0] = 0.0;
+  t->o[0][0] = 0.0;
+  t->o[0][1] = t->X[0].y;
+  /* Legs: thigh at the hip, shank at the knee, foot at the ankle. */
+  for (l = 0; l < BB_NLEG; l++) {
+    for (b = 0; b < BB_NSEG; b++) {
+      const int i = 1 + 3 * l + b, p = b == 0 ? 0 : i - 1, d = bbs_q(m, l, b);
+      const double ry = b == 0 ? 0.0 : (b == 1 ? -m->thigh_length[l] : -m->shank_length[l]);
+      const double cp = t->cphi[p], sp = t->sphi[p];
+      double s, c, vj[3];
+      bbu_sincos_fast(q[d], &s, &c);
+      t->parent[i] = p;
+      t->type[i] = J_RZ;
+      t->dof[i] = d;
+      t->X[i].c = c;
+      t->X[i].s = s;
+      t->X[i].x = 0.0;
+      t->X[i].y = ry;
+      t->I[i] = body_inertia(m->seg_mass[l][b], m->seg_com_x[l][b], m->seg_com_y[l][b],
+                             m->seg_inertia[l][b]);
+      t->cphi[i] = cp * c - sp * s; /* angle addition: no further trigonometry */
+      t->sphi[i] = sp * c + cp * s;
+      t->o[i][0] = t->o[p][0] - sp * ry;
+      t->o[i][1] = t->o[p][1] + cp * ry;
+      x_motion(&t->X[i], t->v[p], vj);
+      vj[0] += qd[d];
+      memcpy(t->v[i], vj, sizeof vj);
+    }
+  }
+}
+
+void bbs_point_state(const bbs_tree *t, int b, const double p[2], double pos[2], double vel[2]) {
+  const double c = t->cphi[b], s = t->sphi[b];
+  const double vx = t->v[b][1] - t->v[b][0] * p[1], vy = t->v[b][2] + t->v[b][0] * p[0];
+  pos[0] = t->o[b][0] + c * p[0] - s * p[1];
+  pos[1] = t->o[b][1] + s * p[0] + c * p[1];
+  if (vel) {
+    vel[0] = c * vx - s * vy;
+    vel[1] = s * vx + c * vy;
+  }
+}
+
+void bbs_contact_points(const bb_sim_model *m, const double *x, double pos[BBS_NCONTACT][2]) {
+  bbs_tree t;
+  int l;
+  bbs_tree_kinematics(m, x, &t);
+  for (l = 0; l < BB_NLEG; l++) {
+    bbs_point_state(&t, 3 + 3 * l, m->heel[l], pos[2 * l], NULL);
+    bbs_point_state(&t, 3 + 3 * l, m->toe[l], pos[2 * l + 1], NULL);
+  }
+}
+
+/* Motion subspace S of a joint, and S^T f. */
+static inline double s_dot(int type, const double *f) {
+  return type == J_RZ ? f[0] : type == J_PY ? f[2] : 0.0;
+}
+
+void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t,
+                       double fext[BBS_NBODY][3], double *bias, double mass[BBS_MAXQ][BBS_MAXQ]) {
+  const double *qd = x + m->nq;
+  const double a0[3] = {0.0, 0.0, m->gravity}; /* gravity as an upward base acceleration */
+  double a[BBS_NBODY][3], f[BBS_NBODY][3];
+  bbs_inertia Ic[BBS_NBODY];
+  int i, j;
+  for (i = 0; i < BBS_NBODY; i++) {
+    const double *v = t->v[i];
+    const double rate = t->dof[i] >= 0 ? qd[t->dof[i]] : 0.0;
+    double Iv[3];
+    x_motion(&t->X[i], t->parent[i] < 0 ? a0 : a[t->parent[i]], a[i]);
+    /* a += v x (S qdot) */
+    if (t->type[i] == J_RZ) {
+      a[i][1] += v[2] * rate;
+      a[i][2] -= v[1] * rate;
+    } else if (t->type[i] == J_PY) {
+      a[i][1] -= v[0] * rate;
+    }
+    /* f = I a + v x* (I v) - f_ext, with v x* g = (-vy gx + vx gy, -w gy, w gx). */
+    i_mul(&t->I[i], v, Iv);
+    i_mul(&t->I[i], a[i], f[i]);
+    f[i][0] += -v[2] * Iv[1] + v[1] * Iv[2] - fext[i][0];
+    f[i][1] += -v[0] * Iv[2] - fext[i][1];
+    f[i][2] += v[0] * Iv[1] - fext[i][2];
+    Ic[i] = t->I[i];
+  }
+  for (i = BBS_NBODY - 1; i >= 0; i--) {
+    if (t->dof[i] >= 0) bias[t->dof[i]] = s_dot(t->type[i], f[i]);
+    if (t->parent[i] >= 0) {
+      xt_force_add(&t->X[i], f[i], f[t->parent[i]]);
+      xt_inertia_add(&t->X[i], &Ic[i], &Ic[t->parent[i]]);
+    }
+  }
+  /* Mass matrix: entries of unrelated branches (left and right leg) are zero. */
+  for (i = 0; i < m->nq; i++)
+    for (j = 0; j < m->nq; j++) mass[i][j] = 0.0;
+  for (i = 0; i < BBS_NBODY; i++) {
+    double F[3], G[3];
+    const int di = t->dof[i];
+    if (di < 0) continue;
+    /* F = Ic S */
+    if (t->type[i] == J_RZ) {
+      F[0] = Ic[i].io;
+      F[1] = -Ic[i].hy;
+      F[2] = Ic[i].hx;
+    } else {
+      F[0] = Ic[i].hx;
+      F[1] = 0.0;
+      F[2] = Ic[i].m;
+    }
+    mass[di][di] = s_dot(t->type[i], F);
+    for (j = i; t->parent[j] >= 0;) {
+      G[0] = G[1] = G[2] = 0.0;
+      xt_force_add(&t->X[j], F, G);
+      memcpy(F, G, sizeof F);
+      j = t->parent[j];
+      if (t->dof[j] >= 0) mass[di][t->dof[j]] = mass[t->dof[j]][di] = s_dot(t->type[j], F);
+    }
+  }
+}
+
+/* ---- the mass matrix's tree-structured factorisation ------------------------------------- */
+
+/* Featherstone's LTDL factorisation (RBDA section 6.5): with every degree of freedom numbered
+ * after its parent (lambda), H = L^T D L with L unit lower triangular and no fill-in; only
+ * ancestors interact, so the factorisation and the solves cost O(n d) for a tree of depth d,
+ * and no square roots are needed. H is overwritten by L below the diagonal and by 1/D on it. */
+int bbs_ltdl_factor(double h[BBS_MAXQ][BBS_MAXQ], int n, const int *lambda) {
+  int k, i, j;
+  for (k = n - 1; k >= 0; k--) {
+    double inv;
+    if (!(h[k][k] > 0.0)) return -1;
+    inv = 1.0 / h[k][k];
+    for (i = lambda[k]; i >= 0; i = lambda[i]) {
+      const double a = h[k][i] * inv;
+      for (j = i; j >= 0; j = lambda[j]) h[i][j] -= a * h[k][j];
+      h[k][i] = a;
+    }
+    h[k][k] = inv;
+  }
+  return 0;
+}
+
+void bbs_ltdl_solve(double l[BBS_MAXQ][BBS_MAXQ], int n, const int *lambda, double *x) {
+  int i, j;
+  for (i = n - 1; i >= 0; i--) /* L^T y = b */
+    for (j = lambda[i]; j >= 0; j = lambda[j]) x[j] -= l[i][j] * x[i];
+  for (i = 0; i < n; i++) x[i] *= l[i][i]; /* D z = y */
+  for (i = 0; i < n; i++)                  /* L x = z */
+    for (j = lambda[i]; j >= 0; j = lambda[j]) x[i] -= l[i][j] * x[j];
+}
+
+int bbs_link_accelerations(const bb_sim_model *m, const double *x, const bbs_tree *t,
+                           double fext[BBS_NBODY][3], const double *tau,
+                           double mass[BBS_MAXQ][BBS_MAXQ], double *qdd) {
+  const int nq = m->nq;
+  double bias[BBS_MAXQ], ltdl[BBS_MAXQ][BBS_MAXQ];
+  int lambda[BBS_MAXQ], i;
+  bbs_tree_dynamics(m, x, t, fext, bias, mass);
+  for (i = 0; i < nq; i++) {
+    qdd[i] = tau[i] - bias[i];
+    memcpy(ltdl[i], mass[i], (size_t)nq * sizeof(double));
+  }
+  /* The parent degree of freedom of each one, from the tree (-1 for a root). */
+  for (i = 0; i < BBS_NBODY; i++)
+    if (t->dof[i] >= 0) lambda[t->dof[i]] = t->parent[i] >= 0 ? t->dof[t->parent[i]] : -1;
+  if (bbs_ltdl_factor(ltdl, nq, lambda) != 0) return BB_ERR_DIVERGED;
+  bbs_ltdl_solve(ltdl, nq, lambda, qdd);
+  return BB_OK;
+}
