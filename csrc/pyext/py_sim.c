@@ -288,6 +288,36 @@ int bbpy_model_from_python(PyObject *fields, PyObject *legs, bb_sim_model *m) {
   return 0;
 }
 
+/* Issue 10, defect 6: a duration the step budget cannot reach, or whose output would not fit
+ * in memory, is refused before anything runs (naming it and the rule). */
+static int check_duration(const bb_sim_model *m, double duration) {
+  const double most = bb_sim_max_duration(m);
+  const int adaptive = m->integrator == BB_INT_ROSW || m->integrator == BB_INT_DP5;
+  char msg[ERRLEN];
+  if (duration > most) {
+    snprintf(msg, sizeof msg,
+             "duration: %g s cannot finish within max_steps = %d steps of at most %s = %g s "
+             "(at most %g s; raise max_steps to run longer)", duration, m->max_steps,
+             adaptive ? "h_max" : "h_fixed", adaptive ? m->h_max : m->h_fixed, most);
+    PyErr_SetString(PyExc_ValueError, msg);
+    return -1;
+  }
+  return 0;
+}
+
+#define MAX_ROWS 5e7
+static int check_rows(double duration, double rate) {
+  char msg[ERRLEN];
+  if (duration * rate > MAX_ROWS) {
+    snprintf(msg, sizeof msg,
+             "duration: %g s at rate = %g Hz gives %.3g rows of output, more than %g (lower the "
+             "rate, or rate = 0 for the metrics only)", duration, rate, duration * rate, MAX_ROWS);
+    PyErr_SetString(PyExc_ValueError, msg);
+    return -1;
+  }
+  return 0;
+}
+
 static PyObject *sim_run(PyObject *self, PyObject *args, PyObject *kwds) {
   static char *kw[] = {"fields", "legs", "duration", "rate", "x0", "progress", NULL};
   PyObject *fields, *legs, *ox0 = Py_None, *cb = Py_None, *result = NULL, *data = NULL;
@@ -309,11 +339,14 @@ static PyObject *sim_run(PyObject *self, PyObject *args, PyObject *kwds) {
                  PyTuple_GET_ITEM(args, 2));
     return NULL;
   }
-  if (!(rate >= 0.0) || !isfinite(rate) || duration * rate > 5e7) {
-    PyErr_SetString(PyExc_ValueError, "rate: must be >= 0 Hz and give at most 5e7 samples");
+  if (!(rate >= 0.0) || !isfinite(rate)) {
+    PyErr_Format(PyExc_ValueError, "rate: must be a finite number of Hz >= 0 (got %R)",
+                 PyTuple_GET_ITEM(args, 3));
     return NULL;
   }
+  if (check_rows(duration, rate) < 0) return NULL;
   if (bbpy_model_from_python(fields, legs, &m) < 0) return NULL;
+  if (check_duration(&m, duration) < 0) return NULL;
   if (ox0 != Py_None) {
     PyArrayObject *a = bbpy_as_double_array(ox0, "x0");
     if (a == NULL) return NULL;
@@ -436,6 +469,413 @@ static PyObject *sim_energy(PyObject *self, PyObject *args) {
   return PyFloat_FromDouble(e);
 }
 
+
+/* ---- the stepping simulator: _core.Simulator ----------------------------------------------- */
+
+/* A model, one data block on it, an optional trajectory and a growing output buffer. */
+typedef struct {
+  PyObject_HEAD bb_sim_model m;
+  bb_sim_data *d;
+  bb_sim_trajectory *traj;
+  PyArrayObject *buf; /* cap x nchannel rows of output, or NULL */
+  size_t nwritten, cap;
+  double rate;
+  PyObject *groups; /* tuple of (key, first, rows, cols) for observe() */
+  int busy;         /* a step runs without the GIL: no second call meanwhile */
+} BBSimObject;
+
+static void simobj_dealloc(BBSimObject *self) {
+  bb_sim_data_free(self->d);
+  bb_sim_trajectory_free(self->traj);
+  Py_XDECREF(self->buf);
+  Py_XDECREF(self->groups);
+  Py_TYPE(self)->tp_free((PyObject *)self);
+}
+
+static int simobj_ready(BBSimObject *self) {
+  if (self->d == NULL) {
+    PyErr_SetString(PyExc_RuntimeError, "Simulator: not initialised");
+    return -1;
+  }
+  if (self->busy) {
+    PyErr_SetString(PyExc_RuntimeError, "Simulator: a step is running (one thread at a time)");
+    return -1;
+  }
+  return 0;
+}
+
+/* Room for the rows sampled up to time t_end (the buffer grows by doubling). */
+static int simobj_reserve(BBSimObject *self, double t_end) {
+  const int nch = bb_sim_nchannel();
+  size_t need, cap;
+  npy_intp dims[2];
+  PyArrayObject *nb;
+  bb_sim_output out;
+  if (!(self->rate > 0.0)) return 0;
+  if (check_rows(t_end, self->rate) < 0) return -1;
+  need = (size_t)floor(t_end * self->rate + 1e-9) + 2;
+  if (self->buf && need <= self->cap) return 0;
+  cap = self->cap ? self->cap : 256;
+  while (cap < need) cap *= 2;
+  dims[0] = (npy_intp)cap;
+  dims[1] = nch;
+  nb = (PyArrayObject *)PyArray_ZEROS(2, dims, NPY_DOUBLE, 0);
+  if (nb == NULL) return -1;
+  if (self->buf && self->nwritten)
+    memcpy(PyArray_DATA(nb), PyArray_DATA(self->buf), self->nwritten * (size_t)nch * sizeof(double));
+  Py_XDECREF(self->buf);
+  self->buf = nb;
+  self->cap = cap;
+  out.rate = self->rate;
+  out.buffer = (double *)PyArray_DATA(nb);
+  out.capacity = cap;
+  out.nwritten = &self->nwritten;
+  if (bb_sim_set_output(self->d, &out) != BB_OK) {
+    PyErr_SetString(PyExc_RuntimeError, "Simulator: the output buffer was refused");
+    return -1;
+  }
+  return 0;
+}
+
+/* _core.Simulator(fields, legs, rate, groups) */
+static int simobj_init(BBSimObject *self, PyObject *args, PyObject *kwds) {
+  static char *kw[] = {"fields", "legs", "rate", "groups", NULL};
+  PyObject *fields, *legs, *groups;
+  double rate;
+  char msg[ERRLEN];
+  if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOdO!", kw, &fields, &legs, &rate, &PyTuple_Type,
+                                   &groups))
+    return -1;
+  if (self->d) {
+    PyErr_SetString(PyExc_RuntimeError, "Simulator: already initialised");
+    return -1;
+  }
+  if (!(rate >= 0.0) || !isfinite(rate)) {
+    PyErr_SetString(PyExc_ValueError, "rate: must be a finite number of Hz >= 0");
+    return -1;
+  }
+  if (bbpy_model_from_python(fields, legs, &self->m) < 0) return -1;
+  self->d = bb_sim_data_create(&self->m, msg, sizeof msg);
+  if (self->d == NULL) {
+    bbpy_raise(BB_ERR_INVALID, "", msg);
+    return -1;
+  }
+  self->rate = rate;
+  Py_INCREF(groups);
+  self->groups = groups;
+  return simobj_reserve(self, 0.0);
+}
+
+/* reset(x0=None) */
+static PyObject *simobj_reset(BBSimObject *self, PyObject *args) {
+  PyObject *ox0 = Py_None;
+  double x0[BB_SIM_MAXSTATE];
+  int rc, have = 0;
+  if (!PyArg_ParseTuple(args, "|O", &ox0) || simobj_ready(self) < 0) return NULL;
+  if (ox0 != Py_None) {
+    PyArrayObject *a = bbpy_as_double_array(ox0, "x0");
+    if (a == NULL) return NULL;
+    if (PyArray_SIZE(a) != self->m.nstate) {
+      PyErr_Format(PyExc_ValueError, "x0: expected %d state values, got %zd", self->m.nstate,
+                   (Py_ssize_t)PyArray_SIZE(a));
+      Py_DECREF(a);
+      return NULL;
+    }
+    if (bbpy_check_finite(a, "x0") < 0) {
+      Py_DECREF(a);
+      return NULL;
+    }
+    memcpy(x0, PyArray_DATA(a), (size_t)self->m.nstate * sizeof(double));
+    Py_DECREF(a);
+    have = 1;
+  }
+  if ((rc = bb_sim_reset(&self->m, self->d, have ? x0 : NULL)) != BB_OK) {
+    bbpy_raise(rc, have ? "x0: " : "", bb_sim_data_error(self->d));
+    return NULL;
+  }
+  Py_RETURN_NONE;
+}
+
+/* advance(t) -> (rc, code, message): step to time t without the GIL; Ctrl-C and a progress
+ * callable (t, t_end) -> stop? are honoured about ten times a second. */
+static PyObject *simobj_advance(BBSimObject *self, PyObject *args) {
+  PyObject *cb = Py_None;
+  double target, dt;
+  progress_ctx pc;
+  int rc;
+  if (!PyArg_ParseTuple(args, "d|O", &target, &cb) || simobj_ready(self) < 0) return NULL;
+  dt = target - bb_sim_data_time(self->d);
+  if (!(dt > 0.0)) return Py_BuildValue("(iss)", 0, "BB_OK", "");
+  if (simobj_reserve(self, target) < 0) return NULL;
+  pc.callback = cb == Py_None ? NULL : cb;
+  pc.next_wall = wall_now() + 0.1;
+  pc.interrupted = 0;
+  bb_sim_set_progress(self->d, progress_shim, &pc);
+  self->busy = 1;
+  Py_BEGIN_ALLOW_THREADS;
+  rc = bb_sim_step(&self->m, self->d, dt);
+  Py_END_ALLOW_THREADS;
+  self->busy = 0;
+  bb_sim_set_progress(self->d, NULL, NULL);
+  if (pc.interrupted && PyErr_Occurred()) return NULL;
+  return Py_BuildValue("(iss)", rc, bb_result_name(rc), bb_sim_data_error(self->d));
+}
+
+/* A (2, 3) float64 array from obj (None: NULL), or -1 with an error naming it. */
+static int parse23(PyObject *obj, const char *name, PyArrayObject **out) {
+  *out = NULL;
+  if (obj == Py_None) return 0;
+  *out = bbpy_as_double_array(obj, name);
+  if (*out == NULL) return -1;
+  if (PyArray_NDIM(*out) != 2 || PyArray_DIM(*out, 0) != BB_NLEG || PyArray_DIM(*out, 1) != BB_NJOINT) {
+    PyObject *shape = PyObject_GetAttrString((PyObject *)*out, "shape");
+    PyErr_Format(PyExc_ValueError, "%s: expected an array of shape (2, 3) (leg, joint), got %S",
+                 name, shape ? shape : Py_None);
+    Py_XDECREF(shape);
+    Py_CLEAR(*out);
+    return -1;
+  }
+  return 0;
+}
+
+/* The modes and inputs of set_control from the (2, 3) arrays (NaN: not for this motor). */
+static int fill_ctrl(bb_sim_ctrl *c, const double *v, const double *th, const double *thd,
+                     int interpolate, int keep_trajectory) {
+  int l, j;
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++) {
+      const int k = BB_NJOINT * l + j;
+      const int hv = v && !isnan(v[k]), ht = th && !isnan(th[k]);
+      if ((v && isinf(v[k])) || (th && isinf(th[k])) || (thd && isinf(thd[k]))) {
+        PyErr_Format(PyExc_ValueError, "%s[%d][%d]: must be finite or NaN (not this motor)",
+                     v && isinf(v[k]) ? "voltage" : th && isinf(th[k]) ? "theta_desired"
+                                                                       : "thetadot_desired", l, j);
+        return -1;
+      }
+      if (hv && ht) {
+        PyErr_Format(PyExc_ValueError, "voltage[%d][%d], theta_desired[%d][%d]: a motor takes "
+                     "a voltage or a reference angle, not both (NaN in one of them)", l, j, l, j);
+        return -1;
+      }
+      if (thd && !isnan(thd[k]) && !ht) {
+        PyErr_Format(PyExc_ValueError, "thetadot_desired[%d][%d]: given for a motor without "
+                     "theta_desired", l, j);
+        return -1;
+      }
+      c->voltage[l][j] = hv ? v[k] : 0.0;
+      c->theta[l][j] = ht ? th[k] : 0.0;
+      c->thetadot[l][j] = ht && thd ? thd[k] : 0.0;
+      if (hv)
+        c->mode[l][j] = BB_CTRL_VOLTAGE;
+      else if (ht)
+        c->mode[l][j] = interpolate ? BB_CTRL_INTERPOLATED : BB_CTRL_SETPOINT;
+      else
+        c->mode[l][j] = keep_trajectory && c->mode[l][j] == BB_CTRL_TRAJECTORY ? BB_CTRL_TRAJECTORY
+                                                                               : BB_CTRL_BUILTIN;
+    }
+  return 0;
+}
+
+/* set_control(voltage, theta_desired, thetadot_desired, interpolate) */
+static PyObject *simobj_set_control(BBSimObject *self, PyObject *args) {
+  PyObject *ov, *oth, *othd;
+  PyArrayObject *v = NULL, *th = NULL, *thd = NULL;
+  int interpolate, rc = -1;
+  if (!PyArg_ParseTuple(args, "OOOp", &ov, &oth, &othd, &interpolate) || simobj_ready(self) < 0)
+    return NULL;
+  if (parse23(ov, "voltage", &v) == 0 && parse23(oth, "theta_desired", &th) == 0 &&
+      parse23(othd, "thetadot_desired", &thd) == 0)
+    rc = fill_ctrl(bb_sim_data_ctrl(self->d), v ? (const double *)PyArray_DATA(v) : NULL,
+                   th ? (const double *)PyArray_DATA(th) : NULL,
+                   thd ? (const double *)PyArray_DATA(thd) : NULL, interpolate, 1);
+  Py_XDECREF(v);
+  Py_XDECREF(th);
+  Py_XDECREF(thd);
+  if (rc < 0) return NULL;
+  Py_RETURN_NONE;
+}
+
+/* set_trajectory(t, theta (n x 6), period, mask (6 ints: 1 follows it)) or set_trajectory(None) */
+static PyObject *simobj_set_trajectory(BBSimObject *self, PyObject *args) {
+  PyObject *ot, *oth = Py_None, *omask = Py_None;
+  PyArrayObject *t = NULL, *th = NULL, *mask = NULL;
+  double period = 0.0;
+  bb_sim_trajectory *tr = NULL;
+  bb_sim_ctrl *c;
+  char msg[ERRLEN];
+  int l, j;
+  if (!PyArg_ParseTuple(args, "O|OdO", &ot, &oth, &period, &omask) || simobj_ready(self) < 0)
+    return NULL;
+  c = bb_sim_data_ctrl(self->d);
+  if (ot != Py_None) {
+    t = bbpy_as_double_array(ot, "trajectory t");
+    th = t ? bbpy_as_double_array(oth, "trajectory theta_desired") : NULL;
+    mask = th ? (PyArrayObject *)PyArray_FROM_OTF(omask, NPY_INT, NPY_ARRAY_IN_ARRAY) : NULL;
+    if (mask == NULL || PyArray_SIZE(mask) != BB_NMOTOR ||
+        PyArray_SIZE(th) != PyArray_SIZE(t) * BB_NMOTOR) {
+      if (!PyErr_Occurred())
+        PyErr_SetString(PyExc_ValueError, "trajectory: theta_desired must have shape (len(t), 2, 3)");
+      goto fail;
+    }
+    tr = bb_sim_trajectory_create((int)PyArray_SIZE(t), (const double *)PyArray_DATA(t),
+                                  (const double *)PyArray_DATA(th), period, msg, sizeof msg);
+    if (tr == NULL) {
+      PyErr_Format(PyExc_ValueError, "trajectory: %s", msg);
+      goto fail;
+    }
+  }
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++)
+      if (tr && ((const int *)PyArray_DATA(mask))[BB_NJOINT * l + j])
+        c->mode[l][j] = BB_CTRL_TRAJECTORY;
+      else if (c->mode[l][j] == BB_CTRL_TRAJECTORY)
+        c->mode[l][j] = BB_CTRL_BUILTIN;
+  c->trajectory = tr;
+  /* The old table may still be the front's until the next step restarts with the new one: the
+   * step starts anew at once, so it can go. */
+  bb_sim_forward(&self->m, self->d);
+  bb_sim_trajectory_free(self->traj);
+  self->traj = tr;
+  Py_XDECREF(t);
+  Py_XDECREF(th);
+  Py_XDECREF(mask);
+  Py_RETURN_NONE;
+fail:
+  Py_XDECREF(t);
+  Py_XDECREF(th);
+  Py_XDECREF(mask);
+  return NULL;
+}
+
+/* set_stop(t) */
+static PyObject *simobj_set_stop(BBSimObject *self, PyObject *args) {
+  double t;
+  if (!PyArg_ParseTuple(args, "d", &t) || simobj_ready(self) < 0) return NULL;
+  if (bb_sim_set_stop(self->d, t) != BB_OK) {
+    PyErr_SetString(PyExc_ValueError, "stop: must not be NaN");
+    return NULL;
+  }
+  Py_RETURN_NONE;
+}
+
+/* observe() -> dict of the channel groups at the current instant */
+static PyObject *simobj_observe(BBSimObject *self, PyObject *noargs) {
+  double row[1024];
+  PyObject *d;
+  Py_ssize_t g, n;
+  (void)noargs;
+  if (simobj_ready(self) < 0) return NULL;
+  if (bb_sim_nchannel() > 1024) {
+    PyErr_SetString(PyExc_RuntimeError, "observe: too many channels");
+    return NULL;
+  }
+  bb_sim_read(&self->m, self->d, row);
+  d = PyDict_New();
+  n = PyTuple_GET_SIZE(self->groups);
+  for (g = 0; d && g < n; g++) {
+    PyObject *item = PyTuple_GET_ITEM(self->groups, g), *v;
+    const long first = PyLong_AsLong(PyTuple_GET_ITEM(item, 1));
+    const long rows = PyLong_AsLong(PyTuple_GET_ITEM(item, 2)), cols = PyLong_AsLong(PyTuple_GET_ITEM(item, 3));
+    if (rows == 1 && cols == 1) {
+      v = PyFloat_FromDouble(row[first]);
+    } else {
+      const npy_intp dims[2] = {rows, cols};
+      v = bbpy_array_copy(2, dims, row + first);
+    }
+    if (v == NULL || PyDict_SetItem(d, PyTuple_GET_ITEM(item, 0), v) < 0) Py_CLEAR(d);
+    Py_XDECREF(v);
+  }
+  return d;
+}
+
+static PyObject *simobj_get_time(BBSimObject *self, void *closure) {
+  (void)closure;
+  if (self->d == NULL) return PyFloat_FromDouble(NAN);
+  return PyFloat_FromDouble(bb_sim_data_time(self->d));
+}
+
+static PyObject *simobj_get_state(BBSimObject *self, void *closure) {
+  const npy_intp n = self->m.nstate;
+  (void)closure;
+  if (simobj_ready(self) < 0) return NULL;
+  return bbpy_array_copy(1, &n, bb_sim_data_state(self->d));
+}
+
+/* result() -> dict as sim_run's: the rows so far, metrics, set-points, final state */
+static PyObject *simobj_result(BBSimObject *self, PyObject *noargs) {
+  bb_sim_metrics me;
+  PyObject *r, *rows;
+  const npy_intp n = self->m.nstate;
+  (void)noargs;
+  if (simobj_ready(self) < 0) return NULL;
+  bb_sim_data_metrics(&self->m, self->d, &me);
+  if (self->buf) {
+    rows = PySequence_GetSlice((PyObject *)self->buf, 0, (Py_ssize_t)self->nwritten);
+    if (rows) Py_SETREF(rows, PyArray_NewCopy((PyArrayObject *)rows, NPY_CORDER));
+  } else {
+    const npy_intp dims[2] = {0, bb_sim_nchannel()};
+    rows = PyArray_ZEROS(2, dims, NPY_DOUBLE, 0);
+  }
+  r = PyDict_New();
+  if (r == NULL || bbpy_set_item(r, "data", rows) < 0 ||
+      bbpy_set_item(r, "metrics", bbpy_metrics_dict(&me)) < 0 ||
+      bbpy_set_item(r, "theta_stretched", matrix23(&self->m.theta_stretched[0][0])) < 0 ||
+      bbpy_set_item(r, "theta_bent", matrix23(&self->m.theta_bent[0][0])) < 0 ||
+      bbpy_set_item(r, "clamped_stretched", imatrix23(&self->m.clamped_stretched[0][0])) < 0 ||
+      bbpy_set_item(r, "clamped_bent", imatrix23(&self->m.clamped_bent[0][0])) < 0 ||
+      bbpy_set_item(r, "x_end", bbpy_array_copy(1, &n, bb_sim_data_state(self->d))) < 0) {
+    Py_XDECREF(r);
+    return NULL;
+  }
+  return r;
+}
+
+/* builtin_reference(t) -> (theta, thetadot), each (2, 3): the built-in motion at time t */
+static PyObject *simobj_builtin_reference(BBSimObject *self, PyObject *args) {
+  double t, th[BB_NLEG][BB_NJOINT], thd[BB_NLEG][BB_NJOINT];
+  if (!PyArg_ParseTuple(args, "d", &t) || simobj_ready(self) < 0) return NULL;
+  bb_sim_builtin_reference(&self->m, t, th, thd);
+  return Py_BuildValue("(NN)", matrix23(&th[0][0]), matrix23(&thd[0][0]));
+}
+
+static PyMethodDef simobj_methods[] = {
+    {"reset", (PyCFunction)simobj_reset, METH_VARARGS, "reset(x0=None)"},
+    {"advance", (PyCFunction)simobj_advance, METH_VARARGS,
+     "advance(t, progress=None) -> (rc, code, message)"},
+    {"set_control", (PyCFunction)simobj_set_control, METH_VARARGS,
+     "set_control(voltage, theta_desired, thetadot_desired, interpolate)"},
+    {"set_trajectory", (PyCFunction)simobj_set_trajectory, METH_VARARGS,
+     "set_trajectory(t, theta, period, mask) or set_trajectory(None)"},
+    {"set_stop", (PyCFunction)simobj_set_stop, METH_VARARGS, "set_stop(t)"},
+    {"observe", (PyCFunction)simobj_observe, METH_NOARGS, "observe() -> dict"},
+    {"result", (PyCFunction)simobj_result, METH_NOARGS, "result() -> dict"},
+    {"builtin_reference", (PyCFunction)simobj_builtin_reference, METH_VARARGS,
+     "builtin_reference(t) -> (theta, thetadot)"},
+    {NULL, NULL, 0, NULL}};
+
+static PyObject *simobj_get_max_duration(BBSimObject *self, void *closure) {
+  (void)closure;
+  return PyFloat_FromDouble(bb_sim_max_duration(&self->m));
+}
+
+static PyGetSetDef simobj_getset[] = {
+    {"max_duration", (getter)simobj_get_max_duration, NULL, "bb_sim_max_duration [s]", NULL},
+    {"time", (getter)simobj_get_time, NULL, "current time [s]", NULL},
+    {"state", (getter)simobj_get_state, NULL, "a copy of the current state", NULL},
+    {NULL, NULL, NULL, NULL, NULL}};
+
+static PyTypeObject BBSim_Type = {
+    PyVarObject_HEAD_INIT(NULL, 0).tp_name = "biobiped._core.Simulator",
+    .tp_basicsize = sizeof(BBSimObject),
+    .tp_flags = Py_TPFLAGS_DEFAULT,
+    .tp_doc = "A model and one bb_sim_data block (C core); use biobiped.Simulator.",
+    .tp_methods = simobj_methods,
+    .tp_getset = simobj_getset,
+    .tp_init = (initproc)simobj_init,
+    .tp_new = PyType_GenericNew,
+    .tp_dealloc = (destructor)simobj_dealloc,
+};
+
 static PyMethodDef sim_methods[] = {
     {"sim_fields", (PyCFunction)sim_fields, METH_NOARGS,
      "The simulation model's fields: (name, kind, rows, cols, unit, doc)."},
@@ -452,4 +892,12 @@ static PyMethodDef sim_methods[] = {
      "sim_energy(fields, legs, x) -> mechanical energy [J]"},
     {NULL, NULL, 0, NULL}};
 
-int bbpy_sim_init(PyObject *module) { return PyModule_AddFunctions(module, sim_methods); }
+int bbpy_sim_init(PyObject *module) {
+  if (PyType_Ready(&BBSim_Type) < 0) return -1;
+  Py_INCREF(&BBSim_Type);
+  if (PyModule_AddObject(module, "Simulator", (PyObject *)&BBSim_Type) < 0) {
+    Py_DECREF(&BBSim_Type);
+    return -1;
+  }
+  return PyModule_AddFunctions(module, sim_methods);
+}

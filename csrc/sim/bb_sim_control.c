@@ -38,6 +38,15 @@ void bbs_builtin_reference(const bb_sim_model *m, int l, double t, double theta[
                       &thetadot[j]);
 }
 
+int bb_sim_builtin_reference(const bb_sim_model *m, double t, double theta[BB_NLEG][BB_NJOINT],
+                             double thetadot[BB_NLEG][BB_NJOINT]) {
+  int l;
+  if (m == NULL || theta == NULL || thetadot == NULL) return BB_ERR_NULL;
+  if (!m->ready) return BB_ERR_INVALID;
+  for (l = 0; l < BB_NLEG; l++) bbs_builtin_reference(m, l, t, theta[l], thetadot[l]);
+  return BB_OK;
+}
+
 /* ---- tabulated trajectories -------------------------------------------------------------- */
 
 /* Knots t[0..nk) (periodic: the closing knot t[0] + period appended, its values those of knot
@@ -246,11 +255,11 @@ void bbs_control_builtin(bb_sim_ctrl *c) {
   c->trajectory = NULL;
 }
 
-int bbs_control_held(const bb_sim_ctrl *c) {
+int bbs_control_held(const bbs_inputs *in) {
   int l, j;
   for (l = 0; l < BB_NLEG; l++)
     for (j = 0; j < BB_NJOINT; j++)
-      if (c->mode[l][j] == BB_CTRL_SETPOINT || c->mode[l][j] == BB_CTRL_VOLTAGE) return 1;
+      if (in->ctrl.mode[l][j] >= BB_CTRL_SETPOINT) return 1;
   return 0;
 }
 
@@ -259,18 +268,19 @@ int bbs_control_check(const bb_sim_ctrl *c, char *errbuf, size_t errlen) {
   for (l = 0; l < BB_NLEG; l++)
     for (j = 0; j < BB_NJOINT; j++) {
       const int mode = c->mode[l][j];
+      const int point = mode == BB_CTRL_SETPOINT || mode == BB_CTRL_INTERPOLATED;
       if (mode < BB_CTRL_BUILTIN || mode > BB_CTRL_VOLTAGE)
         return bbu_error(BB_ERR_RANGE, errbuf, errlen,
-                         "ctrl.mode[%d][%d]: must be 0 (built-in), 1 (trajectory), 2 (set-point) "
-                         "or 3 (voltage), got %d", l, j, mode);
+                         "ctrl.mode[%d][%d]: must be 0 (built-in), 1 (trajectory), 2 (set-point), "
+                         "3 (interpolated) or 4 (voltage), got %d", l, j, mode);
       if (mode == BB_CTRL_TRAJECTORY && c->trajectory == NULL)
         return bbu_error(BB_ERR_INVALID, errbuf, errlen,
                          "ctrl.trajectory: motor [%d][%d] follows a trajectory, but none is set",
                          l, j);
-      if (mode == BB_CTRL_SETPOINT && !bbu_finite(c->theta[l][j]))
+      if (point && !bbu_finite(c->theta[l][j]))
         return bbu_error(BB_ERR_NONFINITE, errbuf, errlen, "ctrl.theta[%d][%d]: must be finite "
                          "(got %g)", l, j, c->theta[l][j]);
-      if (mode == BB_CTRL_SETPOINT && !bbu_finite(c->thetadot[l][j]))
+      if (point && !bbu_finite(c->thetadot[l][j]))
         return bbu_error(BB_ERR_NONFINITE, errbuf, errlen, "ctrl.thetadot[%d][%d]: must be "
                          "finite (got %g)", l, j, c->thetadot[l][j]);
       if (mode == BB_CTRL_VOLTAGE && !bbu_finite(c->voltage[l][j]))
@@ -280,9 +290,30 @@ int bbs_control_check(const bb_sim_ctrl *c, char *errbuf, size_t errlen) {
   return BB_OK;
 }
 
-void bbs_control_leg(const bb_sim_model *m, const bb_sim_ctrl *c, int l, double t,
+/* The interpolated reference of motor (l, j) at time t: on its Hermite segment, or on at the
+ * written speed after it. */
+static void interpolated(const bbs_inputs *in, int l, int j, double t, double *theta,
+                         double *thetadot) {
+  const double b = in->ctrl.theta[l][j], bd = in->ctrl.thetadot[l][j];
+  if (!(t < in->tb)) {
+    *theta = b + bd * (t - in->tb);
+    *thetadot = bd;
+    return;
+  }
+  {
+    const double H = in->tb - in->ta, s = (t - in->ta) / H, s2 = s * s, s3 = s2 * s;
+    const double a = in->a[l][j], ad = in->adot[l][j];
+    *theta = (2 * s3 - 3 * s2 + 1) * a + (s3 - 2 * s2 + s) * H * ad + (3 * s2 - 2 * s3) * b +
+             (s3 - s2) * H * bd;
+    *thetadot = ((6 * s2 - 6 * s) * (a - b)) / H + (3 * s2 - 4 * s + 1) * ad +
+                (3 * s2 - 2 * s) * bd;
+  }
+}
+
+void bbs_control_leg(const bb_sim_model *m, const bbs_inputs *in, int l, double t,
                      const double theta[BB_NJOINT], const double thetadot[BB_NJOINT],
                      bbs_command cmd[BB_NJOINT]) {
+  const bb_sim_ctrl *c = in ? &in->ctrl : NULL;
   double ref[BB_NJOINT], refd[BB_NJOINT];
   int j, builtin = 0, table = 0;
   for (j = 0; j < BB_NJOINT; j++) {
@@ -312,6 +343,8 @@ void bbs_control_leg(const bb_sim_model *m, const bb_sim_ctrl *c, int l, double 
     if (mode == BB_CTRL_SETPOINT) {
       ref[j] = c->theta[l][j];
       refd[j] = c->thetadot[l][j];
+    } else if (mode == BB_CTRL_INTERPOLATED) {
+      interpolated(in, l, j, t, &ref[j], &refd[j]);
     }
     /* The PD law on the motor angle (Table IV's gains as V/rad and V s/rad). */
     cmd[j].u = m->kp[l][j] * (ref[j] - theta[j]) + m->kd[l][j] * (refd[j] - thetadot[j]);
@@ -320,4 +353,27 @@ void bbs_control_leg(const bb_sim_model *m, const bb_sim_ctrl *c, int l, double 
     cmd[j].theta_ref = ref[j];
     cmd[j].thetadot_ref = refd[j];
   }
+}
+
+void bbs_inputs_update(const bb_sim_model *m, bbs_inputs *in, const bb_sim_ctrl *c, double t,
+                       double t_next, const double *x) {
+  int l, j;
+  for (l = 0; l < BB_NLEG; l++) {
+    double th[BB_NJOINT], thd[BB_NJOINT];
+    bbs_command cmd[BB_NJOINT];
+    for (j = 0; j < BB_NJOINT; j++) {
+      th[j] = x[bbs_th(m, l, j)];
+      thd[j] = x[bbs_thd(m, l, j)];
+    }
+    /* Where the references are now, under the inputs so far. */
+    bbs_control_leg(m, in, l, t, th, thd, cmd);
+    for (j = 0; j < BB_NJOINT; j++) {
+      const int voltage = isnan(cmd[j].theta_ref);
+      in->a[l][j] = voltage ? th[j] : cmd[j].theta_ref;
+      in->adot[l][j] = voltage ? thd[j] : cmd[j].thetadot_ref;
+    }
+  }
+  in->ta = t;
+  in->tb = t_next;
+  in->ctrl = *c;
 }

@@ -36,7 +36,7 @@ static void gather_leg(const bb_sim_model *m, int l, const double *x, leg_vars *
   }
 }
 
-int bbs_evaluate(const bb_sim_model *m, const bb_sim_ctrl *c, double t, const double *x,
+int bbs_evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
                  bbs_eval *e, double *dxdt) {
   const int nq = m->nq;
   bbs_tree tr;
@@ -63,7 +63,7 @@ int bbs_evaluate(const bb_sim_model *m, const bb_sim_ctrl *c, double t, const do
     }
     bbu_leg_eval_cs(&m->legs[l], v.q, cq, sq, v.wind, v.qd, v.thd, &e->leg[l]);
     bbs_joints(m, l, v.q, v.qd, e, tau);
-    bbs_control_leg(m, c, l, t, v.th, v.thd, cmd);
+    bbs_control_leg(m, in, l, t, v.th, v.thd, cmd);
     bbs_motors(m, l, v.thd, v.w1, v.w2, cmd, e);
   }
   /* Everything an output sample needs is there: without dxdt, the link dynamics (bias
@@ -101,7 +101,7 @@ static void leg_motors(const bb_sim_model *m, int l, const double *x, double th[
   }
 }
 
-void bbs_observe(const bb_sim_model *m, const bb_sim_ctrl *c, double t, const double *x,
+void bbs_observe(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
                  bbs_obs *o) {
   bbs_tree tr;
   int l, j, k;
@@ -118,7 +118,7 @@ void bbs_observe(const bb_sim_model *m, const bb_sim_ctrl *c, double t, const do
       o->height[k] = pos[1];
     }
     leg_motors(m, l, x, th, thd);
-    bbs_control_leg(m, c, l, t, th, thd, cmd);
+    bbs_control_leg(m, in, l, t, th, thd, cmd);
     for (j = 0; j < BB_NJOINT; j++) {
       o->u_command[l][j] = cmd[j].u;
       o->u[l][j] = bbs_saturate(cmd[j].u, m->voltage_limit, &o->saturated[l][j]);
@@ -126,14 +126,14 @@ void bbs_observe(const bb_sim_model *m, const bb_sim_ctrl *c, double t, const do
   }
 }
 
-void bbs_power(const bb_sim_model *m, const bb_sim_ctrl *c, double t, const double *x,
+void bbs_power(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
                double power[BB_NLEG][BB_NJOINT]) {
   int l, j, sat;
   for (l = 0; l < BB_NLEG; l++) {
     double th[BB_NJOINT], thd[BB_NJOINT];
     bbs_command cmd[BB_NJOINT];
     leg_motors(m, l, x, th, thd);
-    bbs_control_leg(m, c, l, t, th, thd, cmd);
+    bbs_control_leg(m, in, l, t, th, thd, cmd);
     for (j = 0; j < BB_NJOINT; j++) {
       const double u = bbs_saturate(cmd[j].u, m->voltage_limit, &sat);
       power[l][j] = u * (u - m->motor_kv[l][j] * thd[j]) / m->motor_resistance[l][j];

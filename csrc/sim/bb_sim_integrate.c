@@ -82,7 +82,7 @@ static void wmat_solve(const wmat *w, double *r) {
 /* One step's input and output, shared by the steppers. */
 typedef struct trial {
   const bb_sim_model *m;
-  const bb_sim_ctrl *c;
+  const bbs_inputs *in;
   int n;
   double t, h;
   const double *x, *f; /* state and derivative at t */
@@ -94,7 +94,7 @@ typedef struct trial {
 
 static int rhs(const trial *s, double t, const double *x, bbs_eval *e, double *f) {
   ++*s->nrhs;
-  return bbs_evaluate(s->m, s->c, t, x, e, f);
+  return bbs_evaluate(s->m, s->in, t, x, e, f);
 }
 
 /* ROS34PW2 (PETSc TSROSWRA34PW2). */
@@ -201,7 +201,7 @@ static int step_dp5(const trial *s) {
 static int step_rk4(const trial *s) {
   const int n = s->n;
   const double h = s->h;
-  double k2[MAXS], k3[MAXS], k4[MAXS], y[MAXS];
+  double k2[MAXS], k3[MAXS], k4[MAXS], y[MAXS] = {0}; /* (n > 0: GCC -O1 cannot tell) */
   bbs_eval etmp;
   int i, rc;
   for (i = 0; i < n; i++) y[i] = s->x[i] + 0.5 * h * s->f[i];
@@ -217,12 +217,12 @@ static int step_rk4(const trial *s) {
   return rhs(s, s->t + h, s->x1, s->e1, s->f1);
 }
 
-int bbs_integrator_step(const bb_sim_model *m, const bb_sim_ctrl *c, double t, double h,
+int bbs_integrator_step(const bb_sim_model *m, const bbs_inputs *in, double t, double h,
                         const double *x, const double *f, const bbs_eval *e, double *x1,
                         double *f1, bbs_eval *e1, double *err, long *nrhs) {
   trial s;
   s.m = m;
-  s.c = c;
+  s.in = in;
   s.n = m->nstate;
   s.t = t;
   s.h = h;

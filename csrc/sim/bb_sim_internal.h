@@ -96,6 +96,18 @@ static inline double bbs_winding(double theta, double band, double *d1, double *
   }
 }
 
+/* ---- control inputs ----------------------------------------------------------------------- */
+
+/* The control inputs a model is evaluated with: the caller's (bb_sim_ctrl) and, for motors in
+ * BB_CTRL_INTERPOLATED, the cubic Hermite segment the reference follows from (a, adot) at ta
+ * to the written point (b, bdot) = (ctrl.theta, ctrl.thetadot) at tb (after tb it goes on at
+ * bdot). NULL stands for the built-in control of every motor. */
+typedef struct bbs_inputs {
+  bb_sim_ctrl ctrl;
+  double a[BB_NLEG][BB_NJOINT], adot[BB_NLEG][BB_NJOINT];
+  double ta, tb;
+} bbs_inputs;
+
 /* ---- the whole model at one instant (bb_sim_forward.c) ----------------------------------- */
 
 /* Everything the dynamics computes at one (t, x), for the derivative, the outputs and the
@@ -125,12 +137,12 @@ typedef struct bbs_eval {
   double mass[BBS_MAXQ][BBS_MAXQ];          /* link mass matrix M(q) */
 } bbs_eval;
 
-/* Evaluate the model at (t, x) with the control inputs c (NULL: the built-in control of every
+/* Evaluate the model at (t, x) with the control inputs in (NULL: the built-in control of every
  * motor): fills e and, if dxdt is not NULL, the state derivative. Returns BB_OK or
  * BB_ERR_DIVERGED (a singular mass matrix). With dxdt NULL (an output sample: all
  * bbs_output_row reads) it stops before the link dynamics: e->qdd and e->mass are left unset,
  * and the return is BB_OK. */
-int bbs_evaluate(const bb_sim_model *m, const bb_sim_ctrl *c, double t, const double *x,
+int bbs_evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
                  bbs_eval *e, double *dxdt);
 
 /* What the metrics need at a sample, without the dynamics: kinematics, normal contact forces
@@ -144,12 +156,12 @@ typedef struct bbs_obs {
   int saturated[BB_NLEG][BB_NJOINT];
 } bbs_obs;
 
-void bbs_observe(const bb_sim_model *m, const bb_sim_ctrl *c, double t, const double *x,
+void bbs_observe(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
                  bbs_obs *o);
 
 /* The electrical power u i [W] of every motor at (t, x), with the voltage saturated: all the
  * consumed energy's quadrature needs (the hot loop of a run). */
-void bbs_power(const bb_sim_model *m, const bb_sim_ctrl *c, double t, const double *x,
+void bbs_power(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
                double power[BB_NLEG][BB_NJOINT]);
 
 /* ---- the planar rigid-body tree (bb_sim_tree.c) ------------------------------------------ */
@@ -228,8 +240,8 @@ typedef struct bbs_command {
 } bbs_command;
 
 /* The command of every motor of leg l at time t, motor angles theta and speeds thetadot, under
- * the control inputs c (NULL: built-in). */
-void bbs_control_leg(const bb_sim_model *m, const bb_sim_ctrl *c, int l, double t,
+ * the control inputs in (NULL: built-in). */
+void bbs_control_leg(const bb_sim_model *m, const bbs_inputs *in, int l, double t,
                      const double theta[BB_NJOINT], const double thetadot[BB_NJOINT],
                      bbs_command cmd[BB_NJOINT]);
 
@@ -242,12 +254,18 @@ void bbs_builtin_reference(const bb_sim_model *m, int l, double t, double theta[
  * motor follows one. Returns BB_OK or a code with a message naming the entry ("ctrl.mode[0][1]"). */
 int bbs_control_check(const bb_sim_ctrl *c, char *errbuf, size_t errlen);
 
-/* Whether any motor's input is held between writes (set-point or voltage modes): a step that
- * ends then must end exactly where the caller may write the next input. */
-int bbs_control_held(const bb_sim_ctrl *c);
+/* Whether any motor's input is written between steps (set-point, interpolated or voltage
+ * modes): a step must then end exactly where the caller may write the next input. */
+int bbs_control_held(const bbs_inputs *in);
 
 /* The built-in control of every motor, zero inputs, no trajectory. */
 void bbs_control_builtin(bb_sim_ctrl *c);
+
+/* New inputs c from time t on, the next write expected at t_next > t: in's interpolated
+ * segments start where their reference is at t (a motor that was not interpolated starts at
+ * its own angle and speed in the state x) and reach c's points at t_next. */
+void bbs_inputs_update(const bb_sim_model *m, bbs_inputs *in, const bb_sim_ctrl *c, double t,
+                       double t_next, const double *x);
 
 /* ---- joints and motors (bb_sim_actuator.c) ------------------------------------------------ */
 
@@ -271,7 +289,7 @@ void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
  * e are given: the end state x1, its derivative f1 and evaluation e1, and the embedded error
  * estimate err (0 for the fixed-step methods). Adds its right-hand sides to *nrhs. Returns
  * BB_OK or BB_ERR_DIVERGED (a singular mass matrix at a stage). */
-int bbs_integrator_step(const bb_sim_model *m, const bb_sim_ctrl *c, double t, double h,
+int bbs_integrator_step(const bb_sim_model *m, const bbs_inputs *in, double t, double h,
                         const double *x, const double *f, const bbs_eval *e, double *x1,
                         double *f1, bbs_eval *e1, double *err, long *nrhs);
 
@@ -345,7 +363,7 @@ void bbs_meter_finish(const bbs_meter *mt, bb_sim_metrics *out);
 /* Add the consumed energy, eq. (27) with positive power only, over the fractions [sa, sb] of
  * the step of size h from (t0, x0, f0) to (x1, f1), by 2-point Gauss-Legendre quadrature on
  * its interpolant. */
-void bbs_energy_add(const bb_sim_model *m, const bb_sim_ctrl *c, double t0, double h, double sa,
+void bbs_energy_add(const bb_sim_model *m, const bbs_inputs *in, double t0, double h, double sa,
                     double sb, const double *x0, const double *f0, const double *x1,
                     const double *f1, double energy[BB_NLEG][BB_NJOINT]);
 
@@ -379,19 +397,20 @@ struct bb_sim_data {
   bbs_eval e;          /* at (t, x, ctrl); e.qdd and e.mass may be unset (bbs_evaluate) */
   bb_sim_ctrl ctrl;    /* the inputs the caller writes between steps */
   /* The integrator's front: its last accepted step, from (t0, x0, f0) to (t1, x1, f1, e1),
-   * computed with the inputs ctrl_front. The current time lies in [t0, t1]: when the inputs
+   * computed with the inputs in. The current time lies in [t0, t1]: when the inputs
    * are a smooth function of time, a step may end beyond the time asked for and the state
    * there is interpolated, so that stepping in small increments takes the same steps as one
-   * long call. s_done: the fraction of the step whose energy and samples are processed. */
+   * long call. s_done: the fraction of the step whose energy is committed. */
   double t0, t1, h_front, s_done;
   double x0[BBS_MAXS], f0[BBS_MAXS], x1[BBS_MAXS], f1[BBS_MAXS];
   bbs_eval e1;
   int have_step;
   int force_restart;   /* start a new front at the current instant before the next step */
-  bb_sim_ctrl ctrl_front;
+  bbs_inputs in;       /* the inputs the front was computed with (in.ctrl: ctrl as then) */
   bbs_stepsize step;
   double atol[BBS_MAXS];
-  double t_stop;       /* no step ends beyond it (bb_sim_run: its duration); INFINITY: none */
+  double t_stop;       /* no step ends beyond it while it lies ahead (bb_sim_set_stop) */
+  double t_end;        /* no sample beyond it (bb_sim_run: its duration); INFINITY: none */
   long nsteps, nrejected, nrhs, npass;
   double next_progress;
   /* The control callback, called at k * control_period (zero-order hold). */
@@ -407,7 +426,9 @@ struct bb_sim_data {
   bbs_sampler so, sm;
   bbs_meter meter;
   bb_sim_metrics met;  /* the running maxima and times (averages: bbs_meter_finish) */
-  double energy[BB_NLEG][BB_NJOINT];
+  /* The consumed energy up to the front's processed fraction s_done, which moves at output
+   * samples and step ends only (as in one long call), and up to the current instant. */
+  double energy[BB_NLEG][BB_NJOINT], energy_now[BB_NLEG][BB_NJOINT];
   char msg[BBS_MSGLEN];
 };
 

@@ -104,7 +104,7 @@ void bbs_meter_finish(const bbs_meter *mt, bb_sim_metrics *out) {
   out->mean_peak_grf = mt->ngrf ? mt->grf_peak_sum / mt->ngrf : 0.0;
 }
 
-void bbs_energy_add(const bb_sim_model *m, const bb_sim_ctrl *c, double t0, double h, double sa,
+void bbs_energy_add(const bb_sim_model *m, const bbs_inputs *in, double t0, double h, double sa,
                     double sb, const double *x0, const double *f0, const double *x1,
                     const double *f1, double energy[BB_NLEG][BB_NJOINT]) {
   static const double node[2] = {0.5 - 0.28867513459481287, 0.5 + 0.28867513459481287};
@@ -114,7 +114,7 @@ void bbs_energy_add(const bb_sim_model *m, const bb_sim_ctrl *c, double t0, doub
     const double sg = sa + (sb - sa) * node[g];
     double power[BB_NLEG][BB_NJOINT];
     bbs_hermite(m->nstate, h, sg, x0, f0, x1, f1, xs);
-    bbs_power(m, c, t0 + sg * h, xs, power);
+    bbs_power(m, in, t0 + sg * h, xs, power);
     for (l = 0; l < BB_NLEG; l++)
       for (j = 0; j < BB_NJOINT; j++)
         if (power[l][j] > 0.0) energy[l][j] += 0.5 * (sb - sa) * h * power[l][j];

@@ -116,20 +116,20 @@ static void output_limit(bb_sim_data *d) {
   d->so.last = -1;
   if (d->so.rate > 0.0) {
     const double room = (double)d->so.next + (double)(d->out.capacity - d->nout) - 1.0;
-    d->so.last = (long)fmin(fmin(big, room), floor(d->t_stop * d->so.rate + 1e-9));
+    d->so.last = (long)fmin(fmin(big, room), floor(d->t_end * d->so.rate + 1e-9));
   }
 }
 
 /* The last sample index of each stream. */
 static void sampler_limits(const bb_sim_model *m, bb_sim_data *d) {
   d->sm.rate = m->metrics_rate;
-  d->sm.last = (long)fmin(9e15, floor(d->t_stop * d->sm.rate + 1e-9));
+  d->sm.last = (long)fmin(9e15, floor(d->t_end * d->sm.rate + 1e-9));
   output_limit(d);
 }
 
 static void write_row(const bb_sim_model *m, bb_sim_data *d, double tau, const double *x,
-                      const bbs_eval *e) {
-  bbs_output_row(m, tau, x, e, (const double(*)[BB_NJOINT])d->energy,
+                      const bbs_eval *e, double energy[BB_NLEG][BB_NJOINT]) {
+  bbs_output_row(m, tau, x, e, (const double(*)[BB_NJOINT])energy,
                  d->out.buffer + d->nout * (size_t)bb_sim_nchannel());
   d->nout++;
   if (d->out.nwritten) *d->out.nwritten = d->nout;
@@ -140,12 +140,12 @@ static void write_row(const bb_sim_model *m, bb_sim_data *d, double tau, const d
 static void flush_samples(const bb_sim_model *m, bb_sim_data *d) {
   double tau;
   while (sample_due(&d->so, d->t, &tau)) {
-    write_row(m, d, tau, d->x, &d->e);
+    write_row(m, d, tau, d->x, &d->e, d->energy_now);
     d->so.next++;
   }
   while (sample_due(&d->sm, d->t, &tau)) {
     bbs_obs o;
-    bbs_observe(m, &d->ctrl_front, tau, d->x, &o);
+    bbs_observe(m, &d->in, tau, d->x, &o);
     bbs_meter_sample(&d->meter, &d->met, tau, &o);
     d->sm.next++;
   }
@@ -153,59 +153,71 @@ static void flush_samples(const bb_sim_model *m, bb_sim_data *d) {
 
 /* ---- the front --------------------------------------------------------------------------- */
 
-/* The current instant from the front: its end, or the interpolant inside it. */
+/* The current instant from the front: its end, or the interpolant inside it; the energy up
+ * to it (the committed energy and the piece of the front not committed yet). */
 static void finish_instant(const bb_sim_model *m, bb_sim_data *d) {
+  memcpy(d->energy_now, d->energy, sizeof d->energy);
   if (!d->have_step || d->t >= d->t1) {
     memcpy(d->x, d->x1, (size_t)m->nstate * sizeof(double));
     d->e = d->e1;
     return;
   }
-  bbs_hermite(m->nstate, d->h_front, (d->t - d->t0) / d->h_front, d->x0, d->f0, d->x1, d->f1,
-              d->x);
-  bbs_evaluate(m, &d->ctrl_front, d->t, d->x, &d->e, NULL);
+  {
+    const double s = (d->t - d->t0) / d->h_front;
+    bbs_hermite(m->nstate, d->h_front, s, d->x0, d->f0, d->x1, d->f1, d->x);
+    bbs_evaluate(m, &d->in, d->t, d->x, &d->e, NULL);
+    if (s > d->s_done)
+      bbs_energy_add(m, &d->in, d->t0, d->h_front, d->s_done, s, d->x0, d->f0, d->x1,
+                     d->f1, d->energy_now);
+  }
 }
 
-/* Samples, metrics and energy of the front from where its processing stopped up to
- * min(target, t1); the current time moves there. The energy integrates up to each output
- * sample and on, piece by piece, so that it never decreases. */
+/* Samples and metrics of the front from where its processing stopped up to min(target, t1),
+ * and its energy up to the last sample (to the end, when the whole step is done); the current
+ * time moves there. The energy integrates up to each output sample and on, piece by piece,
+ * so that it never decreases; the pieces are those of one long call whatever the targets. */
 static void process_front(const bb_sim_model *m, bb_sim_data *d, double target) {
   const double h = d->h_front;
   const int whole = d->t1 <= target * (1.0 + 1e-14);
   const double bound = whole ? d->t1 : target;
-  double xs[MAXS], tau, sb;
+  double xs[MAXS], tau;
   while (sample_due(&d->so, bound, &tau)) {
     const double frac = fmin(1.0, (tau - d->t0) / h);
     bbs_eval es;
-    bbs_energy_add(m, &d->ctrl_front, d->t0, h, d->s_done, frac, d->x0, d->f0, d->x1, d->f1,
+    bbs_energy_add(m, &d->in, d->t0, h, d->s_done, frac, d->x0, d->f0, d->x1, d->f1,
                    d->energy);
     d->s_done = frac;
     bbs_hermite(m->nstate, h, frac, d->x0, d->f0, d->x1, d->f1, xs);
-    bbs_evaluate(m, &d->ctrl_front, tau, xs, &es, NULL);
-    write_row(m, d, tau, xs, &es);
+    bbs_evaluate(m, &d->in, tau, xs, &es, NULL);
+    write_row(m, d, tau, xs, &es, d->energy);
     d->so.next++;
   }
   while (sample_due(&d->sm, bound, &tau)) {
     bbs_obs o;
     bbs_hermite(m->nstate, h, (tau - d->t0) / h, d->x0, d->f0, d->x1, d->f1, xs);
-    bbs_observe(m, &d->ctrl_front, tau, xs, &o);
+    bbs_observe(m, &d->in, tau, xs, &o);
     bbs_meter_sample(&d->meter, &d->met, tau, &o);
     d->sm.next++;
   }
-  sb = whole ? 1.0 : (target - d->t0) / h;
-  bbs_energy_add(m, &d->ctrl_front, d->t0, h, d->s_done, sb, d->x0, d->f0, d->x1, d->f1,
-                 d->energy);
-  d->s_done = sb;
+  if (whole) {
+    bbs_energy_add(m, &d->in, d->t0, h, d->s_done, 1.0, d->x0, d->f0, d->x1, d->f1,
+                   d->energy);
+    d->s_done = 1.0;
+  }
   d->t = whole ? d->t1 : target;
 }
 
-/* A new front at the current instant under the current inputs (after a reset, or when the
- * inputs changed): no step to interpolate in, the derivative evaluated afresh. */
-static int restart(const bb_sim_model *m, bb_sim_data *d) {
+/* A new front at the current instant under the current inputs, the next write expected at
+ * t_next (after a reset, or when the inputs changed): no step to interpolate in, the
+ * derivative evaluated afresh. */
+static int restart(const bb_sim_model *m, bb_sim_data *d, double t_next) {
   int rc;
   if ((rc = bbs_control_check(&d->ctrl, d->msg, BBS_MSGLEN)) != BB_OK) return rc;
-  d->ctrl_front = d->ctrl;
+  /* A front cut at the current instant: its energy up to here is final. */
+  memcpy(d->energy, d->energy_now, sizeof d->energy);
+  bbs_inputs_update(m, &d->in, &d->ctrl, d->t, t_next, d->x);
   d->nrhs++;
-  if (bbs_evaluate(m, &d->ctrl_front, d->t, d->x, &d->e1, d->f1) != BB_OK)
+  if (bbs_evaluate(m, &d->in, d->t, d->x, &d->e1, d->f1) != BB_OK)
     return bbu_error(BB_ERR_DIVERGED, d->msg, BBS_MSGLEN,
                      "diverged at t = %g: singular mass matrix", d->t);
   d->e = d->e1;
@@ -217,11 +229,16 @@ static int restart(const bb_sim_model *m, bb_sim_data *d) {
   return BB_OK;
 }
 
+/* The time of the next control instant, or INFINITY without a callback. */
+static double next_control(const bb_sim_model *m, const bb_sim_data *d) {
+  return d->control ? (double)d->control_next * m->control_period : INFINITY;
+}
+
 /* The time the next step must not pass. */
 static double step_stop(const bb_sim_model *m, const bb_sim_data *d, double target) {
-  double stop = d->t_stop;
-  if (d->control) stop = fmin(stop, (double)d->control_next * m->control_period);
-  if (d->control || bbs_control_held(&d->ctrl_front)) stop = fmin(stop, target);
+  double stop = d->t1 < d->t_stop * (1.0 - 1e-14) ? d->t_stop : INFINITY;
+  stop = fmin(stop, next_control(m, d));
+  if (d->control || bbs_control_held(&d->in)) stop = fmin(stop, target);
   return stop;
 }
 
@@ -262,7 +279,7 @@ static int take_step(const bb_sim_model *m, bb_sim_data *d, double target) {
   if (d->nsteps + d->nrejected >= m->max_steps)
     return bbu_error(BB_ERR_STEPSIZE, d->msg, BBS_MSGLEN,
                      "stopped at t = %.6f s after max_steps = %d steps", d->t1, m->max_steps);
-  rc = bbs_integrator_step(m, &d->ctrl_front, d->t1, hstep, d->x1, d->f1, &d->e1, xn, fn, &en,
+  rc = bbs_integrator_step(m, &d->in, d->t1, hstep, d->x1, d->f1, &d->e1, xn, fn, &en,
                            err, &d->nrhs);
   if (rc == BB_OK) rc = bbs_diverged(m, d->t1 + hstep, xn, NULL, 0) ? BB_ERR_DIVERGED : BB_OK;
   if (bbs_integrator_adaptive(m)) {
@@ -305,8 +322,8 @@ static int control_due(const bb_sim_model *m, bb_sim_data *d) {
   finish_instant(m, d);
   for (l = 0; l < BB_NLEG; l++)
     for (j = 0; j < BB_NJOINT; j++)
-      u[l][j] = d->ctrl.mode[l][j] == BB_CTRL_VOLTAGE    ? d->ctrl.voltage[l][j]
-                : d->ctrl.mode[l][j] == BB_CTRL_SETPOINT ? d->ctrl.theta[l][j]
+      u[l][j] = d->ctrl.mode[l][j] == BB_CTRL_VOLTAGE ? d->ctrl.voltage[l][j]
+                : d->ctrl.mode[l][j] >= BB_CTRL_SETPOINT ? d->ctrl.theta[l][j]
                                                          : 0.0;
   rc = d->control(m, d, u, d->control_user);
   d->control_next++;
@@ -317,7 +334,8 @@ static int control_due(const bb_sim_model *m, bb_sim_data *d) {
   for (l = 0; l < BB_NLEG; l++)
     for (j = 0; j < BB_NJOINT; j++) {
       if (d->ctrl.mode[l][j] == BB_CTRL_VOLTAGE) d->ctrl.voltage[l][j] = u[l][j];
-      if (d->ctrl.mode[l][j] == BB_CTRL_SETPOINT) d->ctrl.theta[l][j] = u[l][j];
+      if (d->ctrl.mode[l][j] == BB_CTRL_SETPOINT || d->ctrl.mode[l][j] == BB_CTRL_INTERPOLATED)
+        d->ctrl.theta[l][j] = u[l][j];
     }
   return BB_OK;
 }
@@ -327,13 +345,12 @@ static int control_due(const bb_sim_model *m, bb_sim_data *d) {
 int bbs_advance(const bb_sim_model *m, bb_sim_data *d, double target) {
   int rc = BB_OK;
   d->msg[0] = '\0';
-  for (;;) {
+  while (d->t < target * (1.0 - 1e-14)) {
     if ((rc = control_due(m, d)) != BB_OK) break;
-    if ((d->force_restart || memcmp(&d->ctrl, &d->ctrl_front, sizeof d->ctrl) != 0) &&
-        (rc = restart(m, d)) != BB_OK)
+    if ((d->force_restart || memcmp(&d->ctrl, &d->in.ctrl, sizeof d->ctrl) != 0) &&
+        (rc = restart(m, d, fmin(target, next_control(m, d)))) != BB_OK)
       break;
     flush_samples(m, d);
-    if (!(d->t < target * (1.0 - 1e-14))) break;
     if (d->have_step && d->t < d->t1)
       process_front(m, d, target);
     else if ((rc = take_step(m, d, target)) != BB_OK)
@@ -354,7 +371,7 @@ void bbs_data_init(const bb_sim_model *m, bb_sim_data *d) {
   d->magic = BBS_DATA_MAGIC;
   d->nstate = m->nstate;
   bbs_control_builtin(&d->ctrl);
-  d->ctrl_front = d->ctrl;
+  bbs_control_builtin(&d->in.ctrl);
   d->control = NULL;
   d->control_user = NULL;
   d->progress = NULL;
@@ -362,6 +379,7 @@ void bbs_data_init(const bb_sim_model *m, bb_sim_data *d) {
   d->out.buffer = NULL;
   d->out.nwritten = NULL;
   d->t_stop = INFINITY;
+  d->t_end = INFINITY;
 }
 
 int bb_sim_data_init(const bb_sim_model *m, void *mem, size_t size, bb_sim_data **d,
@@ -413,6 +431,7 @@ int bb_sim_reset(const bb_sim_model *m, bb_sim_data *d, const double *x0) {
   d->control_next = -1;
   memset(&d->met, 0, sizeof d->met);
   memset(d->energy, 0, sizeof d->energy);
+  memset(d->energy_now, 0, sizeof d->energy_now);
   bbs_meter_init(m, &d->meter, &d->met);
   bbs_tolerances(m, d->atol);
   d->nout = 0;
@@ -422,28 +441,40 @@ int bb_sim_reset(const bb_sim_model *m, bb_sim_data *d, const double *x0) {
   d->step.h = bbs_integrator_adaptive(m) ? fmin(m->h_max, 1e-4) : m->h_fixed;
   d->step.err_prev = 1.0;
   d->step.last_rejected = 0;
-  return restart(m, d);
+  if ((rc = restart(m, d, m->control_period)) != BB_OK) return rc;
+  /* Interpolated points reach their values at the end of the first step, which is not known
+   * yet: the first step starts their segments anew. */
+  d->force_restart = bbs_control_held(&d->in);
+  return BB_OK;
 }
 
 int bb_sim_step(const bb_sim_model *m, bb_sim_data *d, double dt) {
+  double target;
   int rc;
   if ((rc = check_data(m, d, d ? d->msg : NULL, BBS_MSGLEN)) != BB_OK) return rc;
   if ((rc = check_duration(m, d, "dt", dt, d->msg, BBS_MSGLEN)) != BB_OK) return rc;
-  return bbs_advance(m, d, d->t + dt);
+  target = d->t + dt;
+  /* Times summed from many increments miss the stop time by their rounding: take it. */
+  if (bbu_finite(d->t_stop) && fabs(target - d->t_stop) <= 1e-9 * d->t_stop) target = d->t_stop;
+  return bbs_advance(m, d, target);
 }
 
 int bb_sim_forward(const bb_sim_model *m, bb_sim_data *d) {
   int rc;
   if ((rc = check_data(m, d, d ? d->msg : NULL, BBS_MSGLEN)) != BB_OK) return rc;
   if ((rc = bbs_control_check(&d->ctrl, d->msg, BBS_MSGLEN)) != BB_OK) return rc;
-  return bbs_evaluate(m, &d->ctrl, d->t, d->x, &d->e, NULL);
+  {
+    bbs_inputs in = d->in;
+    bbs_inputs_update(m, &in, &d->ctrl, d->t, d->t + m->control_period, d->x);
+    return bbs_evaluate(m, &in, d->t, d->x, &d->e, NULL);
+  }
 }
 
 int bb_sim_read(const bb_sim_model *m, const bb_sim_data *d, double *row) {
   int rc;
   if ((rc = check_data(m, d, NULL, 0)) != BB_OK) return rc;
   if (row == NULL) return BB_ERR_NULL;
-  bbs_output_row(m, d->t, d->x, &d->e, d->energy, row);
+  bbs_output_row(m, d->t, d->x, &d->e, d->energy_now, row);
   return BB_OK;
 }
 
@@ -469,7 +500,7 @@ int bb_sim_data_metrics(const bb_sim_model *m, const bb_sim_data *d, bb_sim_metr
   for (j = 0; j < BB_NJOINT; j++) {
     out->energy_joint[j] = 0.0;
     for (l = 0; l < BB_NLEG; l++) {
-      out->energy[l][j] = d->energy[l][j];
+      out->energy[l][j] = d->energy_now[l][j];
       out->energy_joint[j] += out->energy[l][j] / BB_NLEG;
     }
     out->energy_leg += out->energy_joint[j];
@@ -491,6 +522,13 @@ int bb_sim_set_progress(bb_sim_data *d, bb_sim_progress_fn fn, void *ctx) {
   if (d == NULL) return BB_ERR_NULL;
   d->progress = fn;
   d->progress_ctx = ctx;
+  return BB_OK;
+}
+
+int bb_sim_set_stop(bb_sim_data *d, double t_stop) {
+  if (d == NULL) return BB_ERR_NULL;
+  if (isnan(t_stop)) return BB_ERR_NONFINITE;
+  d->t_stop = t_stop > 0.0 ? t_stop : INFINITY;
   return BB_OK;
 }
 
@@ -535,7 +573,7 @@ int bb_sim_run(const bb_sim_model *m, const double *x0, double duration,
   memset(metrics, 0, sizeof(*metrics));
   if (out && out->nwritten) *out->nwritten = 0;
   bbs_data_init(m, &d);
-  d.t_stop = duration;
+  d.t_stop = d.t_end = duration;
   if (out && out->rate > 0.0) bb_sim_set_output(&d, out);
   if ((rc = bb_sim_reset(m, &d, x0)) != BB_OK) return bbu_error(rc, errbuf, errlen, "%s", d.msg);
   bb_sim_set_progress(&d, progress, ctx);

@@ -310,13 +310,32 @@ double bb_sim_mechanical_energy(const bb_sim_model *m, const double *x);
  * max_command_voltage). The PD law is u = kp (theta_ref - theta) + kd (thetadot_ref -
  * thetadot) with the model's gains (Table IV, read as V/rad and V s/rad). */
 typedef enum bbtControl {
-  BB_CTRL_BUILTIN = 0,    /* PD on the built-in raised cosine between the two postures'
-                             set-points (the paper's experiments; the default) */
-  BB_CTRL_TRAJECTORY = 1, /* PD on the tabulated reference ctrl.trajectory */
-  BB_CTRL_SETPOINT = 2,   /* PD on the reference ctrl.theta, ctrl.thetadot, held between
-                             writes */
-  BB_CTRL_VOLTAGE = 3     /* the voltage ctrl.voltage, held between writes */
+  BB_CTRL_BUILTIN = 0,      /* PD on the built-in raised cosine between the two postures'
+                               set-points (the paper's experiments; the default) */
+  BB_CTRL_TRAJECTORY = 1,   /* PD on the tabulated reference ctrl.trajectory */
+  BB_CTRL_SETPOINT = 2,     /* PD on the reference ctrl.theta, ctrl.thetadot, held between
+                               writes (zero-order hold) */
+  BB_CTRL_INTERPOLATED = 3, /* PD on a stream of points: each written ctrl.theta,
+                               ctrl.thetadot is reached at the end of the step that follows,
+                               along the cubic Hermite from where the reference was (angle
+                               and speed continuous), then followed on at ctrl.thetadot */
+  BB_CTRL_VOLTAGE = 4       /* the voltage ctrl.voltage, held between writes */
 } bbtControl;
+
+/* Held or interpolated? A PD law with Table IV's hip gains is a stiff loop (the rotor speed
+ * settles in 0.1 ms), so a reference speed held for 1 ms and then changed by thetadd dt jumps
+ * the voltage by kd thetadd dt every period, and every jump is a current spike: the built-in
+ * reference written as held set-points every 1 ms costs 1.8 % more hip energy than the
+ * built-in run (5 s of run 3) and six times the integrator steps, every 0.5 ms 0.3 %
+ * (tests/c/sim/test_sim_control.c). A stream of points is what BB_CTRL_INTERPOLATED is for, as
+ * a motor driver's interpolating position mode: written for the end of each step, the same
+ * reference gives the built-in energies within 0.05 %, at twice the built-in run's steps. */
+
+/* The built-in motion's reference of every motor at time t: the raised cosine between the
+ * set-points of the two postures with the cycle `period`, each leg at its `phase` (what
+ * BB_CTRL_BUILTIN tracks) [rad, rad/s]. BB_ERR_INVALID for a model that is not set up. */
+int bb_sim_builtin_reference(const bb_sim_model *m, double t, double theta[BB_NLEG][BB_NJOINT],
+                             double thetadot[BB_NLEG][BB_NJOINT]);
 
 /* A tabulated reference theta_desired(t) of every motor: n knots t[i] (strictly increasing)
  * with n rows of BB_NMOTOR motor angles theta[i * BB_NMOTOR + 3 l + j] [rad]. Between knots it
@@ -345,9 +364,10 @@ void bb_sim_trajectory_eval(const bb_sim_trajectory *tr, double t,
  * the integrator there, so held inputs are exact zero-order holds). */
 typedef struct bb_sim_ctrl {
   int mode[BB_NLEG][BB_NJOINT];          /* bbtControl of each motor */
-  double theta[BB_NLEG][BB_NJOINT];      /* BB_CTRL_SETPOINT: reference motor angle [rad] */
-  double thetadot[BB_NLEG][BB_NJOINT];   /* BB_CTRL_SETPOINT: reference motor speed [rad/s]
-                                            (0: a pure set-point) */
+  double theta[BB_NLEG][BB_NJOINT];      /* BB_CTRL_SETPOINT, BB_CTRL_INTERPOLATED: reference
+                                            motor angle [rad] */
+  double thetadot[BB_NLEG][BB_NJOINT];   /* the same: reference motor speed [rad/s] (0: a pure
+                                            set-point) */
   double voltage[BB_NLEG][BB_NJOINT];    /* BB_CTRL_VOLTAGE: demanded voltage [V] */
   const bb_sim_trajectory *trajectory;   /* BB_CTRL_TRAJECTORY: the table (the caller's; it
                                             must outlive its use) */
@@ -364,9 +384,10 @@ typedef struct bb_sim_data bb_sim_data;
 
 /* A control callback, called with the data at time k * control_period (k = 0, 1, ...) before
  * the step that starts there. u holds each motor's current input in its mode: the voltage [V]
- * for BB_CTRL_VOLTAGE, the reference angle [rad] for BB_CTRL_SETPOINT (its reference speed
- * stays ctrl.thetadot); motors in the other modes ignore it. What the callback writes into u
- * is held until its next call (zero-order hold, as on a real motor driver). A nonzero return
+ * for BB_CTRL_VOLTAGE, the reference angle [rad] for BB_CTRL_SETPOINT and BB_CTRL_INTERPOLATED
+ * (the reference speed stays ctrl.thetadot); motors in the other modes ignore it. What the
+ * callback writes into u is held until its next call (zero-order hold, as on a real motor
+ * driver; an interpolated point is reached at the next call). A nonzero return
  * stops the step with BB_ERR_INTERRUPTED. The data's channels (bb_sim_read) are those of the
  * current instant under the inputs held so far. */
 typedef int (*bb_sim_control_fn)(const bb_sim_model *m, const bb_sim_data *d,
@@ -428,6 +449,11 @@ int bb_sim_data_metrics(const bb_sim_model *m, const bb_sim_data *d, bb_sim_metr
 int bb_sim_set_control(bb_sim_data *d, bb_sim_control_fn fn, void *user);
 int bb_sim_set_progress(bb_sim_data *d, bb_sim_progress_fn fn, void *ctx);
 int bb_sim_set_output(bb_sim_data *d, const bb_sim_output *out);
+/* A known end of the simulation (the CVODE tstop role): no integrator step ends beyond
+ * t_stop while it lies ahead, so that stepping to it in any increments takes exactly the steps
+ * of bb_sim_run over the same time (which sets its duration so). t_stop <= 0 or INFINITY: none
+ * (the default; kept by bb_sim_reset). */
+int bb_sim_set_stop(bb_sim_data *d, double t_stop);
 
 #ifdef __cplusplus
 }

@@ -11,7 +11,8 @@ bindings:
 - :mod:`biobiped.curves`: characteristic curves and design-space sweeps as labelled arrays
   (the paper's Fig. 5 and 6); :mod:`biobiped.plot` draws them (matplotlib, imported on demand).
 - :func:`experiment` and :func:`simulate` (:mod:`biobiped.sim`): the hopping experiments of the
-  paper's Section V in the C simulator.
+  paper's Section V in the C simulator; :class:`Simulator` steps one yourself, with your
+  own controller.
 - :mod:`biobiped.design`: design optimization on NLopt (curve fits, set-points, any problem).
 
 Units are SI; conventions are in docs/conventions.md.
@@ -20,7 +21,8 @@ from ._core import Evaluation, version as __version__
 from .structures import BSEA, USEA, Passive, Biarticular, Leg, STRUCTURES, JOINTS, SPANS
 from . import presets, curves, sim, design
 from .sim import experiment, simulate, SimConfig, SimResult, SimulationError
+from .simulator import Simulator
 
 __all__ = ["BSEA", "USEA", "Passive", "Biarticular", "Leg", "Evaluation", "STRUCTURES",
            "JOINTS", "SPANS", "presets", "curves", "sim", "design", "experiment", "simulate",
-           "SimConfig", "SimResult", "SimulationError"]
+           "SimConfig", "SimResult", "SimulationError", "Simulator"]

@@ -26,7 +26,7 @@ from . import _core
 from .structures import Leg, STRUCTURES
 
 __all__ = ["SimConfig", "SimResult", "SimulationError", "experiment", "simulate", "FIELDS",
-           "CHANNELS", "PAPER_TABLE5"]
+           "CHANNELS", "CHANNEL_GROUPS", "CHANNEL_ALIASES", "PAPER_TABLE5"]
 
 #: The model's parameters: name -> (kind 'i' or 'd', shape, unit, meaning), from the C table.
 FIELDS = {}
@@ -309,7 +309,7 @@ class _Progress:
 
 
 def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, x0=None,
-             progress=None) -> SimResult:
+             progress=None, controller=None, trajectory=None) -> SimResult:
     """Run a simulation of ``duration`` seconds and return a :class:`SimResult`.
 
     ``rate`` [Hz] samples the time series (0: metrics only). ``x0`` replaces the initial
@@ -319,8 +319,22 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
     times a second and stops the run by returning True. The C run releases the GIL;
     Ctrl-C stops it and raises KeyboardInterrupt.
 
-    Raises ValueError for a bad configuration (naming the parameter) and SimulationError when
-    the run diverges or the integrator gives up (with the partial result attached).
+    Control (every motor on the built-in PD control of the paper's raised cosine unless):
+
+    - ``controller=f``: ``f(t, obs)`` is called every ``config.control_period`` (1 ms) with
+      the time and :meth:`biobiped.Simulator.observe`'s channels, and returns None (keep the
+      inputs) or a dict of :meth:`biobiped.Simulator.set_control`'s arguments:
+      ``{"voltage": (2, 3)}``, ``{"theta_desired": (2, 3), "thetadot_desired": (2, 3)}``
+      (NaN entries: that motor keeps the built-in control). A controller's exception ends
+      the run and is raised as SimulationError, with the run so far as ``result`` and the
+      exception as its cause.
+    - ``trajectory=(t, theta_desired)`` or ``(t, theta_desired, period)``: the PD laws track
+      this table, interpolated by a cubic spline (:meth:`biobiped.Simulator.set_trajectory`).
+
+    Raises ValueError for a bad configuration or argument (naming it; a duration the step
+    budget ``max_steps`` cannot reach, or one whose output would not fit, too) and
+    SimulationError when the run diverges or the integrator gives up (with the partial
+    result attached).
     """
     if not isinstance(config, SimConfig):
         raise TypeError(f"config: expected a SimConfig (biobiped.experiment(n)), got "
@@ -334,6 +348,9 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
         raise ValueError(f"duration: must be a finite number of seconds > 0 (got {duration})")
     if not (rate >= 0 and math.isfinite(rate)):
         raise ValueError(f"rate: must be >= 0 Hz (got {rate})")
+    if controller is not None or trajectory is not None:
+        from .simulator import run_controlled
+        return run_controlled(config, duration, rate, x0, progress, controller, trajectory)
     bar = None
     cb = progress
     if progress is None or isinstance(progress, bool):
