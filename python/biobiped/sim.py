@@ -42,15 +42,25 @@ CHANNELS = tuple(_core.sim_channels())
 #: and joint (2, 3), per leg and structure (2, len(STRUCTURES)), per leg and contact point
 #: (heel, toe) (2, 2). Two attributes differ from the C names: "energy_t" (the channel
 #: "energy": ``SimResult.energy`` is the metric) and "grf" (the channel "grf_total").
-CHANNEL_GROUPS = {}
-#: Former names of renamed channel groups -> their SimResult attribute.
-CHANNEL_ALIASES = {}
+#: CHANNEL_ALIASES: former names of renamed groups -> their SimResult attribute.
 _PYNAME = {"energy": "energy_t", "grf_total": "grf"}
-for _name, _alias, _unit, _doc, _rows, _cols, _first in _core.sim_channel_groups():
-    _shape = () if _rows == 1 and _cols == 1 else (_rows, _cols)
-    CHANNEL_GROUPS[_PYNAME.get(_name, _name)] = (_name, _unit, _doc, _shape, _first)
-    if _alias:
-        CHANNEL_ALIASES[_alias] = _PYNAME.get(_name, _name)
+
+
+def _channel_groups(groups):
+    """(CHANNEL_GROUPS, CHANNEL_ALIASES) from the C group table's (name, alias, unit, doc,
+    rows, cols, first) tuples: nothing here names a channel, so a channel added in C appears
+    in Python as it is."""
+    table, aliases = {}, {}
+    for name, alias, unit, doc, rows, cols, first in groups:
+        shape = () if rows == 1 and cols == 1 else (rows, cols)
+        attr = _PYNAME.get(name, name)
+        table[attr] = (name, unit, doc, shape, first)
+        if alias:
+            aliases[alias] = attr
+    return table, aliases
+
+
+CHANNEL_GROUPS, CHANNEL_ALIASES = _channel_groups(_core.sim_channel_groups())
 
 #: The paper's Table V (energy in J per joint and leg) and the reported hopping figures.
 PAPER_TABLE5 = {
@@ -271,10 +281,10 @@ class SimResult:
         }
 
 
-def _split(data):
+def _split(data, groups=None):
     """The time and the series of a block of output rows (n x len(CHANNELS))."""
     series = {}
-    for attr, (_, _, _, shape, first) in CHANNEL_GROUPS.items():
+    for attr, (_, _, _, shape, first) in (groups or CHANNEL_GROUPS).items():
         k = int(np.prod(shape)) if shape else 1
         block = data[:, first:first + k]
         series[attr] = block.reshape(len(data), *shape) if shape else block[:, 0]

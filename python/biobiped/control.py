@@ -1,0 +1,130 @@
+"""Controllers for the hopper, written against :func:`biobiped.simulate`'s ``controller=``.
+
+>>> import biobiped
+>>> from biobiped.control import ApexHeightController
+>>> c = ApexHeightController([(0.0, 0.10), (8.0, 0.15)])   # 10 cm, then 15 cm from t = 8 s
+>>> res = biobiped.simulate(biobiped.experiment(3), 16.0, controller=c)
+>>> c.hops[-1]                                              # (touchdown time, apex, target)
+
+``examples/hop_height.c`` is the same controller in C, through the control callback; the two
+give the same hops (tests/python/test_control.py). docs/simulator.md, "Control", describes it.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["ApexHeightController"]
+
+
+class ApexHeightController:
+    """Raibert-style control of the apex height: one thrust per stance, adjusted each flight
+    from the last apex.
+
+    The gait is event-driven, not clock-driven: from touchdown (vertical ground force above
+    ``contact_force``) the legs yield on their tendons; from the bottom of the stance (the hip
+    starts to rise) to liftoff the knee and ankle motors wind their tendons up to the push-off
+    set-points, the landing set-points plus ``knee_windup`` and the adjusted ankle wind-up; in
+    flight they return to the landing set-points (the stretched posture's, read at t = 0). The
+    knee and ankle motors take voltages from a PD law computed here every control period
+    (``kp`` [V/rad], ``kd`` [V s/rad]: gains that are stable and fast at a 1 kHz zero-order
+    hold, unlike Table IV's), the hips hold their stretched set-points with the model's PD law.
+
+    Apex: the highest hip height of a flight, above the hip height standing in the stretched
+    posture (the starting one; the ``hop_height`` metric's reference). At each touchdown the
+    pushing leg's ankle wind-up moves by ``gain`` [rad/m] times the apex error (an integral
+    law), within ``ankle_range``. Pushing off with the ankle lifts the robot (SOL plantarflexes
+    the foot); a knee wind-up alone barely leaves the ground.
+
+    ``alternate=True`` hops on one leg at a time, the legs in turn (antiphase): the other leg
+    is retracted by ``retract`` (hip, knee, ankle offsets of its set-points [rad]: the hip
+    flexed, the u-SEA motors unwound so that PL and TA flex the knee and dorsiflex the foot).
+
+    ``targets``: (start time [s], apex [m]) pairs in time order. ``hops`` records every
+    flight: (touchdown time, apex, target, ankle wind-up of the leg that pushed, that leg).
+    The figures behind the defaults are in docs/simulator.md ("An apex-height controller").
+    """
+
+    def __init__(self, targets, *, gain: float = 2.0, knee_windup: float = 0.2,
+                 ankle_windup: float = 0.3, ankle_range=(0.15, 0.6), kp: float = 100.0,
+                 kd: float = 2.0, contact_force: float = 1.0, alternate: bool = False,
+                 retract=(0.3, -0.8, -0.5)):
+        targets = [(float(t), float(h)) for t, h in targets]
+        if not targets or any(b[0] < a[0] for a, b in zip(targets, targets[1:])):
+            raise ValueError("targets: expected (start time, apex) pairs in time order")
+        self.targets = targets
+        self.gain, self.knee_windup = float(gain), float(knee_windup)
+        self.ankle = [float(ankle_windup)] * 2
+        self.ankle_range = (float(ankle_range[0]), float(ankle_range[1]))
+        self.kp, self.kd, self.contact_force = float(kp), float(kd), float(contact_force)
+        self.alternate = bool(alternate)
+        self.retract = tuple(float(r) for r in retract)
+        self.hops = []
+        self._phase = None
+
+    def target(self, t: float) -> float:
+        """The commanded apex at time t [m]."""
+        h = self.targets[0][1]
+        for start, apex in self.targets:
+            if t >= start:
+                h = apex
+        return h
+
+    def _touchdown(self, t, obs):
+        """Whether the leg(s) to land touch the ground."""
+        if not self.alternate:
+            return obs["grf"] > self.contact_force
+        f = obs["grf_y"]
+        return f[self._leg, 0] + f[self._leg, 1] > self.contact_force
+
+    def __call__(self, t, obs):
+        if self._phase is None:
+            self._land = np.array(obs["theta"], dtype=float)
+            self._z0 = obs["z"]
+            self._phase, self._thrust, self._zmax, self._leg = "stance", False, obs["z"], 0
+        z, zdot = obs["z"], obs["zdot"]
+        if self._phase == "flight":
+            self._zmax = max(self._zmax, z)
+            if self._touchdown(t, obs):
+                pushed = 1 - self._leg if self.alternate else 0
+                apex, h = self._zmax - self._z0, self.target(t)
+                self.hops.append((t, apex, h, self.ankle[pushed], pushed))
+                lo, hi = self.ankle_range
+                a = min(hi, max(lo, self.ankle[pushed] + self.gain * (h - apex)))
+                if self.alternate:
+                    self.ankle[pushed] = a
+                else:
+                    self.ankle = [a, a]
+                self._phase, self._thrust = "stance", False
+        else:
+            if not self._thrust and zdot > 0.0 and t > 0.05:
+                self._thrust = True   # the bottom of the stance
+            if not obs["grf"] > self.contact_force and t > 0.05:
+                self._phase, self._zmax = "flight", z
+                if self.alternate:
+                    self._leg = 1 - self._leg
+        return self._command(obs)
+
+    def _command(self, obs):
+        goal = self._land.copy()
+        hip = np.full((2, 3), math.nan)
+        hip[:, 0] = self._land[:, 0]
+        legs = (self._leg,) if self.alternate else (0, 1)
+        if self._phase == "stance" and self._thrust:
+            for l in legs:
+                goal[l, 1] += self.knee_windup
+                goal[l, 2] += self.ankle[l]
+        if self.alternate:
+            # The leg that is not (or not next) on the ground is kept out of the way.
+            o = 1 - self._leg
+            hip[o, 0] += self.retract[0]
+            goal[o, 1] += self.retract[1]
+            goal[o, 2] += self.retract[2]
+        u = self.kp * (goal - obs["theta"]) - self.kd * obs["thetadot"]
+        u[:, 0] = math.nan
+        return {"voltage": u, "theta_desired": hip, "interpolate": False}
+
+    def apexes(self, start: float = 0.0, end: float = math.inf) -> np.ndarray:
+        """The apexes of the flights that landed in [start, end) [m]."""
+        return np.array([a for t, a, *_ in self.hops if start <= t < end])
