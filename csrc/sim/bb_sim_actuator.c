@@ -89,6 +89,8 @@ void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
     e->theta_des[l][j] = cmd[j].theta_ref;
     e->thetadot_des[l][j] = cmd[j].thetadot_ref;
     e->u_command[l][j] = cmd[j].u;
+    e->law_kp[l][j] = cmd[j].kp;
+    e->law_kd[l][j] = cmd[j].kd;
     u = bbs_saturate(cmd[j].u, m->voltage_limit, &sat);
     e->saturated[l][j] = sat;
     e->u[l][j] = u;

@@ -263,9 +263,10 @@ void bbs_tolerances(const bb_sim_model *m, double *atol) {
  * motors' armature voltages u - k_v thetadot relative to rtol of the supply voltage. The
  * latter matters: near its no-load speed a motor's current is the small difference of two
  * large voltages, so errors of the rotor speed that rtol allows become large errors of the
- * current and the consumed energy (and the PD controller amplifies them by kd). */
-double bbs_error_norm(const bb_sim_model *m, const double *atol, const double *x,
-                      const double *x1, const double *err) {
+ * current and the consumed energy (and a PD law amplifies them by its gains: those of the law
+ * in force, none for a voltage input, which the state does not change within a step). */
+double bbs_error_norm(const bb_sim_model *m, const bbs_eval *e, const double *atol,
+                      const double *x, const double *x1, const double *err) {
   double sum = 0.0, worst = 0.0;
   int i, l, j;
   for (i = 0; i < m->nstate; i++) {
@@ -275,8 +276,8 @@ double bbs_error_norm(const bb_sim_model *m, const double *atol, const double *x
   }
   for (l = 0; l < BB_NLEG; l++)
     for (j = 0; j < BB_NJOINT; j++) {
-      const double d = m->kp[l][j] * err[bbs_th(m, l, j)] +
-                       (m->kd[l][j] + m->motor_kv[l][j]) * err[bbs_thd(m, l, j)];
+      const double d = e->law_kp[l][j] * err[bbs_th(m, l, j)] +
+                       (e->law_kd[l][j] + m->motor_kv[l][j]) * err[bbs_thd(m, l, j)];
       const double r = fabs(d) / (m->rtol * m->voltage_limit);
       if (r > worst) worst = r;
     }

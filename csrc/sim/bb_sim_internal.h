@@ -124,6 +124,8 @@ typedef struct bbs_eval {
   double theta_des[BB_NLEG][BB_NJOINT];     /* reference motor angles (NAN: none) */
   double thetadot_des[BB_NLEG][BB_NJOINT];  /* reference motor speeds (NAN: none) */
   int saturated[BB_NLEG][BB_NJOINT];        /* |u| at the limit */
+  double law_kp[BB_NLEG][BB_NJOINT];        /* the control law's -du/dtheta [V/rad] */
+  double law_kd[BB_NLEG][BB_NJOINT];        /* and -du/dthetadot [V s/rad] (0: voltage input) */
   bb_leg_out leg[BB_NLEG];                  /* every structure's torques and Jacobians (its
                                                tau_joint: the structures' joint torques) */
   double contact_pos[BBS_NCONTACT][2];      /* world positions of heel and toe [m] */
@@ -302,9 +304,10 @@ double bbs_integrator_exponent(const bb_sim_model *m);
 void bbs_tolerances(const bb_sim_model *m, double *atol);
 
 /* The step's error relative to the tolerances (accept when <= 1): the weighted RMS norm of
- * err over the states and the largest armature-voltage error of any motor. */
-double bbs_error_norm(const bb_sim_model *m, const double *atol, const double *x,
-                      const double *x1, const double *err);
+ * err over the states and the largest armature-voltage error of any motor under the control
+ * laws of e (the evaluation at the step's start). */
+double bbs_error_norm(const bb_sim_model *m, const bbs_eval *e, const double *atol,
+                      const double *x, const double *x1, const double *err);
 
 /* The state with the largest error relative to its tolerance, for messages. */
 int bbs_worst_state(const bb_sim_model *m, const double *atol, const double *x, const double *err);

@@ -207,15 +207,38 @@ static void process_front(const bb_sim_model *m, bb_sim_data *d, double target) 
   d->t = whole ? d->t1 : target;
 }
 
+/* Whether new inputs c give every motor the command the inputs in give at their switch: same
+ * modes, and per motor an interpolated point (whose segment starts at the reference), the
+ * same built-in or tabulated reference, or the same held value. */
+static int continues(const bbs_inputs *in, const bb_sim_ctrl *c) {
+  const bb_sim_ctrl *o = &in->ctrl;
+  int l, j;
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++) {
+      const int mode = c->mode[l][j];
+      if (mode != o->mode[l][j]) return 0;
+      if (mode == BB_CTRL_TRAJECTORY && c->trajectory != o->trajectory) return 0;
+      if (mode == BB_CTRL_SETPOINT &&
+          (c->theta[l][j] != o->theta[l][j] || c->thetadot[l][j] != o->thetadot[l][j]))
+        return 0;
+      if (mode == BB_CTRL_VOLTAGE && c->voltage[l][j] != o->voltage[l][j]) return 0;
+    }
+  return 1;
+}
+
 /* A new front at the current instant under the current inputs, the next write expected at
  * t_next (after a reset, or when the inputs changed): no step to interpolate in, the
- * derivative evaluated afresh. */
+ * derivative evaluated afresh, unless the inputs continue the old ones at the front's end
+ * (then the derivative there is the same, and so is the front). */
 static int restart(const bb_sim_model *m, bb_sim_data *d, double t_next) {
-  int rc;
+  int rc, same;
   if ((rc = bbs_control_check(&d->ctrl, d->msg, BBS_MSGLEN)) != BB_OK) return rc;
   /* A front cut at the current instant: its energy up to here is final. */
   memcpy(d->energy, d->energy_now, sizeof d->energy);
+  same = !d->force_restart && d->have_step && d->t >= d->t1 && continues(&d->in, &d->ctrl);
   bbs_inputs_update(m, &d->in, &d->ctrl, d->t, t_next, d->x);
+  d->force_restart = 0;
+  if (same) return BB_OK;
   d->nrhs++;
   if (bbs_evaluate(m, &d->in, d->t, d->x, &d->e1, d->f1) != BB_OK)
     return bbu_error(BB_ERR_DIVERGED, d->msg, BBS_MSGLEN,
@@ -225,7 +248,6 @@ static int restart(const bb_sim_model *m, bb_sim_data *d, double t_next) {
   memcpy(d->x1, d->x, (size_t)m->nstate * sizeof(double));
   d->have_step = 0;
   d->s_done = 1.0;
-  d->force_restart = 0;
   return BB_OK;
 }
 
@@ -260,12 +282,24 @@ static int reject(const bb_sim_model *m, bb_sim_data *d, double hstep, double er
   return BB_OK;
 }
 
+/* The size of the next trial: the controller's, cut at the next stop. A stop within two of
+ * the controller's steps is reached in one trial instead (unless the last trial was rejected):
+ * with control instants every 1 ms and steps of about 0.85 ms, cutting would leave a sliver
+ * step in every period; stretching saves 40 % of the right-hand sides of a 1 kHz callback
+ * (benchmarks/bench_control.py), the error control still deciding. Never toward t_stop, the
+ * end of a bb_sim_run, whose steps stay those of a run cut at its end. */
+static double trial_size(const bb_sim_model *m, const bb_sim_data *d, double target) {
+  const double left = step_stop(m, d, target) - d->t1;
+  if (left <= 2.0 * d->step.h && !d->step.last_rejected && d->t_stop - d->t1 > left) return left;
+  return fmin(d->step.h, left);
+}
+
 /* One pass of the integrator's loop from the front: an accepted step (the new front), a
  * rejected one, or a failure. Every pass counts toward max_steps; the progress callback
  * (Ctrl-C in Python) also runs every 256 passes, so a run whose steps shrink without advancing
  * time can still be stopped. */
 static int take_step(const bb_sim_model *m, bb_sim_data *d, double target) {
-  const double hstep = fmin(d->step.h, step_stop(m, d, target) - d->t1);
+  const double hstep = trial_size(m, d, target);
   const double hsave = d->step.h;
   double xn[MAXS], fn[MAXS], err[MAXS], errn = 1.0;
   bbs_eval en;
@@ -283,7 +317,7 @@ static int take_step(const bb_sim_model *m, bb_sim_data *d, double target) {
                            err, &d->nrhs);
   if (rc == BB_OK) rc = bbs_diverged(m, d->t1 + hstep, xn, NULL, 0) ? BB_ERR_DIVERGED : BB_OK;
   if (bbs_integrator_adaptive(m)) {
-    errn = rc == BB_OK ? bbs_error_norm(m, d->atol, d->x1, xn, err) : 1e10;
+    errn = rc == BB_OK ? bbs_error_norm(m, &d->e1, d->atol, d->x1, xn, err) : 1e10;
     if (!(errn <= 1.0)) return reject(m, d, hstep, errn, err);
   } else if (rc != BB_OK) {
     if (rc == BB_ERR_DIVERGED) rc = bbs_diverged(m, d->t1 + hstep, xn, d->msg, BBS_MSGLEN);

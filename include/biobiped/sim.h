@@ -326,10 +326,10 @@ typedef enum bbtControl {
  * settles in 0.1 ms), so a reference speed held for 1 ms and then changed by thetadd dt jumps
  * the voltage by kd thetadd dt every period, and every jump is a current spike: the built-in
  * reference written as held set-points every 1 ms costs 1.8 % more hip energy than the
- * built-in run (5 s of run 3) and six times the integrator steps, every 0.5 ms 0.3 %
+ * built-in run (5 s of run 3) and five times the integrator steps, every 0.5 ms 0.25 %
  * (tests/c/sim/test_sim_control.c). A stream of points is what BB_CTRL_INTERPOLATED is for, as
  * a motor driver's interpolating position mode: written for the end of each step, the same
- * reference gives the built-in energies within 0.05 %, at twice the built-in run's steps. */
+ * reference gives the built-in energies within 0.1 %, at 1.1 times the built-in run's steps. */
 
 /* The built-in motion's reference of every motor at time t: the raised cosine between the
  * set-points of the two postures with the cycle `period`, each leg at its `phase` (what
@@ -387,9 +387,11 @@ typedef struct bb_sim_data bb_sim_data;
  * for BB_CTRL_VOLTAGE, the reference angle [rad] for BB_CTRL_SETPOINT and BB_CTRL_INTERPOLATED
  * (the reference speed stays ctrl.thetadot); motors in the other modes ignore it. What the
  * callback writes into u is held until its next call (zero-order hold, as on a real motor
- * driver; an interpolated point is reached at the next call). A nonzero return
- * stops the step with BB_ERR_INTERRUPTED. The data's channels (bb_sim_read) are those of the
- * current instant under the inputs held so far. */
+ * driver; an interpolated point is reached at the next call). The callback may also write
+ * the block's other inputs through bb_sim_data_ctrl (pass the block itself as `user`): the
+ * reference speeds of the points, modes; everything is read after it returns. A nonzero
+ * return stops the step with BB_ERR_INTERRUPTED. The data's channels (bb_sim_read) are those
+ * of the current instant under the inputs held so far. */
 typedef int (*bb_sim_control_fn)(const bb_sim_model *m, const bb_sim_data *d,
                                  double u[BB_NLEG][BB_NJOINT], void *user);
 

@@ -140,7 +140,7 @@ class Simulator:
 
         Held set-points cost energy with Table IV's stiff hip loop: written every 1 ms, the
         built-in reference as held set-points spends 1.8 % more at the hip than the built-in
-        run, as interpolated points within 0.05 % (tests/c/sim/test_sim_control.c)."""
+        run, as interpolated points within 0.1 % (tests/c/sim/test_sim_control.c)."""
         self._sim.set_control(voltage, theta_desired, thetadot_desired, bool(interpolate))
 
     def set_trajectory(self, t, theta_desired, period: float = 0.0):
