@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-__all__ = ["ApexHeightController"]
+__all__ = ["ApexHeightController", "plot_apex"]
 
 
 class ApexHeightController:
@@ -128,3 +128,34 @@ class ApexHeightController:
     def apexes(self, start: float = 0.0, end: float = math.inf) -> np.ndarray:
         """The apexes of the flights that landed in [start, end) [m]."""
         return np.array([a for t, a, *_ in self.hops if start <= t < end])
+
+
+def plot_apex(controller, ax=None, title=None):
+    """Commanded against achieved apex, hop by hop: each flight's apex at its touchdown time
+    (per pushing leg when alternating) and the commanded apex as a step line [cm]. Returns the
+    figure (matplotlib, imported here)."""
+    import matplotlib.pyplot as plt
+
+    if not controller.hops:
+        raise ValueError("controller: has no hops yet (run a simulation with it first)")
+    hops = np.array([h[:3] + (h[4],) for h in controller.hops])
+    fig = ax.figure if ax is not None else plt.figure(figsize=(8, 3.5))
+    ax = ax if ax is not None else fig.add_subplot(111)
+    t_end = hops[-1, 0] + 0.5
+    steps = [(start, apex) for start, apex in controller.targets] + [(t_end, None)]
+    for (t0, h), (t1, _) in zip(steps, steps[1:]):
+        ax.plot([t0, t1], [100 * h, 100 * h], color="black", linewidth=1.5,
+                label="commanded" if t0 == steps[0][0] else None)
+        ax.fill_between([t0, t1], 100 * h - 1, 100 * h + 1, color="0.85", linewidth=0,
+                        label="commanded ± 1 cm" if t0 == steps[0][0] else None)
+    legs = (0, 1) if controller.alternate else (0,)
+    for leg, color in zip(legs, ("tab:blue", "tab:orange")):
+        sel = hops[:, 3] == leg
+        label = f"achieved (pushed by leg {leg})" if controller.alternate else "achieved"
+        ax.plot(hops[sel, 0], 100 * hops[sel, 1], "o", color=color, markersize=4, label=label)
+    ax.set_xlabel("touchdown time [s]")
+    ax.set_ylabel("apex above standing [cm]")
+    ax.set_title(title or "apex height: commanded and achieved")
+    ax.legend(loc="lower right", fontsize=8)
+    ax.grid(alpha=0.3)
+    return fig

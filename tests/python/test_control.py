@@ -106,3 +106,20 @@ def test_controller_arguments():
         ApexHeightController([(5.0, 0.1), (1.0, 0.2)])
     c = ApexHeightController([(0.0, 0.1), (2.0, 0.2)])
     assert c.target(1.0) == 0.1 and c.target(2.0) == 0.2
+
+
+def test_plot_apex(height, alternate, tmp_path):
+    from biobiped.control import plot_apex
+    c, _ = height
+    fig = plot_apex(c)
+    ax = fig.axes[0]
+    dots = [line for line in ax.lines if line.get_marker() == "o"]
+    assert len(dots) == 1 and len(dots[0].get_xdata()) == len(c.hops)
+    np.testing.assert_allclose(dots[0].get_ydata(), 100 * c.apexes())
+    steps = [line for line in ax.lines if line.get_marker() != "o"]
+    assert [line.get_ydata()[0] for line in steps] == [10.0, 15.0]
+    fig.savefig(tmp_path / "apex.png")
+    a, _ = alternate
+    assert len([line for line in plot_apex(a).axes[0].lines if line.get_marker() == "o"]) == 2
+    with pytest.raises(ValueError, match="has no hops yet"):
+        plot_apex(ApexHeightController([(0.0, 0.1)]))
