@@ -1,14 +1,53 @@
 /*
  * Leg evaluation and BioBiped1 presets for biobiped._core.
  */
+#include <stddef.h>
 #include <string.h>
 
 #include "py_common.h"
 
 #define ERRLEN 256
 
-static const int mono_of[BB_NSTRUCT] = {0, 1, 1, 1, 1, 0, 0, 0};
-static const int biart_of[BB_NSTRUCT] = {0, 0, 0, 0, 0, 1, 1, 1};
+/* The public class of each structure kind, and its core type. */
+static const char *kind_class(int kind) {
+  switch (kind) {
+  case BB_KIND_BSEA: return "BSEA";
+  case BB_KIND_USEA: return "USEA";
+  case BB_KIND_PASSIVE: return "Passive";
+  default: return "Biarticular";
+  }
+}
+
+static PyTypeObject *kind_type(int kind) {
+  return kind == BB_KIND_BSEA ? &BBBsea_Type : kind == BB_KIND_BIART ? &BBBiart_Type : &BBMono_Type;
+}
+
+/* Copy structure object o into member s of leg (o of the right type, checked). */
+static int put_structure(bb_leg *leg, int s, PyObject *o) {
+  const char *name = bb_structure_name(s);
+  const int kind = bb_structure_kind(s);
+  char owner[32];
+  if (!PyObject_TypeCheck(o, kind_type(kind))) {
+    PyErr_Format(PyExc_TypeError, "%s: expected a %s or None, got %s", name, kind_class(kind),
+                 Py_TYPE(o)->tp_name);
+    return -1;
+  }
+  PyOS_snprintf(owner, sizeof owner, "Leg.%s", name);
+  if (bbpy_struct_ready(o, owner) < 0) return -1;
+  if (kind == BB_KIND_USEA && ((BBMonoObject *)o)->passive) {
+    PyErr_Format(PyExc_TypeError, "%s: expected a USEA (motor-driven tendon), got a Passive",
+                 name);
+    return -1;
+  }
+  if (kind == BB_KIND_BSEA)
+    *bb_leg_bsea(leg, s) = ((BBBseaObject *)o)->s;
+  else if (kind == BB_KIND_BIART)
+    *bb_leg_biart(leg, s) = ((BBBiartObject *)o)->b;
+  else
+    *bb_leg_mono(leg, s) = ((BBMonoObject *)o)->m;
+  leg->enabled |= BB_MASK(s);
+  return 0;
+}
 
 int bbpy_leg_from_tuple(PyObject *structs, bb_leg *leg) {
   char msg[ERRLEN];
@@ -21,33 +60,7 @@ int bbpy_leg_from_tuple(PyObject *structs, bb_leg *leg) {
   memset(leg, 0, sizeof(*leg));
   for (s = 0; s < BB_NSTRUCT; s++) {
     PyObject *o = PyTuple_GET_ITEM(structs, s);
-    const char *name = bb_structure_name(s);
-    if (o == Py_None) continue;
-    if (s == BB_GLIL) {
-      if (!PyObject_TypeCheck(o, &BBBsea_Type)) goto wrong;
-      leg->glil = ((BBBseaObject *)o)->s;
-    } else if (mono_of[s]) {
-      bb_mono *dst = s == BB_VAS ? &leg->vas : s == BB_SOL ? &leg->sol : s == BB_PL ? &leg->pl : &leg->ta;
-      if (!PyObject_TypeCheck(o, &BBMono_Type)) goto wrong;
-      if ((s == BB_VAS || s == BB_SOL) && ((BBMonoObject *)o)->passive) {
-        PyErr_Format(PyExc_TypeError, "%s: expected a USEA (motor-driven tendon), got a Passive",
-                     name);
-        return -1;
-      }
-      *dst = ((BBMonoObject *)o)->m;
-    } else if (biart_of[s]) {
-      bb_biart *dst = s == BB_GAS ? &leg->gas : s == BB_RF ? &leg->rf : &leg->bf;
-      if (!PyObject_TypeCheck(o, &BBBiart_Type)) goto wrong;
-      *dst = ((BBBiartObject *)o)->b;
-    }
-    leg->enabled |= BB_MASK(s);
-    continue;
-  wrong:
-    PyErr_Format(PyExc_TypeError, "%s: expected a %s or None, got %s", name,
-                 s == BB_GLIL ? "BSEA" : (s == BB_VAS || s == BB_SOL) ? "USEA"
-                                         : mono_of[s] ? "Passive" : "Biarticular",
-                 Py_TYPE(o)->tp_name);
-    return -1;
+    if (o != Py_None && put_structure(leg, s, o) < 0) return -1;
   }
   if ((rc = bb_leg_setup(leg, msg, sizeof msg)) != BB_OK) {
     bbpy_raise(rc, "Leg.", msg);
@@ -56,117 +69,176 @@ int bbpy_leg_from_tuple(PyObject *structs, bb_leg *leg) {
   return 0;
 }
 
-/* leg_eval(structures, q, theta, qdot, thetadot): inputs already broadcast to one shape
- * (..., 3) by the Python layer; qdot and thetadot may be None. */
-PyObject *bbpy_leg_eval(PyObject *self, PyObject *args, PyObject *kwds) {
-  static char *kw[] = {"structures", "q", "theta", "qdot", "thetadot", NULL};
-  PyObject *structs, *oq, *ot, *oqd = Py_None, *otd = Py_None;
-  PyArrayObject *in[4] = {NULL, NULL, NULL, NULL};
-  PyArrayObject *o_tj = NULL, *o_tm = NULL, *o_jac = NULL, *o_mjac = NULL, *o_ss = NULL;
-  PyArrayObject *o_ts = NULL, *o_tsm = NULL, *o_f = NULL;
-  PyObject *ev = NULL, *shape = NULL;
-  const char *names[4] = {"q", "theta", "qdot", "thetadot"};
-  npy_intp dims[NPY_MAXDIMS];
-  bb_leg leg;
-  npy_intp n, p;
-  int nd, i;
+/* structure_table() -> ((name, kind, joints, motor, description), ...) in bbtStructure order:
+ * the C table the Python classes are built from (kind "bsea", "usea", "passive" or
+ * "biarticular"; joints a tuple of joint indices, proximal first; motor a joint index or
+ * None). */
+PyObject *bbpy_structure_table(PyObject *self, PyObject *noargs) {
+  static const char *const kinds[] = {"bsea", "usea", "passive", "biarticular"};
+  PyObject *t = PyTuple_New(BB_NSTRUCT);
+  int s;
   (void)self;
-  if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOO|OO", kw, &structs, &oq, &ot, &oqd, &otd))
-    return NULL;
-  if (bbpy_leg_from_tuple(structs, &leg) < 0) return NULL;
-  {
-    PyObject *objs[4] = {oq, ot, oqd, otd};
-    for (i = 0; i < 4; i++) {
-      if (objs[i] == Py_None) continue;
-      in[i] = bbpy_as_double_array(objs[i], names[i]);
-      if (in[i] == NULL || bbpy_check_finite(in[i], names[i]) < 0) goto fail;
+  (void)noargs;
+  if (t == NULL) return NULL;
+  for (s = 0; s < BB_NSTRUCT; s++) {
+    int j1, j2;
+    const int motor = bb_structure_motor(s);
+    PyObject *row, *joints, *m;
+    bb_structure_joints(s, &j1, &j2);
+    joints = j2 >= 0 ? Py_BuildValue("(ii)", j1, j2) : Py_BuildValue("(i)", j1);
+    m = motor >= 0 ? PyLong_FromLong(motor) : (Py_INCREF(Py_None), Py_None);
+    row = joints && m ? Py_BuildValue("(ssOOs)", bb_structure_name(s), kinds[bb_structure_kind(s)],
+                                      joints, m, bb_structure_description(s))
+                      : NULL;
+    Py_XDECREF(joints);
+    Py_XDECREF(m);
+    if (row == NULL) {
+      Py_DECREF(t);
+      return NULL;
     }
+    PyTuple_SET_ITEM(t, s, row);
+  }
+  return t;
+}
+
+/* output_table(kind) -> ((name, ncomp, default), ...): the outputs evaluate() offers for a
+ * structure kind, in the extension's order. */
+PyObject *bbpy_output_table(PyObject *self, PyObject *arg) {
+  const char *kind = PyUnicode_Check(arg) ? PyUnicode_AsUTF8(arg) : NULL;
+  const bbpy_engine *eng = kind ? bbpy_struct_engine(kind) : NULL;
+  PyObject *l;
+  int i;
+  (void)self;
+  if (eng == NULL) {
+    PyErr_Format(PyExc_ValueError, "kind: expected 'bsea', 'usea', 'passive' or 'biarticular', "
+                 "got %R", arg);
+    return NULL;
+  }
+  l = PyList_New(0);
+  for (i = 0; l && i < eng->nout; i++) {
+    if (!(eng->allowed & (1u << i))) continue;
+    if (bbpy_append(l, Py_BuildValue("(siO)", eng->outs[i].name, eng->outs[i].ncomp,
+                                     (eng->defaults & (1u << i)) ? Py_True : Py_False)) < 0) {
+      Py_DECREF(l);
+      return NULL;
+    }
+  }
+  return l;
+}
+
+/* The outputs of Leg.evaluate, declared once: X(name, bb_leg_out member, trailing shape),
+ * each the member's array per configuration. */
+#define LEG_OUTPUTS(X)                                                                         \
+  X(tau_joint, tau_joint, BB_NJOINT, 0)                                                        \
+  X(tau_motor, tau_motor, BB_NJOINT, 0)                                                        \
+  X(jacobian, dtau_joint, BB_NJOINT, 2 * BB_NJOINT)                                            \
+  X(motor_jacobian, dtau_motor, BB_NJOINT, 2 * BB_NJOINT)                                      \
+  X(stiffness_sum, stiffness_sum, BB_NJOINT, 0)                                                \
+  X(tau_structure, tau_struct, BB_NSTRUCT, 2)                                                  \
+  X(tau_structure_motor, tau_struct_motor, BB_NSTRUCT, 0)                                      \
+  X(force, force_struct, BB_NSTRUCT, 0)
+
+typedef struct leg_output {
+  const char *name;
+  size_t offset, size; /* of the member in bb_leg_out [bytes] */
+  npy_intp dim1, dim2; /* trailing shape: (dim1,) or (dim1, dim2) when dim2 > 0 */
+} leg_output;
+
+#define ROW_(name, member, d1, d2)                                                             \
+  {#name, offsetof(bb_leg_out, member), sizeof(((bb_leg_out *)0)->member), d1, d2},
+static const leg_output leg_outputs[] = {LEG_OUTPUTS(ROW_)};
+#undef ROW_
+#define COUNT_(name, member, d1, d2) +1
+enum { LEG_NOUT = 0 LEG_OUTPUTS(COUNT_) };
+#undef COUNT_
+
+static const char *const leg_inputs[4] = {"q", "theta", "qdot", "thetadot"};
+
+/* The inputs as float64 arrays of one shape (..., 3); qdot and thetadot may be absent. */
+static int leg_arrays(PyObject *const *objs, PyArrayObject **in) {
+  int i, k, nd;
+  for (i = 0; i < 4; i++) {
+    if (objs[i] == Py_None) continue;
+    in[i] = bbpy_as_double_array(objs[i], leg_inputs[i]);
+    if (in[i] == NULL || bbpy_check_finite(in[i], leg_inputs[i]) < 0) return -1;
   }
   nd = PyArray_NDIM(in[0]);
   if (nd < 1 || PyArray_DIM(in[0], nd - 1) != BB_NJOINT) {
     PyErr_SetString(PyExc_ValueError, "q: the last axis must have length 3 (hip, knee, ankle)");
-    goto fail;
+    return -1;
   }
   for (i = 1; i < 4; i++) {
-    int k;
-    if (in[i] == NULL) continue;
-    if (PyArray_NDIM(in[i]) != nd) goto shape_err;
-    for (k = 0; k < nd; k++)
-      if (PyArray_DIM(in[i], k) != PyArray_DIM(in[0], k)) goto shape_err;
+    int same = in[i] == NULL || PyArray_NDIM(in[i]) == nd;
+    for (k = 0; same && in[i] && k < nd; k++) same = PyArray_DIM(in[i], k) == PyArray_DIM(in[0], k);
+    if (!same) {
+      PyErr_SetString(PyExc_ValueError, "q, theta, qdot, thetadot: must have the same shape");
+      return -1;
+    }
   }
-  n = PyArray_SIZE(in[0]) / BB_NJOINT;
+  return 0;
+}
+
+/* Evaluate the leg at the n configurations of in[] into the output arrays, without the GIL. */
+static void leg_loop(const bb_leg *leg, npy_intp n, PyArrayObject *const *in,
+                     PyArrayObject *const *out) {
+  const double *q = PyArray_DATA(in[0]), *th = PyArray_DATA(in[1]);
+  const double *qd = in[2] ? PyArray_DATA(in[2]) : NULL, *td = in[3] ? PyArray_DATA(in[3]) : NULL;
+  char *dst[LEG_NOUT];
+  npy_intp p;
+  int i;
+  for (i = 0; i < LEG_NOUT; i++) dst[i] = PyArray_BYTES(out[i]);
+  Py_BEGIN_ALLOW_THREADS;
+  for (p = 0; p < n; p++) {
+    bb_leg_out o;
+    const npy_intp at = BB_NJOINT * p;
+    bb_leg_eval(leg, q + at, th + at, qd ? qd + at : NULL, td ? td + at : NULL, &o);
+    for (i = 0; i < LEG_NOUT; i++)
+      memcpy(dst[i] + (size_t)p * leg_outputs[i].size, (const char *)&o + leg_outputs[i].offset,
+             leg_outputs[i].size);
+  }
+  Py_END_ALLOW_THREADS;
+}
+
+/* leg_eval(structures, q, theta, qdot, thetadot): inputs already broadcast to one shape
+ * (..., 3) by the Python layer; qdot and thetadot may be None. */
+PyObject *bbpy_leg_eval(PyObject *self, PyObject *args, PyObject *kwds) {
+  static char *kw[] = {"structures", "q", "theta", "qdot", "thetadot", NULL};
+  PyObject *structs, *objs[4] = {NULL, NULL, Py_None, Py_None}, *ev = NULL, *shape;
+  PyArrayObject *in[4] = {NULL, NULL, NULL, NULL}, *out[LEG_NOUT];
+  npy_intp dims[NPY_MAXDIMS];
+  bb_leg leg;
+  int nd = 0, i;
+  (void)self;
+  for (i = 0; i < LEG_NOUT; i++) out[i] = NULL;
+  if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOO|OO", kw, &structs, &objs[0], &objs[1],
+                                   &objs[2], &objs[3]) ||
+      bbpy_leg_from_tuple(structs, &leg) < 0 || leg_arrays(objs, in) < 0)
+    goto done;
+  nd = PyArray_NDIM(in[0]);
   for (i = 0; i < nd - 1; i++) dims[i] = PyArray_DIM(in[0], i);
-#define ALLOC(var, ...)                                                                        \
-  {                                                                                            \
-    const npy_intp tail[] = {__VA_ARGS__};                                                     \
-    const int nt = (int)(sizeof tail / sizeof tail[0]);                                        \
-    int t_;                                                                                    \
-    for (t_ = 0; t_ < nt; t_++) dims[nd - 1 + t_] = tail[t_];                                  \
-    var = (PyArrayObject *)PyArray_EMPTY(nd - 1 + nt, dims, NPY_DOUBLE, 0);                     \
-    if (var == NULL) goto fail;                                                                \
+  for (i = 0; i < LEG_NOUT; i++) {
+    const leg_output *lo = &leg_outputs[i];
+    dims[nd - 1] = lo->dim1;
+    dims[nd] = lo->dim2;
+    out[i] = (PyArrayObject *)PyArray_EMPTY(nd + (lo->dim2 > 0), dims, NPY_DOUBLE, 0);
+    if (out[i] == NULL) goto done;
   }
-  ALLOC(o_tj, BB_NJOINT)
-  ALLOC(o_tm, BB_NJOINT)
-  ALLOC(o_jac, BB_NJOINT, 2 * BB_NJOINT)
-  ALLOC(o_mjac, BB_NJOINT, 2 * BB_NJOINT)
-  ALLOC(o_ss, BB_NJOINT)
-  ALLOC(o_ts, BB_NSTRUCT, 2)
-  ALLOC(o_tsm, BB_NSTRUCT)
-  ALLOC(o_f, BB_NSTRUCT)
-#undef ALLOC
-  {
-    const double *q = PyArray_DATA(in[0]), *th = PyArray_DATA(in[1]);
-    const double *qd = in[2] ? PyArray_DATA(in[2]) : NULL, *td = in[3] ? PyArray_DATA(in[3]) : NULL;
-    double *tj = PyArray_DATA(o_tj), *tm = PyArray_DATA(o_tm), *jac = PyArray_DATA(o_jac);
-    double *mjac = PyArray_DATA(o_mjac), *ss = PyArray_DATA(o_ss), *ts = PyArray_DATA(o_ts);
-    double *tsm = PyArray_DATA(o_tsm), *f = PyArray_DATA(o_f);
-    Py_BEGIN_ALLOW_THREADS;
-    for (p = 0; p < n; p++) {
-      bb_leg_out o;
-      bb_leg_eval(&leg, q + 3 * p, th + 3 * p, qd ? qd + 3 * p : NULL, td ? td + 3 * p : NULL, &o);
-      memcpy(tj + 3 * p, o.tau_joint, sizeof o.tau_joint);
-      memcpy(tm + 3 * p, o.tau_motor, sizeof o.tau_motor);
-      memcpy(jac + 18 * p, o.dtau_joint, sizeof o.dtau_joint);
-      memcpy(mjac + 18 * p, o.dtau_motor, sizeof o.dtau_motor);
-      memcpy(ss + 3 * p, o.stiffness_sum, sizeof o.stiffness_sum);
-      memcpy(ts + 16 * p, o.tau_struct, sizeof o.tau_struct);
-      memcpy(tsm + 8 * p, o.tau_struct_motor, sizeof o.tau_struct_motor);
-      memcpy(f + 8 * p, o.force_struct, sizeof o.force_struct);
-    }
-    Py_END_ALLOW_THREADS;
-  }
-  shape = PyArray_IntTupleFromIntp(nd - 1, dims);
-  if (shape == NULL) goto fail;
-  ev = bbpy_evaluation_new(shape);
-  if (ev == NULL) goto fail;
-  {
-    PyArrayObject **outs[8] = {&o_tj, &o_tm, &o_jac, &o_mjac, &o_ss, &o_ts, &o_tsm, &o_f};
-    static const char *const onames[8] = {"tau_joint", "tau_motor", "jacobian", "motor_jacobian",
-                                          "stiffness_sum", "tau_structure", "tau_structure_motor",
-                                          "force"};
-    for (i = 0; i < 8; i++) {
-      PyObject *a = (PyObject *)*outs[i];
-      *outs[i] = NULL; /* bbpy_evaluation_set steals it, also when it fails */
-      if (bbpy_evaluation_set(ev, onames[i], a) < 0) goto fail;
+  leg_loop(&leg, PyArray_SIZE(in[0]) / BB_NJOINT, in, out);
+  if ((shape = PyArray_IntTupleFromIntp(nd - 1, dims)) == NULL ||
+      (ev = bbpy_evaluation_new(shape)) == NULL)
+    goto done;
+  for (i = 0; i < LEG_NOUT; i++) {
+    PyObject *a = (PyObject *)out[i];
+    out[i] = NULL; /* bbpy_evaluation_set steals it, also when it fails */
+    if (bbpy_evaluation_set(ev, leg_outputs[i].name, a) < 0) {
+      Py_CLEAR(ev);
+      break;
     }
   }
+done:
+  for (i = 0; i < LEG_NOUT; i++) Py_XDECREF(out[i]);
   for (i = 0; i < 4; i++) Py_XDECREF(in[i]);
   return ev;
-shape_err:
-  PyErr_SetString(PyExc_ValueError, "q, theta, qdot, thetadot: must have the same shape");
-  goto fail;
-fail:
-  Py_XDECREF(ev);
-  Py_XDECREF(o_tj);
-  Py_XDECREF(o_tm);
-  Py_XDECREF(o_jac);
-  Py_XDECREF(o_mjac);
-  Py_XDECREF(o_ss);
-  Py_XDECREF(o_ts);
-  Py_XDECREF(o_tsm);
-  Py_XDECREF(o_f);
-  for (i = 0; i < 4; i++) Py_XDECREF(in[i]);
-  return NULL;
 }
 
 /* ---- presets ------------------------------------------------------------------------------- */
@@ -205,9 +277,9 @@ static PyObject *preset_to_dict(const bb_preset *p) {
   for (s = 0; s < BB_NSTRUCT; s++) {
     const char *n = bb_structure_name(s);
     if (bbpy_set_item(k, n, PyFloat_FromDouble(p->k[s])) < 0) goto fail;
-    if (s == BB_GLIL) continue;
+    if (bb_structure_kind(s) == BB_KIND_BSEA) continue;
     if (bbpy_set_item(aa, n, PyFloat_FromDouble(p->attach_angle[s])) < 0) goto fail;
-    if (mono_of[s]) {
+    if (bb_structure_kind(s) != BB_KIND_BIART) {
       if (bbpy_set_item(fixed, n, pair(p->fixed[s][0], p->fixed[s][1])) < 0 ||
           bbpy_set_item(ap, n, PyLong_FromLong(p->ap[s][0])) < 0 ||
           bbpy_set_item(q0, n, PyFloat_FromDouble(p->q0[s][0])) < 0)
@@ -259,7 +331,7 @@ static int ap_k(bb_preset *p, int s, PyObject *v, const char *w) { return get_re
 static int ap_fixed(bb_preset *p, int s, PyObject *v, const char *w) {
   char full[80];
   PyOS_snprintf(full, sizeof full, "preset[%s]", w);
-  if (!mono_of[s]) {
+  if (bb_structure_kind(s) == BB_KIND_BIART || bb_structure_kind(s) == BB_KIND_BSEA) {
     PyErr_Format(PyExc_ValueError, "%s: fixed points are set for vas, sol, pl and ta; use "
                  "fixed_angle for biarticular tendons", full);
     return -1;
@@ -273,7 +345,7 @@ static int ap_attach_angle(bb_preset *p, int s, PyObject *v, const char *w) {
   return get_real(v, w, &p->attach_angle[s]);
 }
 static int ap_ap(bb_preset *p, int s, PyObject *v, const char *w) {
-  if (biart_of[s]) {
+  if (bb_structure_kind(s) == BB_KIND_BIART) {
     if (!PyArg_ParseTuple(v, "ii", &p->ap[s][0], &p->ap[s][1])) {
       PyErr_Clear();
       PyErr_Format(PyExc_TypeError, "preset[%s]: expected a pair of attachment numbers", w);
@@ -291,7 +363,7 @@ static int ap_ap(bb_preset *p, int s, PyObject *v, const char *w) {
 }
 static int ap_q0(bb_preset *p, int s, PyObject *v, const char *w) {
   char full[80];
-  if (biart_of[s]) {
+  if (bb_structure_kind(s) == BB_KIND_BIART) {
     PyOS_snprintf(full, sizeof full, "preset[%s]", w);
     return bbpy_parse_pair(v, full, p->q0[s]);
   }
@@ -392,12 +464,12 @@ PyObject *bbpy_preset_leg(PyObject *self, PyObject *args, PyObject *kwds) {
     const char *n = bb_structure_name(s);
     PyObject *v;
     if ((leg.enabled & BB_MASK(s)) && bbpy_append(en, PyUnicode_FromString(n)) < 0) goto fail;
-    if (s == BB_GLIL)
-      v = Py_BuildValue("{s:d,s:d}", "k", leg.glil.k, "d", leg.glil.d);
-    else if (mono_of[s])
-      v = mono_params(s == BB_VAS ? &leg.vas : s == BB_SOL ? &leg.sol : s == BB_PL ? &leg.pl : &leg.ta);
+    if (bb_leg_bsea(&leg, s))
+      v = Py_BuildValue("{s:d,s:d}", "k", bb_leg_bsea(&leg, s)->k, "d", bb_leg_bsea(&leg, s)->d);
+    else if (bb_leg_mono(&leg, s))
+      v = mono_params(bb_leg_mono(&leg, s));
     else
-      v = biart_params(s == BB_GAS ? &leg.gas : s == BB_RF ? &leg.rf : &leg.bf);
+      v = biart_params(bb_leg_biart(&leg, s));
     if (bbpy_set_item(d, n, v) < 0) goto fail;
   }
   if (bbpy_set_item(d, "enabled", en) < 0) {
@@ -424,25 +496,31 @@ PyObject *bbpy_preset_structure(PyObject *self, PyObject *args, PyObject *kwds) 
     return NULL;
   s = struct_index(oname);
   if (s < 0) {
-    PyErr_Format(PyExc_ValueError, "name: unknown structure %R; choose from glil, vas, sol, pl, "
-                 "ta, gas, rf, bf", oname);
+    char list[128] = "";
+    size_t used = 0;
+    for (s = 0; s < BB_NSTRUCT; s++)
+      used += (size_t)PyOS_snprintf(list + used, sizeof list - used, "%s%s", s ? ", " : "",
+                                    bb_structure_name(s));
+    PyErr_Format(PyExc_ValueError, "name: unknown structure %R; choose from %s", oname, list);
     return NULL;
   }
   if (bbpy_preset_from_dict(pd, &p) < 0) return NULL;
   /* The overrides go into p itself: bb_preset_mono and bb_preset_biart take k, ap and q0 as
    * arguments and do not read those fields of p. */
   if (ok != Py_None && get_real(ok, "k", &p.k[s]) < 0) return NULL;
-  if (s == BB_GLIL) {
+  if (bb_structure_kind(s) == BB_KIND_BSEA) {
     bb_bsea b = {p.k[s], p.glil_d};
+    char prefix[24];
+    PyOS_snprintf(prefix, sizeof prefix, "%s.", bb_structure_name(s));
     if ((rc = bb_bsea_setup(&b, msg, sizeof msg)) != BB_OK) {
-      bbpy_raise(rc, "glil.", msg);
+      bbpy_raise(rc, prefix, msg);
       return NULL;
     }
     return Py_BuildValue("{s:d,s:d}", "k", b.k, "d", b.d);
   }
   if (oap != Py_None && ap_ap(&p, s, oap, "'ap'") < 0) return NULL;
   if (oq0 != Py_None && ap_q0(&p, s, oq0, "'q0'") < 0) return NULL;
-  if (mono_of[s]) {
+  if (bb_structure_kind(s) != BB_KIND_BIART) {
     bb_mono m;
     rc = bb_preset_mono(&p, s, p.ap[s][0], p.k[s], p.q0[s][0], &m, msg, sizeof msg);
     if (rc != BB_OK) {
