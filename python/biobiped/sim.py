@@ -16,13 +16,12 @@ from __future__ import annotations
 
 import copy
 import math
-import sys
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _core
+from . import _core, _progress
 from .structures import Leg, STRUCTURES
 
 __all__ = ["SimConfig", "SimResult", "SimulationError", "experiment", "simulate", "FIELDS",
@@ -291,31 +290,18 @@ def _split(data, groups=None):
     return series.pop("t"), series
 
 
-class _Progress:
-    """A one-line progress bar on stderr, for runs longer than about a second."""
+class _Progress(_progress.Bar):
+    """The simulation's progress bar (:mod:`biobiped._progress`) over the simulated seconds,
+    drawn once a run has lasted a second; called as ``progress(t, t_end)`` by the run, it
+    never stops it."""
 
-    def __init__(self, enabled):
-        self.enabled = enabled
-        self.start = time.perf_counter()
-        self.shown = False
+    def __init__(self, enabled=None):
+        super().__init__(0.0, "simulating", enabled, show_count=False, delay=1.0)
 
     def __call__(self, t, t_end):
-        if not self.enabled:
-            return False
-        elapsed = time.perf_counter() - self.start
-        if elapsed < 1.0 and not self.shown:
-            return False
-        self.shown = True
-        frac = min(1.0, t / t_end)
-        bar = "#" * int(30 * frac)
-        sys.stderr.write(f"\rsimulating [{bar:<30}] {100 * frac:5.1f}%  t = {t:6.2f} s")
-        sys.stderr.flush()
+        self.total = t_end
+        self.update(t, extra=f"t = {t:.2f} s")
         return False
-
-    def close(self):
-        if self.shown:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
 
 
 def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, x0=None,
@@ -364,8 +350,7 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
     bar = None
     cb = progress
     if progress is None or isinstance(progress, bool):
-        enabled = sys.stderr.isatty() if progress is None else progress
-        bar = _Progress(enabled)
+        bar = _Progress(progress)   # None: only on a terminal
         cb = bar
     elif not callable(progress):
         raise TypeError("progress: expected None, a bool or a callable(t, t_end)")

@@ -230,8 +230,7 @@ def run_controlled(config, duration, rate, x0, progress, controller, trajectory)
     bar = None
     cb = progress
     if progress is None or isinstance(progress, bool):
-        import sys
-        bar = _Progress(sys.stderr.isatty() if progress is None else progress)
+        bar = _Progress(progress)   # None: only on a terminal
         cb = bar
     elif not callable(progress):
         raise TypeError("progress: expected None, a bool or a callable(t, t_end)")
