@@ -318,18 +318,63 @@ static int check_rows(double duration, double rate) {
   return 0;
 }
 
+/* x0 (None: *have = 0) into x: the model's number of finite state values. 0 or -1. */
+static int parse_x0(PyObject *ox0, const bb_sim_model *m, double *x, int *have) {
+  PyArrayObject *a;
+  *have = 0;
+  if (ox0 == Py_None) return 0;
+  a = bbpy_as_double_array(ox0, "x0");
+  if (a == NULL) return -1;
+  if (PyArray_SIZE(a) != m->nstate) {
+    PyErr_Format(PyExc_ValueError, "x0: expected %d state values, got %zd", m->nstate,
+                 (Py_ssize_t)PyArray_SIZE(a));
+    Py_DECREF(a);
+    return -1;
+  }
+  if (bbpy_check_finite(a, "x0") < 0) {
+    Py_DECREF(a);
+    return -1;
+  }
+  memcpy(x, PyArray_DATA(a), (size_t)m->nstate * sizeof(double));
+  Py_DECREF(a);
+  *have = 1;
+  return 0;
+}
+
+/* What a run gives Python: its rows (data, the first nwritten rows of all), rc, code and
+ * message, the metrics, the set-points and the final state. NULL with an exception set. */
+static PyObject *run_result(const bb_sim_model *m, PyObject *data, size_t nwritten, int rc,
+                            const char *msg, const bb_sim_metrics *me, const double *x_end) {
+  const npy_intp n = m->nstate;
+  PyObject *r = PyDict_New();
+  if (r == NULL || bbpy_set_item(r, "data", PySequence_GetSlice(data, 0, (Py_ssize_t)nwritten)) < 0 ||
+      bbpy_set_item(r, "rc", PyLong_FromLong(rc)) < 0 ||
+      bbpy_set_item(r, "code", PyUnicode_FromString(bb_result_name(rc))) < 0 ||
+      bbpy_set_item(r, "message", PyUnicode_FromString(msg)) < 0 ||
+      bbpy_set_item(r, "metrics", bbpy_metrics_dict(me)) < 0 ||
+      bbpy_set_item(r, "theta_stretched", matrix23(&m->theta_stretched[0][0])) < 0 ||
+      bbpy_set_item(r, "theta_bent", matrix23(&m->theta_bent[0][0])) < 0 ||
+      bbpy_set_item(r, "clamped_stretched", imatrix23(&m->clamped_stretched[0][0])) < 0 ||
+      bbpy_set_item(r, "clamped_bent", imatrix23(&m->clamped_bent[0][0])) < 0 ||
+      bbpy_set_item(r, "x_end", bbpy_array_copy(1, &n, x_end)) < 0) {
+    Py_XDECREF(r);
+    return NULL;
+  }
+  return r;
+}
+
 static PyObject *sim_run(PyObject *self, PyObject *args, PyObject *kwds) {
   static char *kw[] = {"fields", "legs", "duration", "rate", "x0", "progress", NULL};
-  PyObject *fields, *legs, *ox0 = Py_None, *cb = Py_None, *result = NULL, *data = NULL;
-  double duration, rate;
+  PyObject *fields, *legs, *ox0 = Py_None, *cb = Py_None, *result, *data;
+  double duration, rate, x0[BB_SIM_MAXSTATE], x_end[BB_SIM_MAXSTATE];
   bb_sim_model m;
   bb_sim_metrics me;
   bb_sim_output out;
   progress_ctx pc;
-  double x0[BB_SIM_MAXSTATE], x_end[BB_SIM_MAXSTATE];
-  size_t nwritten = 0, cap = 0;
+  size_t nwritten = 0;
+  npy_intp dims[2];
   char msg[ERRLEN];
-  int rc, nch = bb_sim_nchannel(), have_x0 = 0;
+  int rc, have_x0;
   (void)self;
   if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOdd|OO", kw, &fields, &legs, &duration, &rate,
                                    &ox0, &cb))
@@ -344,37 +389,15 @@ static PyObject *sim_run(PyObject *self, PyObject *args, PyObject *kwds) {
                  PyTuple_GET_ITEM(args, 3));
     return NULL;
   }
-  if (check_rows(duration, rate) < 0) return NULL;
-  if (bbpy_model_from_python(fields, legs, &m) < 0) return NULL;
-  if (check_duration(&m, duration) < 0) return NULL;
-  if (ox0 != Py_None) {
-    PyArrayObject *a = bbpy_as_double_array(ox0, "x0");
-    if (a == NULL) return NULL;
-    if (PyArray_SIZE(a) != m.nstate) {
-      PyErr_Format(PyExc_ValueError, "x0: expected %d state values, got %zd", m.nstate,
-                   (Py_ssize_t)PyArray_SIZE(a));
-      Py_DECREF(a);
-      return NULL;
-    }
-    if (bbpy_check_finite(a, "x0") < 0) {
-      Py_DECREF(a);
-      return NULL;
-    }
-    memcpy(x0, PyArray_DATA(a), (size_t)m.nstate * sizeof(double));
-    Py_DECREF(a);
-    have_x0 = 1;
-  }
-  if (rate > 0.0) cap = (size_t)(duration * rate + 1e-9) + 1;
-  {
-    npy_intp dims[2];
-    dims[0] = (npy_intp)cap;
-    dims[1] = nch;
-    data = PyArray_ZEROS(2, dims, NPY_DOUBLE, 0);
-    if (data == NULL) return NULL;
-  }
+  if (check_rows(duration, rate) < 0 || bbpy_model_from_python(fields, legs, &m) < 0 ||
+      check_duration(&m, duration) < 0 || parse_x0(ox0, &m, x0, &have_x0) < 0)
+    return NULL;
+  dims[0] = rate > 0.0 ? (npy_intp)(duration * rate + 1e-9) + 1 : 0;
+  dims[1] = bb_sim_nchannel();
+  if ((data = PyArray_ZEROS(2, dims, NPY_DOUBLE, 0)) == NULL) return NULL;
   out.rate = rate;
   out.buffer = (double *)PyArray_DATA((PyArrayObject *)data);
-  out.capacity = cap;
+  out.capacity = (size_t)dims[0];
   out.nwritten = &nwritten;
   pc.callback = cb == Py_None ? NULL : cb;
   pc.next_wall = wall_now() + 0.1;
@@ -384,36 +407,11 @@ static PyObject *sim_run(PyObject *self, PyObject *args, PyObject *kwds) {
   rc = bb_sim_run(&m, have_x0 ? x0 : NULL, duration, rate > 0.0 ? &out : NULL, &me, x_end,
                   progress_shim, &pc, msg, sizeof msg);
   Py_END_ALLOW_THREADS;
-  if (pc.interrupted && PyErr_Occurred()) {
-    Py_DECREF(data);
-    return NULL; /* KeyboardInterrupt or the progress callback's exception */
-  }
-  result = PyDict_New();
-  if (result == NULL) goto fail;
-  {
-    /* Keep only the rows written. */
-    PyObject *rows = PySequence_GetSlice(data, 0, (Py_ssize_t)nwritten);
-    if (bbpy_set_item(result, "data", rows) < 0) goto fail;
-  }
-  if (bbpy_set_item(result, "rc", PyLong_FromLong(rc)) < 0 ||
-      bbpy_set_item(result, "code", PyUnicode_FromString(bb_result_name(rc))) < 0 ||
-      bbpy_set_item(result, "message", PyUnicode_FromString(msg)) < 0 ||
-      bbpy_set_item(result, "metrics", bbpy_metrics_dict(&me)) < 0 ||
-      bbpy_set_item(result, "theta_stretched", matrix23(&m.theta_stretched[0][0])) < 0 ||
-      bbpy_set_item(result, "theta_bent", matrix23(&m.theta_bent[0][0])) < 0 ||
-      bbpy_set_item(result, "clamped_stretched", imatrix23(&m.clamped_stretched[0][0])) < 0 ||
-      bbpy_set_item(result, "clamped_bent", imatrix23(&m.clamped_bent[0][0])) < 0)
-    goto fail;
-  {
-    const npy_intp n = m.nstate;
-    if (bbpy_set_item(result, "x_end", bbpy_array_copy(1, &n, x_end)) < 0) goto fail;
-  }
+  /* KeyboardInterrupt or the progress callback's exception: raised as it is. */
+  result = pc.interrupted && PyErr_Occurred() ? NULL
+                                              : run_result(&m, data, nwritten, rc, msg, &me, x_end);
   Py_DECREF(data);
   return result;
-fail:
-  Py_XDECREF(result);
-  Py_XDECREF(data);
-  return NULL;
 }
 
 /* sim_state(fields, legs) -> (initial state, state names): for tests and custom runs. */
@@ -570,25 +568,10 @@ static int simobj_init(BBSimObject *self, PyObject *args, PyObject *kwds) {
 static PyObject *simobj_reset(BBSimObject *self, PyObject *args) {
   PyObject *ox0 = Py_None;
   double x0[BB_SIM_MAXSTATE];
-  int rc, have = 0;
-  if (!PyArg_ParseTuple(args, "|O", &ox0) || simobj_ready(self) < 0) return NULL;
-  if (ox0 != Py_None) {
-    PyArrayObject *a = bbpy_as_double_array(ox0, "x0");
-    if (a == NULL) return NULL;
-    if (PyArray_SIZE(a) != self->m.nstate) {
-      PyErr_Format(PyExc_ValueError, "x0: expected %d state values, got %zd", self->m.nstate,
-                   (Py_ssize_t)PyArray_SIZE(a));
-      Py_DECREF(a);
-      return NULL;
-    }
-    if (bbpy_check_finite(a, "x0") < 0) {
-      Py_DECREF(a);
-      return NULL;
-    }
-    memcpy(x0, PyArray_DATA(a), (size_t)self->m.nstate * sizeof(double));
-    Py_DECREF(a);
-    have = 1;
-  }
+  int rc, have;
+  if (!PyArg_ParseTuple(args, "|O", &ox0) || simobj_ready(self) < 0 ||
+      parse_x0(ox0, &self->m, x0, &have) < 0)
+    return NULL;
   if ((rc = bb_sim_reset(&self->m, self->d, have ? x0 : NULL)) != BB_OK) {
     bbpy_raise(rc, have ? "x0: " : "", bb_sim_data_error(self->d));
     return NULL;
