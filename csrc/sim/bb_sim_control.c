@@ -313,37 +313,35 @@ static void interpolated(const bbs_inputs *in, int l, int j, double t, double *t
 void bbs_control_leg(const bb_sim_model *m, const bbs_inputs *in, int l, double t,
                      const double theta[BB_NJOINT], const double thetadot[BB_NJOINT],
                      bbs_command cmd[BB_NJOINT]) {
+  static const int builtin[BB_NJOINT] = {BB_CTRL_BUILTIN, BB_CTRL_BUILTIN, BB_CTRL_BUILTIN};
   const bb_sim_ctrl *c = in ? &in->ctrl : NULL;
+  const int *mode = c ? c->mode[l] : builtin;
   double ref[BB_NJOINT], refd[BB_NJOINT];
-  int j, builtin = 0, table = 0;
-  for (j = 0; j < BB_NJOINT; j++) {
-    const int mode = c ? c->mode[l][j] : BB_CTRL_BUILTIN;
-    builtin |= mode == BB_CTRL_BUILTIN;
-    table |= mode == BB_CTRL_TRAJECTORY;
-  }
+  int j;
   /* The references of the leg, once per source. */
-  if (builtin) bbs_builtin_reference(m, l, t, ref, refd);
-  if (table) {
+  if (mode[0] == BB_CTRL_BUILTIN || mode[1] == BB_CTRL_BUILTIN || mode[2] == BB_CTRL_BUILTIN)
+    bbs_builtin_reference(m, l, t, ref, refd);
+  if (mode[0] == BB_CTRL_TRAJECTORY || mode[1] == BB_CTRL_TRAJECTORY ||
+      mode[2] == BB_CTRL_TRAJECTORY) {
     double tref[BB_NJOINT], trefd[BB_NJOINT];
     trajectory_eval(c->trajectory, t, BB_NJOINT * l, BB_NJOINT, tref, trefd);
     for (j = 0; j < BB_NJOINT; j++)
-      if (c->mode[l][j] == BB_CTRL_TRAJECTORY) {
+      if (mode[j] == BB_CTRL_TRAJECTORY) {
         ref[j] = tref[j];
         refd[j] = trefd[j];
       }
   }
   for (j = 0; j < BB_NJOINT; j++) {
-    const int mode = c ? c->mode[l][j] : BB_CTRL_BUILTIN;
-    if (mode == BB_CTRL_VOLTAGE) {
+    if (mode[j] == BB_CTRL_VOLTAGE) {
       cmd[j].u = c->voltage[l][j];
       cmd[j].kp = cmd[j].kd = 0.0;
       cmd[j].theta_ref = cmd[j].thetadot_ref = NAN;
       continue;
     }
-    if (mode == BB_CTRL_SETPOINT) {
+    if (mode[j] == BB_CTRL_SETPOINT) {
       ref[j] = c->theta[l][j];
       refd[j] = c->thetadot[l][j];
-    } else if (mode == BB_CTRL_INTERPOLATED) {
+    } else if (mode[j] == BB_CTRL_INTERPOLATED) {
       interpolated(in, l, j, t, &ref[j], &refd[j]);
     }
     /* The PD law on the motor angle (Table IV's gains as V/rad and V s/rad). */

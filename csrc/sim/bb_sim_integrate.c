@@ -337,12 +337,3 @@ int bbs_diverged(const bb_sim_model *m, double t, const double *x, char *errbuf,
                      "diverged at t = %.6f s: hip height %g m is out of [-1, 100] m", t, x[0]);
   return BB_OK;
 }
-
-void bbs_hermite(int n, double h, double s, const double *x0, const double *f0, const double *x1,
-                 const double *f1, double *y) {
-  const double s2 = s * s, s3 = s2 * s;
-  const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2,
-               h11 = s3 - s2;
-  int i;
-  for (i = 0; i < n; i++) y[i] = h00 * x0[i] + h10 * h * f0[i] + h01 * x1[i] + h11 * h * f1[i];
-}

@@ -193,7 +193,18 @@ typedef struct bbs_tree {
 void bbs_tree_kinematics(const bb_sim_model *m, const double *x, bbs_tree *t);
 
 /* World position and velocity (vel may be NULL) of point p (body coordinates) of body b. */
-void bbs_point_state(const bbs_tree *t, int b, const double p[2], double pos[2], double vel[2]);
+static inline void bbs_point_state(const bbs_tree *t, int b, const double p[2], double pos[2],
+                                   double vel[2]) {
+  const double c = t->cphi[b], s = t->sphi[b];
+  const double vx = t->v[b][1] - t->v[b][0] * p[1], vy = t->v[b][2] + t->v[b][0] * p[0];
+  pos[0] = t->o[b][0] + c * p[0] - s * p[1];
+  pos[1] = t->o[b][1] + s * p[0] + c * p[1];
+  if (vel) {
+    vel[0] = c * vx - s * vy;
+    vel[1] = s * vx + c * vy;
+  }
+}
+
 
 /* Contact point positions (world) of a state, without dynamics (cheap). */
 void bbs_contact_points(const bb_sim_model *m, const double *x, double pos[BBS_NCONTACT][2]);
@@ -337,8 +348,14 @@ static inline int bbs_is_speed(const bb_sim_model *m, int i) {
 int bbs_diverged(const bb_sim_model *m, double t, const double *x, char *errbuf, size_t errlen);
 
 /* The cubic Hermite interpolant of a step of size h from (x0, f0) to (x1, f1) at fraction s. */
-void bbs_hermite(int n, double h, double s, const double *x0, const double *f0, const double *x1,
-                 const double *f1, double *y);
+static inline void bbs_hermite(int n, double h, double s, const double *x0, const double *f0,
+                               const double *x1, const double *f1, double *y) {
+  const double s2 = s * s, s3 = s2 * s;
+  const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2,
+               h11 = s3 - s2;
+  int i;
+  for (i = 0; i < n; i++) y[i] = h00 * x0[i] + h10 * h * f0[i] + h01 * x1[i] + h11 * h * f1[i];
+}
 
 /* ---- metrics (bb_sim_metrics.c) ----------------------------------------------------------- */
 

@@ -115,17 +115,6 @@ void bbs_tree_kinematics(const bb_sim_model *m, const double *x, bbs_tree *t) {
   }
 }
 
-void bbs_point_state(const bbs_tree *t, int b, const double p[2], double pos[2], double vel[2]) {
-  const double c = t->cphi[b], s = t->sphi[b];
-  const double vx = t->v[b][1] - t->v[b][0] * p[1], vy = t->v[b][2] + t->v[b][0] * p[0];
-  pos[0] = t->o[b][0] + c * p[0] - s * p[1];
-  pos[1] = t->o[b][1] + s * p[0] + c * p[1];
-  if (vel) {
-    vel[0] = c * vx - s * vy;
-    vel[1] = s * vx + c * vy;
-  }
-}
-
 void bbs_contact_points(const bb_sim_model *m, const double *x, double pos[BBS_NCONTACT][2]) {
   bbs_tree t;
   int l;
