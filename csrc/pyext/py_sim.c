@@ -8,6 +8,10 @@
  *   sim_run(fields, legs, duration, rate, x0, progress) -> dict with rc, message, data,
  *       metrics, setpoints: the run happens without the GIL; progress(t, t_end) is called
  *       about ten times a second of wall time, and Ctrl-C stops the run cleanly.
+ *   Simulator(fields, legs, rate, groups)   a model and one bb_sim_data block (the type behind
+ *       biobiped.Simulator): reset, advance(t) without the GIL, set_control, set_trajectory,
+ *       set_stop, observe, result, builtin_reference, time, state, max_duration. One thread
+ *       at a time per object (a second call during a step is refused).
  */
 #include <string.h>
 #include <time.h>
