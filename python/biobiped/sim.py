@@ -16,17 +16,16 @@ from __future__ import annotations
 
 import copy
 import math
-import sys
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _core
+from . import _core, _progress
 from .structures import Leg, STRUCTURES
 
 __all__ = ["SimConfig", "SimResult", "SimulationError", "experiment", "simulate", "FIELDS",
-           "CHANNELS", "PAPER_TABLE5"]
+           "CHANNELS", "CHANNEL_GROUPS", "CHANNEL_ALIASES", "PAPER_TABLE5"]
 
 #: The model's parameters: name -> (kind 'i' or 'd', shape, unit, meaning), from the C table.
 FIELDS = {}
@@ -36,6 +35,31 @@ for _name, _kind, _rows, _cols, _unit, _doc in _core.sim_fields():
 
 #: Output channels of the C simulator: (name, unit), in column order.
 CHANNELS = tuple(_core.sim_channels())
+
+#: The channels by quantity, from the C table (csrc/sim/bb_sim_output.c): SimResult attribute
+#: -> (C name, unit, meaning, shape per sample, first column). Scalars have shape (); per leg
+#: and joint (2, 3), per leg and structure (2, len(STRUCTURES)), per leg and contact point
+#: (heel, toe) (2, 2). Two attributes differ from the C names: "energy_t" (the channel
+#: "energy": ``SimResult.energy`` is the metric) and "grf" (the channel "grf_total").
+#: CHANNEL_ALIASES: former names of renamed groups -> their SimResult attribute.
+_PYNAME = {"energy": "energy_t", "grf_total": "grf"}
+
+
+def _channel_groups(groups):
+    """(CHANNEL_GROUPS, CHANNEL_ALIASES) from the C group table's (name, alias, unit, doc,
+    rows, cols, first) tuples: nothing here names a channel, so a channel added in C appears
+    in Python as it is."""
+    table, aliases = {}, {}
+    for name, alias, unit, doc, rows, cols, first in groups:
+        shape = () if rows == 1 and cols == 1 else (rows, cols)
+        attr = _PYNAME.get(name, name)
+        table[attr] = (name, unit, doc, shape, first)
+        if alias:
+            aliases[alias] = attr
+    return table, aliases
+
+
+CHANNEL_GROUPS, CHANNEL_ALIASES = _channel_groups(_core.sim_channel_groups())
 
 #: The paper's Table V (energy in J per joint and leg) and the reported hopping figures.
 PAPER_TABLE5 = {
@@ -155,19 +179,24 @@ def experiment(n: int = 3, preset=None) -> SimConfig:
 class SimResult:
     """A simulation's time series and the paper's figures.
 
-    Time series are numpy arrays over ``t`` (shape (n,)): per leg and joint ``q``, ``qdot``,
-    ``theta``, ``thetadot``, ``theta_des``, ``tau_joint`` (sum of the structures), ``tau_m``
-    (motor torque), ``u`` (voltage), ``current``, ``power``, ``energy_t`` (consumed so far) with
-    shape (n, 2, 3); per leg and structure (order :data:`biobiped.STRUCTURES`) ``tau``
-    (torque on its proximal joint), ``tau2`` (distal joint), ``taum`` (motor) and ``force``
-    with shape (n, 2, 8); per leg and contact point (heel, toe) ``grf_x``, ``grf_y``,
-    ``foot_x``, ``foot_y`` with shape (n, 2, 2); ``grf`` the total vertical ground force (n,)
-    [N]; ``z`` the hip height [m].
+    Time series are numpy arrays over ``t`` (shape (n,)), one per channel group of
+    :data:`CHANNEL_GROUPS` (units and meanings there): per leg and joint ``q``, ``qdot``,
+    ``theta``, ``thetadot``, ``theta_des``, ``thetadot_des`` (the PD law's reference),
+    ``tau_joint`` (sum of the structures), ``tau_em`` (the motor's torque k_t i), ``u``
+    (voltage), ``u_command`` (the control's demand before saturation), ``current``,
+    ``power``, ``energy_t`` (consumed so far) with shape (n, 2, 3); per leg and structure
+    (order :data:`biobiped.STRUCTURES`) ``tau_proximal`` (torque on its proximal joint),
+    ``tau_distal`` (distal joint), ``tau_structure_motor`` (on its motor) and ``force`` with
+    shape (n, 2, 8); per leg and contact point (heel, toe) ``grf_x``, ``grf_y``, ``foot_x``,
+    ``foot_y`` with shape (n, 2, 2); ``grf`` the total vertical ground force (n,) [N]; ``z``
+    the hip height [m]. The former names ``tau_m``, ``tau``, ``tau2`` and ``taum`` still
+    work (:data:`CHANNEL_ALIASES`).
 
     Metrics: ``energy`` (J, one leg as in Table V: keys "hip", "knee", "ankle", "leg"; the mean
     of both legs), ``duty_factor``, ``ground_clearance`` [m], ``hop_height`` [m],
-    ``peak_grf`` and ``mean_peak_grf`` [body weights], ``max_voltage`` [V] (after saturation;
-    ``metrics["max_command_voltage"]`` is the controllers' largest demand before it), plus
+    ``peak_grf`` and ``mean_peak_grf`` [body weights], ``max_abs_voltage`` [V] (the largest
+    |u| after saturation, C's name; ``max_voltage`` is the same;
+    ``metrics["max_command_voltage"]`` is the controls' largest demand before it), plus
     per-motor arrays and the integrator's statistics in ``metrics``. ``x_end`` is the final state
     (``simulate(cfg, x0=res.x_end)`` continues the run; the desired motion restarts at phase 0).
     """
@@ -185,6 +214,8 @@ class SimResult:
         series = self.__dict__.get("series", {})
         if name in series:
             return series[name]
+        if name in CHANNEL_ALIASES and CHANNEL_ALIASES[name] in series:
+            return series[CHANNEL_ALIASES[name]]
         raise AttributeError(f"SimResult has no attribute {name!r}")
 
     @property
@@ -213,8 +244,14 @@ class SimResult:
         return self.metrics["mean_peak_grf"]
 
     @property
+    def max_abs_voltage(self) -> float:
+        """The largest |u| of any motor after saturation [V] (C: max_abs_voltage)."""
+        return self.metrics["max_abs_voltage"]
+
+    @property
     def max_voltage(self) -> float:
-        return self.metrics["max_voltage"]
+        """The same as :attr:`max_abs_voltage` (the name it had first)."""
+        return self.metrics["max_abs_voltage"]
 
     @property
     def realtime_factor(self) -> float:
@@ -243,56 +280,32 @@ class SimResult:
         }
 
 
-# Channel groups -> result attribute and shape per sample.
-_GROUPS = [("q", (2, 3)), ("qdot", (2, 3)), ("theta", (2, 3)), ("thetadot", (2, 3)),
-           ("theta_des", (2, 3)), ("tau_joint", (2, 3)), ("tau_m", (2, 3)), ("u", (2, 3)),
-           ("current", (2, 3)), ("power", (2, 3)), ("energy", (2, 3)), ("tau", (2, 8)),
-           ("tau2", (2, 8)), ("taum", (2, 8)), ("force", (2, 8)), ("grf_x", (2, 2)),
-           ("grf_y", (2, 2)), ("foot_x", (2, 2)), ("foot_y", (2, 2))]
+def _split(data, groups=None):
+    """The time and the series of a block of output rows (n x len(CHANNELS))."""
+    series = {}
+    for attr, (_, _, _, shape, first) in (groups or CHANNEL_GROUPS).items():
+        k = int(np.prod(shape)) if shape else 1
+        block = data[:, first:first + k]
+        series[attr] = block.reshape(len(data), *shape) if shape else block[:, 0]
+    return series.pop("t"), series
 
 
-def _split(data):
-    names = [c[0] for c in CHANNELS]
-    col = {n: i for i, n in enumerate(names)}
-    series = {"z": data[:, col["z"]], "zdot": data[:, col["zdot"]],
-              "grf": data[:, col["grf_total"]]}
-    for group, shape in _GROUPS:
-        first = next(i for i, n in enumerate(names) if n.startswith(group + "["))
-        k = shape[0] * shape[1]
-        block = data[:, first:first + k].reshape(len(data), *shape)
-        series["energy_t" if group == "energy" else group] = block
-    return data[:, col["t"]], series
+class _Progress(_progress.Bar):
+    """The simulation's progress bar (:mod:`biobiped._progress`) over the simulated seconds,
+    drawn once a run has lasted a second; called as ``progress(t, t_end)`` by the run, it
+    never stops it."""
 
-
-class _Progress:
-    """A one-line progress bar on stderr, for runs longer than about a second."""
-
-    def __init__(self, enabled):
-        self.enabled = enabled
-        self.start = time.perf_counter()
-        self.shown = False
+    def __init__(self, enabled=None):
+        super().__init__(0.0, "simulating", enabled, show_count=False, delay=1.0)
 
     def __call__(self, t, t_end):
-        if not self.enabled:
-            return False
-        elapsed = time.perf_counter() - self.start
-        if elapsed < 1.0 and not self.shown:
-            return False
-        self.shown = True
-        frac = min(1.0, t / t_end)
-        bar = "#" * int(30 * frac)
-        sys.stderr.write(f"\rsimulating [{bar:<30}] {100 * frac:5.1f}%  t = {t:6.2f} s")
-        sys.stderr.flush()
+        self.total = t_end
+        self.update(t, extra=f"t = {t:.2f} s")
         return False
-
-    def close(self):
-        if self.shown:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
 
 
 def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, x0=None,
-             progress=None) -> SimResult:
+             progress=None, controller=None, trajectory=None) -> SimResult:
     """Run a simulation of ``duration`` seconds and return a :class:`SimResult`.
 
     ``rate`` [Hz] samples the time series (0: metrics only). ``x0`` replaces the initial
@@ -302,8 +315,22 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
     times a second and stops the run by returning True. The C run releases the GIL;
     Ctrl-C stops it and raises KeyboardInterrupt.
 
-    Raises ValueError for a bad configuration (naming the parameter) and SimulationError when
-    the run diverges or the integrator gives up (with the partial result attached).
+    Control (every motor on the built-in PD control of the paper's raised cosine unless):
+
+    - ``controller=f``: ``f(t, obs)`` is called every ``config.control_period`` (1 ms) with
+      the time and :meth:`biobiped.Simulator.observe`'s channels, and returns None (keep the
+      inputs) or a dict of :meth:`biobiped.Simulator.set_control`'s arguments:
+      ``{"voltage": (2, 3)}``, ``{"theta_desired": (2, 3), "thetadot_desired": (2, 3)}``
+      (NaN entries: that motor keeps the built-in control). A controller's exception ends
+      the run and is raised as SimulationError, with the run so far as ``result`` and the
+      exception as its cause.
+    - ``trajectory=(t, theta_desired)`` or ``(t, theta_desired, period)``: the PD laws track
+      this table, interpolated by a cubic spline (:meth:`biobiped.Simulator.set_trajectory`).
+
+    Raises ValueError for a bad configuration or argument (naming it; a duration the step
+    budget ``max_steps`` cannot reach, or one whose output would not fit, too) and
+    SimulationError when the run diverges or the integrator gives up (with the partial
+    result attached).
     """
     if not isinstance(config, SimConfig):
         raise TypeError(f"config: expected a SimConfig (biobiped.experiment(n)), got "
@@ -317,11 +344,13 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
         raise ValueError(f"duration: must be a finite number of seconds > 0 (got {duration})")
     if not (rate >= 0 and math.isfinite(rate)):
         raise ValueError(f"rate: must be >= 0 Hz (got {rate})")
+    if controller is not None or trajectory is not None:
+        from .simulator import run_controlled
+        return run_controlled(config, duration, rate, x0, progress, controller, trajectory)
     bar = None
     cb = progress
     if progress is None or isinstance(progress, bool):
-        enabled = sys.stderr.isatty() if progress is None else progress
-        bar = _Progress(enabled)
+        bar = _Progress(progress)   # None: only on a terminal
         cb = bar
     elif not callable(progress):
         raise TypeError("progress: expected None, a bool or a callable(t, t_end)")
