@@ -67,23 +67,6 @@ static void mutate_field(fz_in *in, bb_sim_model *m) {
   }
 }
 
-/* Whether a model field holds a magnitude no physical model has (beyond 1e100, or non-zero
- * below 1e-100): F5, bb_sim_setup accepts them and bb_sim_run then returns BB_OK with
- * infinite energies or samples. */
-static int absurd_magnitude(const bb_sim_model *m) {
-  int i, e;
-  for (i = 0; i < bb_sim_nfield(); i++) {
-    const bb_sim_field *f = bb_sim_field_at(i);
-    if (f->kind != 'd') continue;
-    for (e = 0; e < f->rows * f->cols; e++) {
-      double v;
-      memcpy(&v, (const char *)m + f->offset + (size_t)e * sizeof(double), sizeof v);
-      if (fabs(v) > 1e100 || (v != 0.0 && fabs(v) < 1e-100)) return 1;
-    }
-  }
-  return 0;
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   double *buffer;
   int nch = bb_sim_nchannel();
@@ -140,11 +123,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       x0[k] = fz_near(&in, x0[k], 0.5);
     }
   }
-  /* F4: bb_sim_run converts duration times a sampling rate to long unchecked. */
-  if (FZ_KNOWN(F4, !(fabs(duration * out.rate) < 1e15 && fabs(duration * m.metrics_rate) < 1e15))) {
-    free(buffer);
-    return 0;
-  }
   msg[0] = '\0';
   memset(&me, 0, sizeof me);
   rc = bb_sim_run(&m, use_x0 ? x0 : NULL, duration, &out, &me, xe, progress, &pr, msg,
@@ -159,17 +137,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     FZ_CHECK(rc == BB_ERR_INTERRUPTED, "a stop from the callback gave code %d", rc);
   if (rc == BB_OK) {
     const double *e = &me.energy[0][0];
-    const int f5 = FZ_KNOWN(F5, absurd_magnitude(&m));
     FZ_CHECK(fabs(me.t_end - duration) <= 1e-9 * (1.0 + duration), "ran to %.17g of %.17g s",
              me.t_end, duration);
-    if (!f5)
-      FZ_CHECK(fz_finite(e, BB_NMOTOR) && fz_finite(me.energy_joint, BB_NJOINT) &&
+    FZ_CHECK(fz_finite(e, BB_NMOTOR) && fz_finite(me.energy_joint, BB_NJOINT) &&
                    isfinite(me.energy_leg) && fz_finite(me.duty_factor, BB_NLEG) &&
                    fz_finite(me.ground_clearance, BB_NLEG) && isfinite(me.hop_height) &&
                    isfinite(me.peak_grf) && isfinite(me.max_abs_voltage),
                "metrics not finite after a successful run");
-    if (!f5) FZ_CHECK(fz_finite(xe, (size_t)ns), "final state not finite after a successful run");
-    if (!f5) FZ_CHECK(fz_finite(buffer, nwritten * (size_t)nch), "samples not finite");
+    FZ_CHECK(fz_finite(xe, (size_t)ns), "final state not finite after a successful run");
+    FZ_CHECK(fz_finite(buffer, nwritten * (size_t)nch), "samples not finite");
     for (i = 0; i < BB_NMOTOR; i++) FZ_CHECK(e[i] >= 0.0, "negative consumed energy %g", e[i]);
     FZ_CHECK(me.max_abs_voltage <= m.voltage_limit * (1 + 1e-12), "|u| = %g beyond the "
              "supply limit %g", me.max_abs_voltage, m.voltage_limit);

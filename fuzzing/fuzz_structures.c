@@ -113,7 +113,9 @@ static void mono_values(const bb_mono_out *o, double v[13]) {
 static void mono_check(const bb_mono *m, double q, double th, const bb_mono_out *o) {
   const double rp = hypot(m->fixed[0], m->fixed[1]), ra = hypot(m->attach[0], m->attach[1]);
   const double small = rp < ra ? rp : ra, tol = 1e-6 * (rp > ra ? rp : ra);
-  const double fmax = m->k * (rp + ra + fabs(th) * m->r_m) * (1.0 + 1e-12);
+  /* The bound, with room for rounding; 1e-300 N absorbs the loss of relative precision of
+   * subnormal forces (a stiffness near 1e-300 N/m gives forces near 1e-316 N). */
+  const double fmax = m->k * (rp + ra + fabs(th) * m->r_m) * (1.0 + 1e-12) + 1e-300;
   double v[13];
   mono_values(o, v);
   FZ_CHECK(fz_finite(v, 13), "mono k=%.17g r_m=%.17g P=(%.17g, %.17g) a=(%.17g, %.17g) "
@@ -219,7 +221,7 @@ static void biart_values(const bb_biart_out *o, double v[12]) {
 static void biart_check(const bb_biart *b, double q1, double q2, const bb_biart_out *o) {
   const double rp = hypot(b->fixed[0], b->fixed[1]), ra = hypot(b->attach[0], b->attach[1]);
   const double rd = hypot(b->offset[0], b->offset[1]), lmax = rp + ra + rd;
-  const double tol = 1e-6 * lmax, fmax = b->k * lmax * (1.0 + 1e-12);
+  const double tol = 1e-6 * lmax, fmax = b->k * lmax * (1.0 + 1e-12) + 1e-300;
   double v[12];
   biart_values(o, v);
   FZ_CHECK(fz_finite(v, 12) && isfinite(o->lever[0][0]) && isfinite(o->lever[0][1]) &&

@@ -155,9 +155,11 @@ static void spring_energy(const bb_sim_model *m, int l, const double *x, double 
     if (j != BB_HIP) tl[j] = bbs_winding(tl[j], m->winding_band, &d1, &d2);
   }
   bb_leg_eval(&m->legs[l], ql, tl, NULL, NULL, &o);
-  for (k = BB_VAS; k < BB_NSTRUCT; k++) {
+  /* Tendons (every kind but the b-SEA, table order: leg.h's BB_STRUCTURES): F^2 / 2k. */
+  for (k = 0; k < BB_NSTRUCT; k++) {
     const bb_mono *mono = bbu_leg_mono_const(&m->legs[l], k);
-    const double kk = mono ? mono->k : bbu_leg_biart_const(&m->legs[l], k)->k;
+    const bb_biart *bi = bbu_leg_biart_const(&m->legs[l], k);
+    const double kk = mono ? mono->k : bi ? bi->k : 0.0;
     if ((m->legs[l].enabled & BB_MASK(k)) && kk > 0.0)
       *E += o.force_struct[k] * o.force_struct[k] / (2.0 * kk);
   }

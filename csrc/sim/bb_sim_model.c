@@ -39,12 +39,19 @@ const bb_sim_field *bb_sim_field_find(const char *name) {
 
 /* ---- validation -------------------------------------------------------------------------- */
 
-/* Rules per field: the value range every element must satisfy. */
+/* Rules per field: the sign every element must have, and its range of magnitudes. */
 typedef enum { R_ANY, R_POS, R_NONNEG, R_UNIT } rule_t;
 
-static int check_field(const bb_sim_model *m, const char *name, rule_t rule, char *errbuf,
+typedef struct field_rule {
+  const char *name;
+  rule_t rule;
+  double lo; /* R_POS and R_UNIT: the smallest value (0: any value > 0) */
+  double hi; /* the largest |value| */
+} field_rule;
+
+static int check_field(const bb_sim_model *m, const field_rule *fr, char *errbuf,
                        size_t errlen) {
-  const bb_sim_field *f = bb_sim_field_find(name);
+  const bb_sim_field *f = bb_sim_field_find(fr->name);
   const double *v = (const double *)((const char *)m + f->offset);
   int r, c;
   for (r = 0; r < f->rows; r++)
@@ -52,31 +59,41 @@ static int check_field(const bb_sim_model *m, const char *name, rule_t rule, cha
       const double x = v[r * f->cols + c];
       char where[64];
       if (f->rows > 1)
-        snprintf(where, sizeof where, "%s[%d][%d]", name, r, c);
+        snprintf(where, sizeof where, "%s[%d][%d]", fr->name, r, c);
       else if (f->cols > 1)
-        snprintf(where, sizeof where, "%s[%d]", name, c);
+        snprintf(where, sizeof where, "%s[%d]", fr->name, c);
       else
-        snprintf(where, sizeof where, "%s", name);
+        snprintf(where, sizeof where, "%s", fr->name);
       if (!bbu_finite(x))
         return bbu_error(BB_ERR_NONFINITE, errbuf, errlen, "%s: must be finite (got %g)", where, x);
-      if (rule == R_POS && !(x > 0.0))
+      if (fr->rule == R_POS && !(x > 0.0))
         return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be > 0 (got %g)", where, x);
-      if (rule == R_NONNEG && x < 0.0)
+      if (fr->rule == R_NONNEG && x < 0.0)
         return bbu_error(BB_ERR_NEGATIVE, errbuf, errlen, "%s: must be >= 0 (got %g)", where, x);
-      if (rule == R_UNIT && !(x > 0.0 && x <= 1.0))
+      if (fr->rule == R_UNIT && !(x > 0.0 && x <= 1.0))
         return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be in (0, 1] (got %g)", where, x);
+      if ((fr->rule == R_POS || fr->rule == R_UNIT) && x < fr->lo)
+        return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be >= %g %s (got %g)", where,
+                         fr->lo, f->unit, x);
+      if (fabs(x) > fr->hi)
+        return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be %s %g %s (got %g)", where,
+                         fr->rule == R_ANY ? "within +-" : "<=", fr->hi, f->unit, x);
     }
   return BB_OK;
 }
 
-/* Each biarticular tendon's offset is the segment between its joints: GAS the shank (knee to
- * ankle), RF and BF the thigh (hip to knee). */
+/* Each biarticular tendon's offset is the segment between its joints (leg.h's table): the
+ * shank for one that starts at the knee (GAS), the thigh for one that starts at the hip (RF,
+ * BF). */
 static int check_offsets(const bb_sim_model *m, char *errbuf, size_t errlen) {
   int l, s;
   for (l = 0; l < BB_NLEG; l++)
-    for (s = BB_GAS; s <= BB_BF; s++) {
+    for (s = 0; s < BB_NSTRUCT; s++) {
       const bb_biart *b = bbu_leg_biart_const(&m->legs[l], s);
-      const int shank = s == BB_GAS;
+      int j1 = -1, j2 = -1, shank;
+      if (b == NULL) continue;
+      bb_structure_joints(s, &j1, &j2);
+      shank = j1 == BB_KNEE;
       const double len = shank ? m->shank_length[l] : m->thigh_length[l], tol = 1e-9;
       if ((m->legs[l].enabled & BB_MASK(s)) &&
           (fabs(b->offset[0]) > tol || fabs(b->offset[1] + len) > tol))
@@ -131,33 +148,54 @@ static int setpoints(const bb_sim_model *m, int l, const double q[BB_NJOINT],
   return BB_OK;
 }
 
-/* The value range of every double field (each element). */
+/* The value range of every double field (each element). The magnitudes are physical limits
+ * for a legged robot of up to human scale with room to spare (docs/parameters.md, "Valid
+ * ranges"), and they keep every quantity of a run finite: a motor resistance near 0, say,
+ * would make the electrical power overflow. */
 static int check_ranges(const bb_sim_model *m, char *errbuf, size_t errlen) {
-  static const struct {
-    const char *name;
-    rule_t rule;
-  } rules[] = {
-      {"trunk_height", R_ANY}, {"trunk_mass", R_POS}, {"trunk_com", R_ANY},
-      {"trunk_inertia", R_POS}, {"gravity", R_NONNEG}, {"seg_mass", R_POS},
-      {"seg_com_x", R_ANY}, {"seg_com_y", R_ANY}, {"seg_inertia", R_POS},
-      {"thigh_length", R_POS}, {"shank_length", R_POS}, {"heel", R_ANY}, {"toe", R_ANY},
-      {"motor_resistance", R_POS}, {"motor_kt", R_POS}, {"motor_kv", R_NONNEG},
-      {"motor_inertia", R_POS}, {"motor_damping", R_NONNEG}, {"motor_coulomb", R_NONNEG},
-      {"motor_efficiency", R_UNIT}, {"winding_band", R_NONNEG}, {"voltage_limit", R_POS},
-      {"joint_damping", R_NONNEG}, {"joint_coulomb", R_NONNEG}, {"friction_speed", R_POS},
-      {"limit_lo", R_ANY}, {"limit_hi", R_ANY}, {"limit_stiffness", R_NONNEG},
-      {"limit_damping", R_NONNEG}, {"kp", R_NONNEG}, {"kd", R_NONNEG}, {"period", R_POS},
-      {"control_period", R_POS}, {"phase", R_ANY}, {"posture_stretched", R_ANY},
-      {"posture_bent", R_ANY}, {"ground_stiffness", R_POS}, {"ground_exponent", R_POS},
-      {"ground_alpha", R_NONNEG}, {"ground_friction", R_NONNEG},
-      {"ground_tangent_stiffness", R_POS}, {"ground_tangent_damping", R_POS}, {"rtol", R_POS},
-      {"atol", R_POS}, {"h_fixed", R_POS}, {"h_max", R_POS}, {"h_min", R_NONNEG},
-      {"metrics_rate", R_POS}, {"metrics_skip", R_NONNEG}, {"max_speed", R_POS},
+  static const field_rule rules[] = {
+      {"trunk_height", R_ANY, 0, 10},          {"trunk_mass", R_POS, 1e-3, 1e4},
+      {"trunk_com", R_ANY, 0, 10},             {"trunk_inertia", R_POS, 1e-9, 1e4},
+      {"gravity", R_NONNEG, 0, 100},           {"seg_mass", R_POS, 1e-4, 1e3},
+      {"seg_com_x", R_ANY, 0, 10},             {"seg_com_y", R_ANY, 0, 10},
+      {"seg_inertia", R_POS, 1e-12, 1e3},      {"thigh_length", R_POS, 1e-3, 10},
+      {"shank_length", R_POS, 1e-3, 10},       {"heel", R_ANY, 0, 10},
+      {"toe", R_ANY, 0, 10},                   {"motor_resistance", R_POS, 1e-4, 1e6},
+      {"motor_kt", R_POS, 1e-6, 1e4},          {"motor_kv", R_NONNEG, 0, 1e4},
+      {"motor_inertia", R_POS, 1e-9, 1e3},     {"motor_damping", R_NONNEG, 0, 1e4},
+      {"motor_coulomb", R_NONNEG, 0, 1e4},     {"motor_efficiency", R_UNIT, 0.01, 1},
+      {"winding_band", R_NONNEG, 0, 0.5},      {"voltage_limit", R_POS, 1e-3, 1e4},
+      {"joint_damping", R_NONNEG, 0, 1e4},     {"joint_coulomb", R_NONNEG, 0, 1e4},
+      {"friction_speed", R_POS, 1e-6, 1e3},    {"limit_lo", R_ANY, 0, 100},
+      {"limit_hi", R_ANY, 0, 100},             {"limit_stiffness", R_NONNEG, 0, 1e9},
+      {"limit_damping", R_NONNEG, 0, 1e6},     {"kp", R_NONNEG, 0, 1e6},
+      {"kd", R_NONNEG, 0, 1e6},                {"period", R_POS, 1e-3, 1e12},
+      {"control_period", R_POS, 1e-6, 10},     {"phase", R_ANY, 0, 1e3},
+      {"posture_stretched", R_ANY, 0, 6.3},    {"posture_bent", R_ANY, 0, 6.3},
+      {"ground_stiffness", R_POS, 1, 1e12},    {"ground_exponent", R_POS, 0, 3},
+      {"ground_alpha", R_NONNEG, 0, 1e3},      {"ground_friction", R_NONNEG, 0, 10},
+      {"ground_tangent_stiffness", R_POS, 1e-3, 1e9},
+      {"ground_tangent_damping", R_POS, 1e-3, 1e7},
+      {"rtol", R_POS, 1e-14, 1},               {"atol", R_POS, 1e-15, 1},
+      {"h_fixed", R_POS, 1e-9, 1},             {"h_max", R_POS, 1e-9, 1},
+      {"h_min", R_NONNEG, 0, 1},               {"metrics_rate", R_POS, 1e-3, 1e7},
+      {"metrics_skip", R_NONNEG, 0, 1e6},      {"max_speed", R_POS, 1e-3, 1e7},
   };
   size_t i;
-  int rc;
+  int rc, k;
+  /* Every double field has its rule (a new field without one is refused, not ignored). */
+  for (k = 0; k < bb_sim_nfield(); k++) {
+    const bb_sim_field *f = bb_sim_field_at(k);
+    int found = 0;
+    if (f->kind != 'd') continue;
+    for (i = 0; i < sizeof rules / sizeof rules[0] && !found; i++)
+      found = strcmp(rules[i].name, f->name) == 0;
+    if (!found)
+      return bbu_error(BB_ERR_INVALID, errbuf, errlen, "%s: no validation rule (a library bug)",
+                       f->name);
+  }
   for (i = 0; i < sizeof rules / sizeof rules[0]; i++)
-    if ((rc = check_field(m, rules[i].name, rules[i].rule, errbuf, errlen))) return rc;
+    if ((rc = check_field(m, &rules[i], errbuf, errlen))) return rc;
   return BB_OK;
 }
 
@@ -180,9 +218,6 @@ static int check_options(const bb_sim_model *m, char *errbuf, size_t errlen) {
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "ground_enabled: must be 0 or 1");
   if (m->limits_enabled != 0 && m->limits_enabled != 1)
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "limits_enabled: must be 0 or 1");
-  if (m->winding_band > 0.5)
-    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "winding_band: must be <= 0.5 rad (got %g)",
-                     m->winding_band);
   if (m->ground_exponent < 1.0)
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "ground_exponent: must be >= 1 (got %g)",
                      m->ground_exponent);

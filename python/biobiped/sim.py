@@ -187,7 +187,7 @@ class SimResult:
     ``power``, ``energy_t`` (consumed so far) with shape (n, 2, 3); per leg and structure
     (order :data:`biobiped.STRUCTURES`) ``tau_proximal`` (torque on its proximal joint),
     ``tau_distal`` (distal joint), ``tau_structure_motor`` (on its motor) and ``force`` with
-    shape (n, 2, 8); per leg and contact point (heel, toe) ``grf_x``, ``grf_y``, ``foot_x``,
+    shape (n, 2, len(STRUCTURES)); per leg and contact point (heel, toe) ``grf_x``, ``grf_y``, ``foot_x``,
     ``foot_y`` with shape (n, 2, 2); ``grf`` the total vertical ground force (n,) [N]; ``z``
     the hip height [m]. The former names ``tau_m``, ``tau``, ``tau2`` and ``taum`` still
     work (:data:`CHANNEL_ALIASES`).

@@ -49,6 +49,36 @@ static void test_fields_and_channels(void) {
   BB_CHECK(bb_sim_channel(nc, a, sizeof a, NULL) == BB_ERR_RANGE);
 }
 
+/* Every double field of the model has a range: 1e300 in any element of any field is refused
+ * with a message naming it, and so are the magnitudes the fuzzer found to overflow a run
+ * (fuzzing/README.md, F5: a motor resistance of 1e-200 Ohm, a torque constant of 1e217). */
+static void test_field_ranges(void) {
+  int i, nd = 0;
+  char msg[512];
+  for (i = 0; i < bb_sim_nfield(); i++) {
+    const bb_sim_field *f = bb_sim_field_at(i);
+    bb_sim_model m = model(3);
+    double *v;
+    if (f->kind != 'd') continue;
+    v = (double *)((char *)&m + f->offset);
+    v[f->rows * f->cols - 1] = 1e300;
+    nd++;
+    BB_CHECK_MSG(bb_sim_setup(&m, msg, sizeof msg) != BB_OK && strstr(msg, f->name) == msg,
+                 "%s = 1e300 accepted or misnamed: '%s'", f->name, msg);
+  }
+  BB_CHECK(nd > 40);
+  {
+    bb_sim_model m = model(3);
+    m.motor_resistance[0][2] = 1e-200;
+    BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE);
+    BB_CHECK_MSG(strstr(msg, "motor_resistance[0][2]: must be >= ") == msg, "'%s'", msg);
+    m = model(3);
+    m.motor_kt[1][0] = 1e217;
+    BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE);
+    BB_CHECK_MSG(strstr(msg, "motor_kt[1][0]: must be <= ") == msg, "'%s'", msg);
+  }
+}
+
 static void test_validation(void) {
   bb_sim_model m = model(3);
   char msg[512];
@@ -589,6 +619,7 @@ static void test_outputs(void) {
 int main(void) {
   BB_RUN(test_fields_and_channels);
   BB_RUN(test_validation);
+  BB_RUN(test_field_ranges);
   BB_RUN(test_setpoints);
   BB_RUN(test_setpoint_without_pulley);
   BB_RUN(test_energy_conservation);
