@@ -260,10 +260,10 @@ int bb_leg_setpoint(const bb_leg *leg, int joint, const double q[BB_NJOINT], dou
       return bbu_error(BB_ERR_NOSOLUTION, errbuf, errlen,
                        "%s.k: a zero stiffness holds no torque", structure_names[s]);
     *theta = q[joint] + rest / b->k;
-    if (!bbu_finite(*theta))
+    if (!(fabs(*theta) <= BB_MAX_ANGLE))
       return bbu_error(BB_ERR_NOSOLUTION, errbuf, errlen,
                        "%s.k: %g N m/rad is too small to hold %g N m (the motor angle would be "
-                       "infinite)", structure_names[s], b->k, rest);
+                       "beyond %g rad)", structure_names[s], b->k, rest, BB_MAX_ANGLE);
     return BB_OK;
   } else {
     const bb_mono *m = bbu_leg_mono_const(leg, s);
@@ -297,11 +297,11 @@ int bb_leg_setpoint(const bb_leg *leg, int joint, const double q[BB_NJOINT], dou
                          "theta = 0, more than the %g m the torque needs",
                          structure_names[s], joint_names[joint], r.elongation, need);
     }
-    if (!bbu_finite(th))
+    if (!(th <= BB_MAX_ANGLE))
       return bbu_error(BB_ERR_NOSOLUTION, errbuf, errlen,
                        "%s: k = %g N/m, moment arm %g m and r_m = %g m are too small to give "
-                       "%g N m (the motor angle would be infinite)",
-                       structure_names[s], m->k, r.moment_arm, m->r_m, rest);
+                       "%g N m (the motor angle would be beyond %g rad)",
+                       structure_names[s], m->k, r.moment_arm, m->r_m, rest, BB_MAX_ANGLE);
     *theta = th;
     return BB_OK;
   }

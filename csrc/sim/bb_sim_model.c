@@ -45,7 +45,8 @@ typedef enum { R_ANY, R_POS, R_NONNEG, R_UNIT } rule_t;
 typedef struct field_rule {
   const char *name;
   rule_t rule;
-  double lo; /* R_POS and R_UNIT: the smallest value (0: any value > 0) */
+  double lo; /* R_POS and R_UNIT: the smallest value (0: any value > 0); R_NONNEG: 0 or at
+                least lo */
   double hi; /* the largest |value| */
 } field_rule;
 
@@ -75,6 +76,9 @@ static int check_field(const bb_sim_model *m, const field_rule *fr, char *errbuf
       if ((fr->rule == R_POS || fr->rule == R_UNIT) && x < fr->lo)
         return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be >= %g %s (got %g)", where,
                          fr->lo, f->unit, x);
+      if (fr->rule == R_NONNEG && x != 0.0 && x < fr->lo)
+        return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be 0 or >= %g %s (got %g)",
+                         where, fr->lo, f->unit, x);
       if (fabs(x) > fr->hi)
         return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be %s %g %s (got %g)", where,
                          fr->rule == R_ANY ? "within +-" : "<=", fr->hi, f->unit, x);
@@ -156,7 +160,7 @@ static int check_ranges(const bb_sim_model *m, char *errbuf, size_t errlen) {
   static const field_rule rules[] = {
       {"trunk_height", R_ANY, 0, 10},          {"trunk_mass", R_POS, 1e-3, 1e4},
       {"trunk_com", R_ANY, 0, 10},             {"trunk_inertia", R_POS, 1e-9, 1e4},
-      {"gravity", R_NONNEG, 0, 100},           {"seg_mass", R_POS, 1e-4, 1e3},
+      {"gravity", R_NONNEG, 1e-3, 100},           {"seg_mass", R_POS, 1e-4, 1e3},
       {"seg_com_x", R_ANY, 0, 10},             {"seg_com_y", R_ANY, 0, 10},
       {"seg_inertia", R_POS, 1e-12, 1e3},      {"thigh_length", R_POS, 1e-3, 10},
       {"shank_length", R_POS, 1e-3, 10},       {"heel", R_ANY, 0, 10},

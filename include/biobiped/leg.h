@@ -137,7 +137,8 @@ void bb_leg_eval(const bb_leg *leg, const double q[BB_NJOINT], const double thet
  *          the moment arm; for a zero torque that is the angle at which the tendon just
  *          becomes taut (dl = 0), the paper's "equilibrium length of the tendon".
  * Returns BB_ERR_NOSOLUTION when the motor cannot produce the torque (a tendon only pulls, in
- * the direction of its moment arm; or it is stretched beyond it already at theta = 0), and
+ * the direction of its moment arm; or it is stretched beyond it already at theta = 0; or the
+ * angle would lie beyond BB_MAX_ANGLE, the range in which evaluations are finite), and
  * BB_ERR_INVALID when the joint has no motor-driven structure enabled. */
 int bb_leg_setpoint(const bb_leg *leg, int joint, const double q[BB_NJOINT], double tau_target,
                     double *theta, char *errbuf, size_t errlen);

@@ -73,6 +73,10 @@ static void test_field_ranges(void) {
     BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE);
     BB_CHECK_MSG(strstr(msg, "motor_resistance[0][2]: must be >= ") == msg, "'%s'", msg);
     m = model(3);
+    m.gravity = 4.9e-324; /* the body weight, a divisor of the ground-force metrics */
+    BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE);
+    BB_CHECK_MSG(strstr(msg, "gravity: must be 0 or >= ") == msg, "'%s'", msg);
+    m = model(3);
     m.motor_kt[1][0] = 1e217;
     BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE);
     BB_CHECK_MSG(strstr(msg, "motor_kt[1][0]: must be <= ") == msg, "'%s'", msg);
