@@ -111,9 +111,9 @@ class BSEA(_Params, _core._BSEA):
     Parameters
     ----------
     k : float
-        Torsional stiffness [N m/rad], >= 0.
+        Torsional stiffness [N m/rad], 0 to 1e9.
     d : float
-        Torsional damping [N m s/rad], >= 0.
+        Torsional damping [N m s/rad], 0 to 1e6.
 
     ``evaluate(q, theta, qdot=0, thetadot=0, *, outputs=None, out=None)`` broadcasts like
     numpy and returns ``tau_joint, tau_motor, dtau_joint_dq, dtau_joint_dtheta``.
@@ -132,15 +132,16 @@ class USEA(_Params, _core._Mono):
     Parameters
     ----------
     k : float
-        Spring stiffness [N/m], >= 0.
+        Spring stiffness [N/m], 0 to 1e9.
     r_m : float
-        Pulley radius [m], >= 0.
+        Pulley radius [m], 0 to 1.
     fixed : (float, float)
-        Fixed point P, proximal joint frame [m].
+        Fixed point P, proximal joint frame [m], at most 10 m from the joint axis.
     attach : (float, float)
-        Attachment point a, distal joint frame [m].
+        Attachment point a, distal joint frame [m], at most 10 m from the joint axis; the
+        tendon must stay at least 1e-7 m long, ``||fixed| - |attach|| >= 1e-7``.
     q0 : float
-        Rest angle [rad]: the spring is at rest at ``q = q0, theta = 0``.
+        Rest angle [rad], -2 pi to 2 pi: the spring is at rest at ``q = q0, theta = 0``.
 
     ``evaluate(q, theta)`` broadcasts like numpy and returns an :class:`Evaluation` with
     ``length, elongation, force, lever, moment_arm, tau_joint, tau_motor, dtau_joint_dq,
@@ -161,11 +162,12 @@ class Passive(_Params, _core._Mono):
     Parameters
     ----------
     k : float
-        Spring stiffness [N/m], >= 0.
+        Spring stiffness [N/m], 0 to 1e9.
     fixed, attach : (float, float)
-        Fixed point on the proximal and attachment on the distal segment [m].
+        Fixed point on the proximal and attachment on the distal segment [m], each at most
+        10 m from the joint axis, ``||fixed| - |attach|| >= 1e-7``.
     q0 : float
-        Rest angle [rad].
+        Rest angle [rad], -2 pi to 2 pi.
 
     ``evaluate(q)`` returns ``length, elongation, force, lever, moment_arm, tau_joint,
     dtau_joint_dq`` (and ``lever_vector`` or ``lever_length``, the same as ``lever``, on
@@ -187,7 +189,7 @@ class Biarticular(_Params, _core._Biart):
     Parameters
     ----------
     k : float
-        Spring stiffness [N/m], >= 0.
+        Spring stiffness [N/m], 0 to 1e9.
     fixed : (float, float)
         Fixed point on the proximal segment of joint 1, joint-1 frame [m].
     offset : (float, float)
@@ -195,7 +197,10 @@ class Biarticular(_Params, _core._Biart):
     attach : (float, float)
         Attachment on the distal segment, joint-2 frame [m].
     q0 : (float, float)
-        Rest angles (q10, q20) [rad].
+        Rest angles (q10, q20) [rad], each -2 pi to 2 pi.
+
+    ``fixed``, ``offset`` and ``attach`` are each at most 10 m long, and the tendon's shortest
+    length over all joint angles must be at least 1e-7 m (docs/parameters.md, "Valid ranges").
 
     ``evaluate(q1, q2)`` returns ``length, elongation, force`` (broadcast shape) and
     ``lever`` (lever lengths; ``lever_length`` on request is the same), ``moment_arm``,

@@ -192,3 +192,35 @@ def test_table_refuses_a_non_finite_theta_cleanly(value, capsys):
     run = subprocess.run([sys.executable, "-m", "biobiped", "table", f"--theta={value}"],
                          capture_output=True, text=True)
     assert run.returncode == 2 and "Traceback" not in run.stderr and run.stdout == ""
+
+
+# ---- the upper limits the classes' docstrings state (docs/parameters.md, "Valid ranges") ----
+
+@pytest.mark.parametrize("make, name, limit, over", [
+    (presets.glil, "k", 1e9, 1.001e9),
+    (presets.glil, "d", 1e6, 1.001e6),
+    (presets.vas, "k", 1e9, 1.001e9),
+    (presets.vas, "r_m", 1.0, 1.001),
+    (presets.vas, "q0", 2 * np.pi, 2 * np.pi + 1e-3),
+    (presets.vas, "q0", -2 * np.pi, -2 * np.pi - 1e-3),
+    (presets.pl, "k", 1e9, 1.001e9),
+    (presets.pl, "q0", 2 * np.pi, 2 * np.pi + 1e-3),
+    (presets.gas, "k", 1e9, 1.001e9),
+    (presets.gas, "q0", (2 * np.pi, 0.0), (2 * np.pi + 1e-3, 0.0)),
+])
+def test_documented_limits_are_the_ones_set_up_applies(make, name, limit, over):
+    s = make()
+    assert f"{name} :" in type(s).__doc__          # the parameter is documented ...
+    setattr(s, name, limit)                        # ... its limit is accepted ...
+    with pytest.raises(ValueError, match=name):    # ... and just beyond it refused by name
+        setattr(s, name, over)
+
+
+@pytest.mark.parametrize("make, name", [(presets.vas, "fixed"), (presets.pl, "attach"),
+                                        (presets.gas, "offset")])
+def test_points_beyond_ten_metres_are_refused(make, name):
+    s = make()
+    p = np.asarray(getattr(s, name), float)
+    direction = p / np.linalg.norm(p)
+    with pytest.raises(ValueError, match=name):
+        setattr(s, name, tuple(direction * 10.001))
