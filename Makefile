@@ -30,8 +30,10 @@ MATHFLAGS := -fno-math-errno -fno-trapping-math -ffp-contract=off
 # NLopt (design optimization, csrc/opt/bb_opt.c) is found with pkg-config.
 NLOPT_CFLAGS := $(shell pkg-config --cflags nlopt 2>/dev/null)
 NLOPT_LIBS := $(shell pkg-config --libs nlopt 2>/dev/null || echo -lnlopt)
-BB_CFLAGS := -std=c99 $(WARN) -Werror -fPIC -Iinclude -Icsrc $(NLOPT_CFLAGS) $(MATHFLAGS) $(CFLAGS)
-LDLIBS := $(NLOPT_LIBS) -lm
+# POSIX threads, for the batch runner only (csrc/sim/bb_sim_batch.c; -DBB_NO_THREADS: none).
+THREADFLAGS ?= -pthread
+BB_CFLAGS := -std=c99 $(WARN) -Werror -fPIC -Iinclude -Icsrc $(NLOPT_CFLAGS) $(MATHFLAGS) $(THREADFLAGS) $(CFLAGS)
+LDLIBS := $(NLOPT_LIBS) -lm $(THREADFLAGS)
 
 # The C layers are folders: core (kernel) <- sim (simulator) <- opt (optimizers); pyext and
 # tools use them all. Header dependencies come from the compiler (-MMD), so any edit rebuilds.
@@ -82,8 +84,14 @@ $(BUILD)/asan/%: tests/c/%.c $(LIB_SRC)
 	@mkdir -p $(dir $@)
 	$(CC) $(BB_CFLAGS) $(TEST_CFLAGS) -O1 $(SAN) $(DEPFLAGS) $< $(LIB_SRC) -o $@ $(LDLIBS)
 
-test-c: $(TEST_BIN)
-	@for t in $(TEST_BIN); do echo "== $$t"; $$t || exit 1; done
+# The batch runner's test once more with the library built without threads (BB_NO_THREADS).
+NOTHREADS_BIN := $(BUILD)/nothreads/sim/test_sim_batch
+$(NOTHREADS_BIN): tests/c/sim/test_sim_batch.c $(LIB_SRC)
+	@mkdir -p $(dir $@)
+	$(CC) $(BB_CFLAGS) $(TEST_CFLAGS) -O1 -DBB_NO_THREADS $(DEPFLAGS) $< $(LIB_SRC) -o $@ $(LDLIBS)
+
+test-c: $(TEST_BIN) $(NOTHREADS_BIN)
+	@for t in $(TEST_BIN) $(NOTHREADS_BIN); do echo "== $$t"; $$t || exit 1; done
 
 test-asan: $(ASAN_BIN)
 	@for t in $(ASAN_BIN); do echo "== $$t (ASan+UBSan)"; \

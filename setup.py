@@ -50,9 +50,11 @@ ext = Extension(
     # The Makefile's warnings, as errors: Python's and numpy's headers are system headers here
     # (-isystem), so only our own code is held to them.
     extra_compile_args=["-O3", "-fno-wrapv", "-fno-math-errno", "-fno-trapping-math",
-                        "-ffp-contract=off", *WARN, "-Werror",
+                        "-ffp-contract=off", "-pthread", *WARN, "-Werror",
                         "-isystem", sysconfig.get_paths()["include"],
                         "-isystem", numpy.get_include()],
+    # POSIX threads for the batch runner (csrc/sim/bb_sim_batch.c), as in the Makefile.
+    extra_link_args=["-pthread"],
     depends=headers,
 )
 

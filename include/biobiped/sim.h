@@ -457,6 +457,43 @@ int bb_sim_set_output(bb_sim_data *d, const bb_sim_output *out);
  * (the default; kept by bb_sim_reset). */
 int bb_sim_set_stop(bb_sim_data *d, double t_stop);
 
+
+/* ------------------------------------------------------------------------------------------ */
+/* Batches: many runs on many threads (csrc/sim/bb_sim_batch.c)                               */
+/* ------------------------------------------------------------------------------------------ */
+
+/* One run of a batch: bb_sim_run's arguments and results in one struct. The caller fills the
+ * inputs (model set up by bb_sim_setup; x0, out and x_end may be NULL; out's buffer and
+ * x_end belong to the caller and to this job alone), bb_sim_run_many fills the outputs. */
+typedef struct bb_sim_job {
+  /* inputs */
+  const bb_sim_model *model;  /* the model to run (only read; jobs may share one) */
+  const double *x0;           /* initial state (bb_sim_nstate values), NULL: the default */
+  double duration;            /* simulated seconds, > 0 */
+  const bb_sim_output *out;   /* time series of this run, NULL: none */
+  double *x_end;              /* final state (bb_sim_nstate values), NULL: not wanted */
+  /* outputs */
+  int rc;                     /* bb_sim_run's result code (BB_ERR_INTERRUPTED: never started,
+                                 the batch was stopped) */
+  bb_sim_metrics metrics;     /* its metrics (zero for a run that never started) */
+  char message[256];          /* its message ("" after success) */
+} bb_sim_job;
+
+/* Called after each finished run of a batch (serialised: never by two threads at once) with
+ * the number of runs finished so far and the total; a nonzero return stops the batch: runs
+ * not yet started are not started (rc BB_ERR_INTERRUPTED), those under way finish. */
+typedef int (*bb_sim_batch_fn)(void *ctx, int done, int n);
+
+/* Run n jobs on `threads` threads (the calling thread and threads - 1 more; at most n are
+ * used), each with bb_sim_run (the built-in control). A job's results depend only on its own
+ * inputs, never on the thread count or on the other jobs, so they are bit for bit those of
+ * one bb_sim_run each; a failed run records its code and message and never stops the others.
+ * If a thread cannot be started the batch runs on those that could (the results are the
+ * same). Built with BB_NO_THREADS defined, every job runs in the calling thread. progress may
+ * be NULL. Returns BB_ERR_NULL (jobs NULL with n > 0), BB_ERR_RANGE (n < 0 or threads < 1) or
+ * BB_OK once every job has its rc; the per-job codes say which runs failed. */
+int bb_sim_run_many(bb_sim_job *jobs, int n, int threads, bb_sim_batch_fn progress, void *ctx);
+
 #ifdef __cplusplus
 }
 #endif
