@@ -8,6 +8,9 @@
  *   sim_run(fields, legs, duration, rate, x0, progress) -> dict with rc, message, data,
  *       metrics, setpoints: the run happens without the GIL; progress(t, t_end) is called
  *       about ten times a second of wall time, and Ctrl-C stops the run cleanly.
+ *   sim_run_many(items, duration, rate, threads, progress) -> list: sim_run's dict (or the
+ *       configuration's exception) per (fields, legs) item, the runs on `threads` threads
+ *       without the GIL (bb_sim_run_many); progress(done, n).
  *   Simulator(fields, legs, rate, groups)   a model and one bb_sim_data block (the type behind
  *       biobiped.Simulator): reset, advance(t) without the GIL, set_control, set_trajectory,
  *       set_stop, observe, result, builtin_reference, time, state, max_duration. One thread
@@ -415,6 +418,177 @@ static PyObject *sim_run(PyObject *self, PyObject *args, PyObject *kwds) {
   result = pc.interrupted && PyErr_Occurred() ? NULL
                                               : run_result(&m, data, nwritten, rc, msg, &me, x_end);
   Py_DECREF(data);
+  return result;
+}
+
+/* ---- batches (issue 12) ---------------------------------------------------------------- */
+
+typedef struct batch_ctx {
+  PyObject *callback; /* progress(done, n), or NULL */
+  double next_wall;
+  int interrupted;
+} batch_ctx;
+
+/* Called by bb_sim_run_many after each finished run (from whichever thread ran it, never two
+ * at once): take the GIL about every 0.1 s of wall time (and after the last run) to look for
+ * Ctrl-C and to report progress. */
+static int batch_shim(void *vctx, int done, int n) {
+  batch_ctx *c = (batch_ctx *)vctx;
+  PyGILState_STATE g;
+  const double now = wall_now();
+  int stop = 0;
+  if (now < c->next_wall && done < n) return 0;
+  c->next_wall = now + 0.1;
+  g = PyGILState_Ensure();
+  if (PyErr_CheckSignals() < 0) {
+    stop = 1;
+    c->interrupted = 1;
+  } else if (c->callback) {
+    PyObject *r = PyObject_CallFunction(c->callback, "ii", done, n);
+    if (r == NULL) {
+      stop = 1;
+      c->interrupted = 1;
+    } else {
+      Py_DECREF(r);
+    }
+  }
+  PyGILState_Release(g);
+  return stop;
+}
+
+/* The exception now set, taken out as a value (for a batch slot). */
+static PyObject *fetch_exception(void) {
+  PyObject *type, *val, *tb;
+  PyErr_Fetch(&type, &val, &tb);
+  PyErr_NormalizeException(&type, &val, &tb);
+  if (val != NULL && tb != NULL) PyException_SetTraceback(val, tb);
+  Py_XDECREF(type);
+  Py_XDECREF(tb);
+  return val;
+}
+
+/* sim_run_many(items, duration, rate, threads, progress=None) -> list: items are (fields,
+ * legs) pairs; each slot of the list is sim_run's dict for that item, or the exception its
+ * configuration raised (ValueError, TypeError: it was not run). The runs happen on `threads`
+ * threads without the GIL (bb_sim_run_many); progress(done, n) is called about ten times a
+ * second; Ctrl-C stops the batch and raises KeyboardInterrupt. */
+static PyObject *sim_run_many(PyObject *self, PyObject *args, PyObject *kwds) {
+  static char *kw[] = {"items", "duration", "rate", "threads", "progress", NULL};
+  PyObject *items, *seq = NULL, *cb = Py_None, *slots = NULL, *datas = NULL, *result = NULL;
+  double duration, rate;
+  int threads, rc;
+  Py_ssize_t n, i;
+  bb_sim_model *models = NULL;
+  bb_sim_job *jobs = NULL;
+  bb_sim_output *outs = NULL;
+  size_t *nwritten = NULL;
+  double *x_end = NULL;
+  int *job_of = NULL, njob = 0;
+  batch_ctx bc;
+  npy_intp dims[2];
+  (void)self;
+  if (!PyArg_ParseTupleAndKeywords(args, kwds, "Oddi|O", kw, &items, &duration, &rate, &threads,
+                                   &cb))
+    return NULL;
+  if (!(duration > 0.0) || !isfinite(duration)) {
+    PyErr_Format(PyExc_ValueError, "duration: must be a finite number of seconds > 0 (got %R)",
+                 PyTuple_GET_ITEM(args, 1));
+    return NULL;
+  }
+  if (!(rate >= 0.0) || !isfinite(rate)) {
+    PyErr_Format(PyExc_ValueError, "rate: must be a finite number of Hz >= 0 (got %R)",
+                 PyTuple_GET_ITEM(args, 2));
+    return NULL;
+  }
+  if (threads < 1) {
+    PyErr_Format(PyExc_ValueError, "threads: must be >= 1 (got %d)", threads);
+    return NULL;
+  }
+  if (check_rows(duration, rate) < 0) return NULL;
+  if ((seq = PySequence_Fast(items, "items: expected a sequence of (fields, legs)")) == NULL)
+    return NULL;
+  n = PySequence_Fast_GET_SIZE(seq);
+  if (n > 1000000) {
+    PyErr_SetString(PyExc_ValueError, "items: at most 1,000,000 runs per call");
+    goto done;
+  }
+  dims[0] = rate > 0.0 ? (npy_intp)(duration * rate + 1e-9) + 1 : 0;
+  dims[1] = bb_sim_nchannel();
+  slots = PyList_New(n);
+  datas = PyList_New(n);
+  models = (bb_sim_model *)PyMem_Calloc((size_t)n + 1, sizeof *models);
+  jobs = (bb_sim_job *)PyMem_Calloc((size_t)n + 1, sizeof *jobs);
+  outs = (bb_sim_output *)PyMem_Calloc((size_t)n + 1, sizeof *outs);
+  nwritten = (size_t *)PyMem_Calloc((size_t)n + 1, sizeof *nwritten);
+  x_end = (double *)PyMem_Calloc(((size_t)n + 1) * BB_SIM_MAXSTATE, sizeof *x_end);
+  job_of = (int *)PyMem_Calloc((size_t)n + 1, sizeof *job_of);
+  if (slots == NULL || datas == NULL) goto done;
+  if (!models || !jobs || !outs || !nwritten || !x_end || !job_of) {
+    PyErr_NoMemory();
+    goto done;
+  }
+  /* Set up every model with the GIL (a bad configuration fills its slot with its error). */
+  for (i = 0; i < n; i++) {
+    PyObject *item = PySequence_Fast_GET_ITEM(seq, i), *data;
+    Py_INCREF(Py_None);
+    PyList_SET_ITEM(datas, i, Py_None);
+    job_of[i] = -1;
+    if (!PyTuple_Check(item) || PyTuple_GET_SIZE(item) != 2) {
+      PyErr_Format(PyExc_TypeError, "items[%zd]: expected a (fields, legs) pair", i);
+      goto done;
+    }
+    if (bbpy_model_from_python(PyTuple_GET_ITEM(item, 0), PyTuple_GET_ITEM(item, 1),
+                               &models[njob]) < 0 ||
+        check_duration(&models[njob], duration) < 0) {
+      PyObject *e = fetch_exception();
+      if (e == NULL) goto done;
+      PyList_SET_ITEM(slots, i, e);
+      continue;
+    }
+    if ((data = PyArray_ZEROS(2, dims, NPY_DOUBLE, 0)) == NULL) goto done;
+    PyList_SetItem(datas, i, data);
+    outs[njob].rate = rate;
+    outs[njob].buffer = (double *)PyArray_DATA((PyArrayObject *)data);
+    outs[njob].capacity = (size_t)dims[0];
+    outs[njob].nwritten = &nwritten[njob];
+    jobs[njob].model = &models[njob];
+    jobs[njob].duration = duration;
+    jobs[njob].out = rate > 0.0 ? &outs[njob] : NULL;
+    jobs[njob].x_end = &x_end[(size_t)njob * BB_SIM_MAXSTATE];
+    job_of[i] = njob++;
+  }
+  bc.callback = cb == Py_None ? NULL : cb;
+  bc.next_wall = wall_now() + 0.1;
+  bc.interrupted = 0;
+  Py_BEGIN_ALLOW_THREADS;
+  rc = bb_sim_run_many(jobs, njob, threads, batch_shim, &bc);
+  Py_END_ALLOW_THREADS;
+  if (bc.interrupted && PyErr_Occurred()) goto done;
+  if (rc != BB_OK) {
+    bbpy_raise(rc, "sim_run_many: ", "bad arguments");
+    goto done;
+  }
+  for (i = 0; i < n; i++) {
+    const int j = job_of[i];
+    PyObject *r;
+    if (j < 0) continue;
+    r = run_result(&models[j], PyList_GET_ITEM(datas, i), nwritten[j], jobs[j].rc,
+                   jobs[j].message, &jobs[j].metrics, jobs[j].x_end);
+    if (r == NULL) goto done;
+    PyList_SET_ITEM(slots, i, r);
+  }
+  result = slots;
+  slots = NULL;
+done:
+  Py_XDECREF(slots);
+  Py_XDECREF(datas);
+  Py_XDECREF(seq);
+  PyMem_Free(models);
+  PyMem_Free(jobs);
+  PyMem_Free(outs);
+  PyMem_Free(nwritten);
+  PyMem_Free(x_end);
+  PyMem_Free(job_of);
   return result;
 }
 
@@ -873,6 +1047,8 @@ static PyMethodDef sim_methods[] = {
      "sim_defaults(experiment, preset=None) -> fields dict"},
     {"sim_run", (PyCFunction)(void (*)(void))sim_run, METH_VARARGS | METH_KEYWORDS,
      "sim_run(fields, legs, duration, rate, x0=None, progress=None) -> dict"},
+    {"sim_run_many", (PyCFunction)(void (*)(void))sim_run_many, METH_VARARGS | METH_KEYWORDS,
+     "sim_run_many(items, duration, rate, threads, progress=None) -> list of dicts or errors"},
     {"sim_state", (PyCFunction)sim_state, METH_VARARGS,
      "sim_state(fields, legs) -> (initial state, state names)"},
     {"sim_energy", (PyCFunction)sim_energy, METH_VARARGS,

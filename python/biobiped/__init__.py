@@ -13,6 +13,8 @@ bindings:
 - :func:`experiment` and :func:`simulate` (:mod:`biobiped.sim`): the hopping experiments of the
   paper's Section V in the C simulator; :class:`Simulator` steps one yourself, with your
   own controller.
+- :func:`simulate_many` and :func:`sweep_hop` (:mod:`biobiped.batch`): many runs at once, in
+  C threads or on any executor (a Dask cluster too), and design-space sweeps with checkpoints.
 - :mod:`biobiped.design`: design optimization on NLopt (curve fits, set-points, any problem).
 
 Units are SI; conventions are in docs/conventions.md.
@@ -22,7 +24,9 @@ from .structures import BSEA, USEA, Passive, Biarticular, Leg, STRUCTURES, JOINT
 from . import presets, curves, sim, design
 from .sim import experiment, simulate, SimConfig, SimResult, SimulationError
 from .simulator import Simulator
+from .batch import simulate_many, sweep_hop
 
 __all__ = ["BSEA", "USEA", "Passive", "Biarticular", "Leg", "Evaluation", "STRUCTURES",
            "JOINTS", "SPANS", "presets", "curves", "sim", "design", "experiment", "simulate",
-           "SimConfig", "SimResult", "SimulationError", "Simulator"]
+           "SimConfig", "SimResult", "SimulationError", "Simulator", "simulate_many",
+           "sweep_hop"]

@@ -81,6 +81,10 @@ class SimulationError(RuntimeError):
         self.code = code
         self.result = result
 
+    def __reduce__(self):
+        # Pickled with its code and partial result (batches on other processes return it).
+        return (type(self), (str(self), self.code, self.result))
+
 
 class SimConfig:
     """Every parameter of a simulation: the C model's fields as attributes, and the legs.
@@ -144,6 +148,15 @@ class SimConfig:
     def copy(self) -> "SimConfig":
         return copy.deepcopy(self)
 
+    def __reduce__(self):
+        # Pickled as its fields, legs and experiment: the receiver rebuilds (and re-checks) it
+        # through the constructor, so nothing but plain numbers and arrays travels.
+        return (_rebuild_config, (self.fields(), list(self.legs), self.experiment))
+
+    def __deepcopy__(self, memo):
+        return SimConfig(copy.deepcopy(self._fields, memo), copy.deepcopy(self.legs, memo),
+                         self.experiment)
+
     def _leg_tuples(self):
         out = []
         for i, leg in enumerate(self.legs):
@@ -158,6 +171,11 @@ class SimConfig:
         ground = "ground" if self.ground_enabled else "no ground"
         s = ", ".join(self.legs[0].structures)
         return f"SimConfig({exp}trunk {mode}, {ground}, structures {s})"
+
+
+def _rebuild_config(fields, legs, experiment):
+    """A SimConfig from its pickled fields (:meth:`SimConfig.__reduce__`)."""
+    return SimConfig(fields, legs, experiment)
 
 
 def experiment(n: int = 3, preset=None) -> SimConfig:
@@ -361,6 +379,15 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
         if bar is not None:
             bar.close()
     wall = time.perf_counter() - t0
+    res = _result(config, duration, wall, out)
+    if isinstance(res, SimulationError):
+        raise res
+    return res
+
+
+def _result(config, duration, wall, out):
+    """The SimResult of one C run's dict (``_core.sim_run``'s), or the SimulationError that
+    carries it when the run failed."""
     t, series = _split(out["data"])
     res = SimResult(t=t, series=series, metrics=out["metrics"], config=config.copy(),
                     duration=duration, wall_time=wall,
@@ -368,7 +395,7 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
                                                    "clamped_stretched", "clamped_bent")},
                     x_end=out["x_end"])
     if out["rc"] != 0:
-        raise SimulationError(f"{out['code']}: {out['message']}", out["code"], res)
+        return SimulationError(f"{out['code']}: {out['message']}", out["code"], res)
     return res
 
 

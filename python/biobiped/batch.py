@@ -1,0 +1,571 @@
+"""Thousands of simulations: batches of runs, and sweeps of the hopper over design grids.
+
+>>> import biobiped
+>>> cfgs = [biobiped.experiment(4) for _ in range(8)]
+>>> for c, k in zip(cfgs, range(1000, 33000, 4000)):
+...     for leg in c.legs:
+...         leg.gas = leg.gas.replace(k=k)
+>>> runs = biobiped.simulate_many(cfgs, 10.0)                 # C threads, the GIL released
+>>> s = biobiped.sweep_hop(4, {"gas.k": [1e3, 8e3, 3.2e4]}, duration=10.0)
+>>> s["energy.leg"].values, s.failed
+
+Both run in C threads (``bb_sim_run_many``) by default or on any
+:class:`concurrent.futures.Executor` (``executor=``): a ``ProcessPoolExecutor``, or a Dask
+cluster through ``distributed.Client(...).get_executor()``. Work travels in chunks of runs per
+task, as plain parameters (a configuration pickles as its fields; the workers rebuild it), and
+the results are the same, bit for bit, whatever runs them: every run is one ``bb_sim_run`` of
+its own model. Nothing here imports Dask. docs/batch.md has the design and the measurements.
+"""
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import pickle
+import time
+from concurrent.futures import FIRST_COMPLETED, wait
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _core, _progress
+from .curves import Axis, LabelledArray
+from .sim import FIELDS, SimConfig, SimulationError, _result
+
+__all__ = ["simulate_many", "sweep_hop", "SweepResult", "SWEEP_METRICS", "DEFAULT_METRICS",
+           "load_sweep", "default_chunk"]
+
+
+class _Progress(_progress.Bar):
+    """A batch's bar over its runs: on a terminal's stderr only (``progress=True``, the
+    default) or never (False), drawn once a batch has lasted half a second, with an ETA."""
+
+    DELAY = 0.5
+
+    def __init__(self, total, label, enabled):
+        if not isinstance(enabled, bool):
+            raise TypeError(f"progress: expected True or False, got {enabled!r}")
+        super().__init__(total, label, None if enabled and total > 1 else False, noun="runs")
+
+
+def _threads(threads):
+    if threads is None:
+        return os.cpu_count() or 1
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise ValueError(f"threads: expected None or an int >= 1, got {threads!r}")
+    return int(threads)
+
+
+def _check_executor(executor):
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise TypeError(f"executor: expected a concurrent.futures.Executor (with submit), got "
+                        f"{type(executor).__name__}")
+
+
+def default_chunk(n: int) -> int:
+    """The default number of runs per task for ``n`` runs: at most 16 (a 10 s run takes about
+    40 ms, so a task lasts about 0.6 s and a scheduler's few milliseconds per task stay near
+    1 %), and small enough that there are at least 8 tasks to share out."""
+    return max(1, min(16, math.ceil(n / 8)))
+
+
+def _check_chunk(chunk, n):
+    if chunk is None:
+        return default_chunk(n)
+    if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
+        raise ValueError(f"chunk: expected None or an int >= 1 (runs per task), got {chunk!r}")
+    return int(chunk)
+
+
+# ---- batches of runs -------------------------------------------------------------------------
+
+def _run_items(configs, duration, rate, threads, callback=None):
+    """Run configs in C threads; one SimResult or SimulationError per config."""
+    items, slots = [], [None] * len(configs)
+    for i, c in enumerate(configs):
+        try:
+            items.append((c._c_fields(), c._leg_tuples()))
+        except (TypeError, ValueError) as e:
+            slots[i] = _config_error(e)
+            items.append(None)
+    run = [i for i, it in enumerate(items) if it is not None]
+    t0 = time.perf_counter()
+    outs = _core.sim_run_many([items[i] for i in run], duration, rate, threads, callback)
+    wall = time.perf_counter() - t0
+    per_run = wall * min(threads, max(1, len(run))) / max(1, len(run))
+    for i, out in zip(run, outs):
+        slots[i] = _config_error(out) if isinstance(out, BaseException) else \
+            _result(configs[i], duration, per_run, out)
+    return slots
+
+
+def _config_error(exc):
+    """A configuration that could not be set up, as the SimulationError of its slot (code
+    BB_ERR_INVALID, no result; the original exception is its cause)."""
+    err = SimulationError(f"BB_ERR_INVALID: {exc}", "BB_ERR_INVALID", None)
+    err.__cause__ = exc
+    return err
+
+
+def _run_chunk(configs, duration, rate):
+    """One task of an executor: a chunk of configs on one thread of the worker."""
+    return _run_items(configs, duration, rate, 1)
+
+
+def simulate_many(configs, duration: float = 10.0, *, rate: float = 0.0, threads=None,
+                  executor=None, chunk=None, progress=True) -> list:
+    """Run many simulations; a list with each config's :class:`SimResult`, or the
+    :class:`SimulationError` of a run that failed, in its slot (a failure never stops the
+    batch; a configuration that cannot be set up gives a SimulationError with code
+    ``"BB_ERR_INVALID"``, no result, and the original error as ``__cause__``).
+
+    Every run is :func:`biobiped.simulate` with the built-in control (``rate`` [Hz] samples the
+    time series, 0: metrics only) and gives the same numbers bit for bit, whatever runs it:
+
+    - ``executor=None``: C threads with the GIL released (``bb_sim_run_many``), ``threads``
+      of them (None: every core);
+    - ``executor``: any :class:`concurrent.futures.Executor` (threads, processes, a Dask
+      cluster's ``client.get_executor()``), given chunks of ``chunk`` runs per task (None:
+      :func:`default_chunk`), each run on one thread of its worker.
+
+    ``wall_time`` of each result is its batch's wall time times the threads used divided by
+    the runs (the cost per run, not the run's own time). ``progress=True`` shows a bar with an
+    ETA on a terminal's stderr; Ctrl-C stops a threaded batch and raises KeyboardInterrupt.
+    """
+    configs = list(configs)
+    for i, c in enumerate(configs):
+        if not isinstance(c, SimConfig):
+            raise TypeError(f"configs[{i}]: expected a SimConfig (biobiped.experiment(n)), "
+                            f"got {type(c).__name__}")
+    try:
+        duration, rate = float(duration), float(rate)
+    except (TypeError, ValueError):
+        raise TypeError("duration, rate: expected numbers") from None
+    if not (duration > 0 and math.isfinite(duration)):
+        raise ValueError(f"duration: must be a finite number of seconds > 0 (got {duration})")
+    if not (rate >= 0 and math.isfinite(rate)):
+        raise ValueError(f"rate: must be >= 0 Hz (got {rate})")
+    _check_executor(executor)
+    bar = _Progress(len(configs), "simulating", progress)
+    try:
+        if executor is None:
+            nthreads = _threads(threads)
+            return _run_items(configs, duration, rate, nthreads,
+                              lambda done, n: bar.update(done))
+        chunk = _check_chunk(chunk, len(configs))
+        slots = [None] * len(configs)
+        futures = {}
+        for start in range(0, len(configs), chunk):
+            f = executor.submit(_run_chunk, configs[start:start + chunk], duration, rate)
+            futures[f] = start
+        done = 0
+        pending = set(futures)
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for f in finished:
+                part = f.result()
+                start = futures[f]
+                slots[start:start + len(part)] = part
+                done += len(part)
+                bar.update(done)
+        return slots
+    finally:
+        bar.close()
+
+
+# ---- sweeps of the hopper --------------------------------------------------------------------
+
+def _mean(v):
+    return float(np.mean(v))
+
+
+#: What a sweep can record of each run: name -> (unit, label, function of the C metrics dict).
+#: "energy.*" is one leg's consumed energy (Table V), the legs' means elsewhere as in
+#: :class:`biobiped.SimResult`.
+SWEEP_METRICS = {
+    "energy.leg": ("J", "energy per leg", lambda m: m["energy_leg"]),
+    "energy.hip": ("J", "hip energy", lambda m: m["energy_joint"][0]),
+    "energy.knee": ("J", "knee energy", lambda m: m["energy_joint"][1]),
+    "energy.ankle": ("J", "ankle energy", lambda m: m["energy_joint"][2]),
+    "duty_factor": ("1", "duty factor", lambda m: _mean(m["duty_factor"])),
+    "ground_clearance": ("m", "ground clearance", lambda m: _mean(m["ground_clearance"])),
+    "hop_height": ("m", "hop height", lambda m: m["hop_height"]),
+    "max_voltage": ("V", "largest |u|", lambda m: m["max_abs_voltage"]),
+    "max_command_voltage": ("V", "largest demanded |u|", lambda m: m["max_command_voltage"]),
+    "time_at_limit": ("s", "longest time at the voltage limit",
+                      lambda m: float(np.max(m["time_at_limit"]))),
+    "peak_grf": ("1", "peak ground force / weight", lambda m: m["peak_grf"]),
+    "mean_peak_grf": ("1", "mean contact peak / weight", lambda m: m["mean_peak_grf"]),
+    "flights": ("1", "flight phases of leg 0", lambda m: float(m["nflights"])),
+}
+
+#: The metrics a sweep records unless told otherwise.
+DEFAULT_METRICS = ("energy.leg", "duty_factor", "ground_clearance", "max_voltage")
+
+
+def _grid_unit(name):
+    if name in FIELDS:
+        return FIELDS[name][2]
+    from .design.hop_problem import _param_unit
+    return _param_unit(name)
+
+
+def _check_grid(config, grid):
+    """The grid as (names, value arrays), or the error naming the entry that is wrong. Names
+    are the hop problem's design variables ("gas.k", "vas.q0", ...: both legs alike) or scalar
+    float fields of SimConfig ("period", "ground_friction", ...)."""
+    from .design.hop_problem import HOP_VARIABLES, _check_hop_vary, _hop_get
+    if not isinstance(grid, dict) or not grid:
+        raise TypeError("grid: expected a non-empty dict name -> 1-D list of values")
+    names, values = [], []
+    for name, vals in grid.items():
+        if not isinstance(name, str):
+            raise TypeError(f"grid: expected names (str), got {name!r}")
+        if name in FIELDS:
+            kind, shape, _, _ = FIELDS[name]
+            if kind != "d" or shape != ():
+                raise ValueError(f"grid[{name!r}]: only scalar float fields of SimConfig can "
+                                 f"be swept ({name} has shape {shape or 'scalar'}, kind {kind})")
+        else:
+            _check_hop_vary([name])
+            if name not in HOP_VARIABLES:   # pragma: no cover - _check_hop_vary raised
+                raise ValueError(name)
+            _hop_get(config, name)          # the structure must be attached
+        try:
+            v = np.asarray(vals, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError(f"grid[{name!r}]: expected a 1-D list of numbers") from None
+        if v.ndim != 1 or v.size == 0 or not np.all(np.isfinite(v)):
+            raise ValueError(f"grid[{name!r}]: expected a non-empty 1-D list of finite numbers")
+        names.append(name)
+        values.append(v)
+    return tuple(names), tuple(values)
+
+
+def _apply(config, names, point):
+    """A copy of config with the grid point (one value per name) set."""
+    from .design.hop_problem import _hop_apply
+    hop = {n: float(v) for n, v in zip(names, point) if n not in FIELDS}
+    out = _hop_apply(config, hop) if hop else config.copy()
+    for n, v in zip(names, point):
+        if n in FIELDS:
+            setattr(out, n, float(v))
+    return out
+
+
+def _sweep_chunk(config, names, points, metrics, duration, threads=1):
+    """One task of a sweep: the runs at ``points`` (rows of grid values), on ``threads``
+    threads. Returns (values (k, len(metrics)), failed (k,), messages (k,)), small enough that
+    a cluster's result traffic stays a few hundred bytes per run."""
+    k = len(points)
+    configs, errors = [], {}
+    for i, p in enumerate(points):
+        try:
+            configs.append(_apply(config, names, p))
+        except (TypeError, ValueError) as e:
+            errors[i] = f"BB_ERR_INVALID: {e}"
+            configs.append(None)
+    run = [i for i in range(k) if configs[i] is not None]
+    res = _run_items([configs[i] for i in run], duration, 0.0, threads) if run else []
+    values = np.full((k, len(metrics)), np.nan)
+    failed = np.zeros(k, bool)
+    messages = [""] * k
+    for i, msg in errors.items():
+        failed[i], messages[i] = True, msg
+    for i, r in zip(run, res):
+        if isinstance(r, SimulationError):
+            failed[i], messages[i] = True, str(r)
+            continue
+        values[i] = [SWEEP_METRICS[m][2](r.metrics) for m in metrics]
+    return values, failed, messages
+
+
+@dataclass(eq=False)
+class SweepResult:
+    """A sweep of the hopper: one labelled array per metric over the grid's axes.
+
+    Attributes
+    ----------
+    axes : tuple of :class:`biobiped.curves.Axis`
+        One per grid parameter, in the grid's order (SI values, units).
+    metrics : dict
+        metric name -> :class:`biobiped.curves.LabelledArray` over ``axes`` (NaN where the
+        run failed); ``s["energy.leg"]`` is ``s.metrics["energy.leg"]``.
+    failed : ndarray of bool
+        True where the run failed (diverged, ran out of steps, or the design could not be set
+        up); ``messages`` (str array, "" elsewhere) says why.
+    flights : ndarray
+        Flight phases of leg 0 in each run (-1 where it failed): a run with none does not hop.
+    duration : float
+        Simulated seconds of each run.
+    info : dict
+        How it was computed: ``chunk`` (runs per task), ``chunks``, ``computed_chunks`` and
+        ``resumed_chunks`` (taken from the checkpoint), ``wall_time`` [s], ``experiment``.
+    """
+
+    axes: tuple
+    metrics: dict
+    failed: np.ndarray
+    messages: np.ndarray
+    flights: np.ndarray
+    duration: float
+    info: dict = field(default_factory=dict)
+
+    def __getitem__(self, name) -> LabelledArray:
+        if name not in self.metrics:
+            raise KeyError(f"{name!r}: not a metric of this sweep ({', '.join(self.metrics)})")
+        return self.metrics[name]
+
+    @property
+    def names(self) -> tuple:
+        return tuple(a.name for a in self.axes)
+
+    @property
+    def shape(self) -> tuple:
+        return self.failed.shape
+
+    @property
+    def hopping(self) -> np.ndarray:
+        """True where the run succeeded and has at least one flight phase."""
+        return ~self.failed & (self.flights > 0)
+
+    def to_npz(self, path) -> None:
+        """Every array, the axes and the messages in one .npz (written atomically)."""
+        _save_npz(path, _sweep_arrays(self))
+
+    def to_csv(self, path) -> None:
+        """One row per run: the grid values, every metric (SI), flights, failed, message."""
+        import csv
+        with open(path, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow([f"{a.name} [{a.unit}]" for a in self.axes] +
+                       [f"{m} [{self.metrics[m].unit}]" for m in self.metrics] +
+                       ["flights", "failed", "message"])
+            for index in np.ndindex(*self.shape):
+                w.writerow([repr(float(a.values[i])) for a, i in zip(self.axes, index)] +
+                           [repr(float(self.metrics[m].values[index])) for m in self.metrics] +
+                           [int(self.flights[index]), int(self.failed[index]),
+                            str(self.messages[index])])
+
+    def summary(self) -> dict:
+        """JSON-ready: the axes, the runs, failures, and the best (least energy) hopping run."""
+        out = {"axes": {a.name: {"unit": a.unit, "values": [float(v) for v in a.values]}
+                        for a in self.axes},
+               "duration_s": self.duration, "runs": int(self.failed.size),
+               "failed": int(self.failed.sum()), "not_hopping": int((~self.hopping).sum()),
+               "metrics": {m: self.metrics[m].unit for m in self.metrics},
+               "info": {k: v for k, v in self.info.items()}}
+        if "energy.leg" in self.metrics and self.hopping.any():
+            e = np.where(self.hopping, self.metrics["energy.leg"].values, np.inf)
+            best = np.unravel_index(int(np.argmin(e)), e.shape)
+            out["least_energy_hopping"] = {
+                **{a.name: float(a.values[i]) for a, i in zip(self.axes, best)},
+                **{m: float(self.metrics[m].values[best]) for m in self.metrics}}
+        return out
+
+    def __repr__(self):
+        axes = ", ".join(f"{a.name}: {len(a)}" for a in self.axes)
+        return (f"SweepResult({axes}; metrics {', '.join(self.metrics)}; "
+                f"{int(self.failed.sum())} failed of {self.failed.size})")
+
+
+def _fingerprint(config, duration, metrics, names, values, chunk) -> str:
+    """A digest of everything that decides a sweep's numbers, to refuse resuming a checkpoint
+    of another sweep."""
+    h = hashlib.sha256()
+    for name in sorted(config._c_fields()):
+        h.update(name.encode())
+        h.update(np.asarray(config._c_fields()[name], dtype=float).tobytes())
+    h.update(pickle.dumps([None if s is None else (type(s).__name__, s.params())
+                           for leg in config._leg_tuples() for s in leg], protocol=4))
+    h.update(repr((float(duration), tuple(metrics), tuple(names), int(chunk))).encode())
+    for v in values:
+        h.update(np.asarray(v, dtype=float).tobytes())
+    return h.hexdigest()
+
+
+def _sweep_arrays(s: SweepResult, extra=None) -> dict:
+    arrays = {"grid_names": np.array(s.names), "grid_units": np.array([a.unit for a in s.axes]),
+              "metric_names": np.array(list(s.metrics)),
+              "metric_units": np.array([s.metrics[m].unit for m in s.metrics]),
+              "failed": s.failed, "flights": s.flights,
+              "messages": np.asarray(s.messages, dtype=str), "duration": np.float64(s.duration)}
+    for i, a in enumerate(s.axes):
+        arrays[f"grid_{i}"] = a.values
+    for m in s.metrics:
+        arrays[f"metric:{m}"] = s.metrics[m].values
+    arrays.update(extra or {})
+    return arrays
+
+
+def _save_npz(path, arrays) -> None:
+    """Write an .npz atomically: into a temporary file beside it, then renamed over it, so a
+    kill at any moment leaves the old file or the new one, never half of one."""
+    path = os.fspath(path)
+    tmp = f"{path}.tmp-{os.getpid()}"
+    with open(tmp, "wb") as f:
+        np.savez(f, **arrays)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def load_sweep(path) -> SweepResult:
+    """A :class:`SweepResult` from a file of :meth:`SweepResult.to_npz` (or a checkpoint)."""
+    with np.load(os.fspath(path), allow_pickle=False) as z:
+        names = [str(n) for n in z["grid_names"]]
+        units = [str(u) for u in z["grid_units"]]
+        axes = tuple(Axis(n, z[f"grid_{i}"], u) for i, (n, u) in enumerate(zip(names, units)))
+        failed = z["failed"]
+        metrics = {str(m): LabelledArray(str(m), str(u), SWEEP_METRICS.get(str(m), ("", m))[1],
+                                         axes, z[f"metric:{m}"])
+                   for m, u in zip(z["metric_names"], z["metric_units"])}
+        info = {}
+        if "chunk_done" in z:
+            info = {"chunks": int(z["chunk_done"].size),
+                    "resumed_chunks": int(z["chunk_done"].sum())}
+        return SweepResult(axes, metrics, failed, z["messages"], z["flights"],
+                           float(z["duration"]), info)
+
+
+def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.0, *,
+              executor=None, threads=None, chunk=None, checkpoint=None,
+              progress=True) -> SweepResult:
+    """Simulate the hopper at every point of a design grid and return labelled arrays.
+
+    Parameters
+    ----------
+    config : SimConfig or int
+        The hopper (``biobiped.experiment(4)``, edited as you like) or an experiment number.
+    grid : dict
+        name -> 1-D list of values; the sweep runs the outer product, in the dict's order.
+        Names are those of :func:`biobiped.design.optimize_hop_energy` ("gas.k",
+        "gas.attach_x", "vas.q0", ...: set on both legs; :data:`design.HOP_VARIABLES`) or
+        scalar float fields of :class:`SimConfig` ("period", "ground_friction", ...).
+    metrics : sequence of str
+        Names of :data:`SWEEP_METRICS` (default: energy per leg, duty factor, ground clearance,
+        largest voltage).
+    duration : float
+        Simulated seconds of each run.
+    executor : concurrent.futures.Executor, optional
+        Where the chunks run (a process pool, ``distributed.Client(...).get_executor()``);
+        None: C threads in this process, ``threads`` of them (None: every core).
+    chunk : int, optional
+        Runs per task and per checkpoint write (None: :func:`default_chunk`).
+    checkpoint : path, optional
+        An .npz that receives every finished chunk as it arrives (written atomically). If
+        the file exists, the sweep resumes from it and recomputes nothing saved there; a file
+        of another sweep (other config, grid, metrics, duration or chunk) is refused.
+    progress : bool
+        A bar with an ETA on a terminal's stderr.
+
+    The values are the same, bit for bit, whatever the executor, the thread count, the chunk
+    size or a resume: every run is one ``bb_sim_run`` of its own model.
+    """
+    from .design.hop_problem import _hop_config
+    config = _hop_config(config)
+    names, values = _check_grid(config, grid)
+    if isinstance(metrics, str):
+        metrics = (metrics,)
+    metrics = tuple(metrics)
+    if not metrics:
+        raise ValueError("metrics: name at least one of " + ", ".join(SWEEP_METRICS))
+    for m in metrics:
+        if m not in SWEEP_METRICS:
+            raise ValueError(f"metrics: {m!r} is not a sweep metric; known: "
+                             f"{', '.join(SWEEP_METRICS)}")
+    if len(set(metrics)) != len(metrics):
+        raise ValueError(f"metrics: {list(metrics)} names one twice")
+    try:
+        duration = float(duration)
+    except (TypeError, ValueError):
+        raise TypeError("duration: expected a number of seconds") from None
+    if not (duration > 0 and math.isfinite(duration)):
+        raise ValueError(f"duration: must be a finite number of seconds > 0 (got {duration})")
+    _check_executor(executor)
+    nthreads = _threads(threads)
+    shape = tuple(len(v) for v in values)
+    n = math.prod(shape)
+    chunk = _check_chunk(chunk, n)
+    nchunk = math.ceil(n / chunk)
+    points = np.stack([g.ravel() for g in np.meshgrid(*values, indexing="ij")], axis=1)
+    axes = tuple(Axis(nm, v, _grid_unit(nm)) for nm, v in zip(names, values))
+    key = _fingerprint(config, duration, metrics, names, values, chunk)
+
+    vals = np.full((n, len(metrics)), np.nan)
+    failed = np.zeros(n, bool)
+    messages = np.full(n, "", dtype=object)
+    flights = np.full(n, -1, dtype=np.int64)
+    done = np.zeros(nchunk, bool)
+    want = tuple(metrics) if "flights" in metrics else tuple(metrics) + ("flights",)
+    if checkpoint is not None and os.path.exists(checkpoint):
+        vals, failed, messages, flights, done = _resume(checkpoint, key, metrics, n, nchunk)
+    resumed = int(done.sum())
+
+    def result(wall):
+        labelled = {m: LabelledArray(m, SWEEP_METRICS[m][0], SWEEP_METRICS[m][1], axes,
+                                     vals[:, j].reshape(shape).copy())
+                    for j, m in enumerate(metrics)}
+        return SweepResult(axes, labelled, failed.reshape(shape).copy(),
+                           messages.astype(str).reshape(shape), flights.reshape(shape).copy(),
+                           duration, {"chunk": chunk, "chunks": nchunk,
+                                      "computed_chunks": int(done.sum()) - resumed,
+                                      "resumed_chunks": resumed, "wall_time": wall,
+                                      "experiment": config.experiment})
+
+    def store(c, out):
+        v, f, msg = out
+        sl = slice(c * chunk, min(n, (c + 1) * chunk))
+        vals[sl] = v[:, :len(metrics)]
+        fl = np.nan_to_num(v[:, want.index("flights")], nan=-1.0)
+        flights[sl] = np.where(f, -1, fl).astype(np.int64)
+        failed[sl], messages[sl] = f, msg
+        done[c] = True
+        if checkpoint is not None:
+            s = result(time.perf_counter() - t0)
+            _save_npz(checkpoint, _sweep_arrays(s, {"fingerprint": np.array(key),
+                                                    "chunk_done": done.copy()}))
+
+    todo = [c for c in range(nchunk) if not done[c]]
+    bar = _Progress(n, "sweep", progress)
+    bar.update(resumed * chunk if resumed < nchunk else n)
+    t0 = time.perf_counter()
+    try:
+        if executor is None:
+            for c in todo:
+                store(c, _sweep_chunk(config, names, points[c * chunk:(c + 1) * chunk], want,
+                                      duration, nthreads))
+                bar.update(int(min(n, done.sum() * chunk)))
+        else:
+            futures = {executor.submit(_sweep_chunk, config, names,
+                                       points[c * chunk:(c + 1) * chunk], want, duration): c
+                       for c in todo}
+            pending = set(futures)
+            while pending:
+                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for f in finished:
+                    store(futures[f], f.result())
+                    bar.update(int(min(n, done.sum() * chunk)))
+    finally:
+        bar.close()
+    return result(time.perf_counter() - t0)
+
+
+def _resume(path, key, metrics, n, nchunk):
+    """The arrays of a checkpoint of this very sweep, or ValueError naming the file."""
+    try:
+        with np.load(os.fspath(path), allow_pickle=False) as z:
+            if "fingerprint" not in z or str(z["fingerprint"]) != key:
+                raise ValueError(f"checkpoint: {os.fspath(path)} holds another sweep (other "
+                                 f"configuration, grid, metrics, duration or chunk); remove it "
+                                 f"or name another file")
+            vals = np.stack([z[f"metric:{m}"].ravel() for m in metrics], axis=1)
+            failed = z["failed"].ravel().copy()
+            messages = z["messages"].ravel().astype(object)
+            flights = z["flights"].ravel().astype(np.int64)
+            done = z["chunk_done"].astype(bool)
+    except (OSError, KeyError, EOFError) as e:
+        raise ValueError(f"checkpoint: cannot read {os.fspath(path)} ({e})") from None
+    if vals.shape[0] != n or done.size != nchunk:
+        raise ValueError(f"checkpoint: {os.fspath(path)} does not match this sweep's size")
+    return vals, failed, messages, flights, done
