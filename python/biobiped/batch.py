@@ -295,7 +295,7 @@ class SweepResult:
         True where the run failed (diverged, ran out of steps, or the design could not be set
         up); ``messages`` (str array, "" elsewhere) says why.
     flights : ndarray
-        Flight phases of leg 0 in each run (-1 where it failed): a run with none does not hop.
+        Flight phases of leg 0 counted in each run's metrics (-1 where it failed).
     duration : float
         Simulated seconds of each run.
     info : dict
@@ -326,8 +326,10 @@ class SweepResult:
 
     @property
     def hopping(self) -> np.ndarray:
-        """True where the run succeeded and has at least one flight phase."""
-        return ~self.failed & (self.flights > 0)
+        """True where the run succeeded and hops: at least one flight phase of leg 0 per two
+        cycles of the built-in motion after the metrics' transient (``info["min_flights"]``
+        flights; at least 1). A run with fewer mostly stands or shuffles on the ground."""
+        return ~self.failed & (self.flights >= self.info.get("min_flights", 1))
 
     def to_npz(self, path) -> None:
         """Every array, the axes and the messages in one .npz (written atomically)."""
@@ -389,7 +391,8 @@ def _sweep_arrays(s: SweepResult, extra=None) -> dict:
               "metric_names": np.array(list(s.metrics)),
               "metric_units": np.array([s.metrics[m].unit for m in s.metrics]),
               "failed": s.failed, "flights": s.flights,
-              "messages": np.asarray(s.messages, dtype=str), "duration": np.float64(s.duration)}
+              "messages": np.asarray(s.messages, dtype=str), "duration": np.float64(s.duration),
+              "min_flights": np.int64(s.info.get("min_flights", 1))}
     for i, a in enumerate(s.axes):
         arrays[f"grid_{i}"] = a.values
     for m in s.metrics:
@@ -420,10 +423,10 @@ def load_sweep(path) -> SweepResult:
         metrics = {str(m): LabelledArray(str(m), str(u), SWEEP_METRICS.get(str(m), ("", m))[1],
                                          axes, z[f"metric:{m}"])
                    for m, u in zip(z["metric_names"], z["metric_units"])}
-        info = {}
+        info = {"min_flights": int(z["min_flights"])} if "min_flights" in z else {}
         if "chunk_done" in z:
-            info = {"chunks": int(z["chunk_done"].size),
-                    "resumed_chunks": int(z["chunk_done"].sum())}
+            info.update(chunks=int(z["chunk_done"].size),
+                        resumed_chunks=int(z["chunk_done"].sum()))
         return SweepResult(axes, metrics, failed, z["messages"], z["flights"],
                            float(z["duration"]), info)
 
@@ -491,6 +494,8 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
     points = np.stack([g.ravel() for g in np.meshgrid(*values, indexing="ij")], axis=1)
     axes = tuple(Axis(nm, v, _grid_unit(nm)) for nm, v in zip(names, values))
     key = _fingerprint(config, duration, metrics, names, values, chunk)
+    # Hopping: a flight per two cycles after the transient (of the base config's period).
+    min_flights = max(1, math.floor(0.5 * (duration - config.metrics_skip) / config.period))
 
     vals = np.full((n, len(metrics)), np.nan)
     failed = np.zeros(n, bool)
@@ -511,7 +516,8 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
                            duration, {"chunk": chunk, "chunks": nchunk,
                                       "computed_chunks": int(done.sum()) - resumed,
                                       "resumed_chunks": resumed, "wall_time": wall,
-                                      "experiment": config.experiment})
+                                      "experiment": config.experiment,
+                                      "min_flights": min_flights})
 
     def store(c, out):
         v, f, msg = out

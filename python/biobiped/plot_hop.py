@@ -10,7 +10,8 @@ exactly the numbers the API gives. Each returns a matplotlib ``Figure`` (no pypl
 - :func:`voltage`: the motor voltages and the supply limit;
 - :func:`energy_bars`: consumed energy per joint beside the paper's Table V;
 - :func:`figures`: all of these for one run;
-- :func:`pose` and :func:`animation`: the stick figure at one instant, or as a GIF.
+- :func:`pose` and :func:`animation`: the stick figure at one instant, or as a GIF;
+- :func:`sweep_map`: a 2-D sweep of :func:`biobiped.sweep_hop` as a heat map.
 
 ``leg`` selects the left (0) or right (1) leg; ``window=(t0, t1)`` [s] draws part of a run.
 ``import biobiped`` does not import this module (nor matplotlib): ``from biobiped import
@@ -29,7 +30,7 @@ from .curves import _Progress
 from .structures import BSEA, JOINTS, SPANS, STRUCTURES, USEA
 
 __all__ = ["angles", "torques", "grf", "voltage", "energy_bars", "figures", "pose",
-           "animation"]
+           "animation", "sweep_map"]
 
 LEGS = ("left", "right")
 CONTACTS = ("heel", "toe")
@@ -356,3 +357,83 @@ def animation(result, path, *, fps=25, start=0.0, length=4.0, speed=1.0, size=(4
     finally:
         bar.close()
     return len(frames)
+
+
+def _paper(values, unit):
+    from .curves import paper_units
+    v, u = paper_units(np.asarray(values, dtype=float), unit)
+    return np.asarray(v, dtype=float), u
+
+
+def _edges(x):
+    """Cell edges around the centres x (for pcolormesh)."""
+    x = np.asarray(x, dtype=float)
+    if x.size == 1:
+        return np.array([x[0] - 0.5, x[0] + 0.5])
+    mid = 0.5 * (x[1:] + x[:-1])
+    return np.concatenate([[2 * x[0] - mid[0]], mid, [2 * x[-1] - mid[-1]]])
+
+
+def sweep_map(sweep, energy="energy.leg", contours=("duty_factor", "ground_clearance"),
+              marks=None, levels=5, size=(7.0, 5.2)):
+    """A 2-D sweep (:func:`biobiped.sweep_hop`) as a heat map: ``energy`` in colour, contour
+    lines of ``contours`` (duty factor and ground clearance by default, labelled in their
+    units), runs that failed or do not hop (no flight phase) hatched. The first grid axis runs
+    along x, the second along y, in the paper's units (N/mm, mm, deg). ``marks`` maps labels
+    to points ``{name: value}`` of the grid's parameters (SI), drawn as markers, for
+    example Table III's design and an optimiser's answer; ``levels`` is the number of contour
+    lines per metric (or their values). Returns a Figure."""
+    if len(sweep.axes) != 2:
+        raise ValueError(f"sweep: a map needs a 2-D sweep, this one has {len(sweep.axes)} axes "
+                         f"({', '.join(sweep.names)}); select a slice or sweep two parameters")
+    ax_x, ax_y = sweep.axes
+    x, ux = _paper(ax_x.values, ax_x.unit)
+    y, uy = _paper(ax_y.values, ax_y.unit)
+    fig = Figure(figsize=size, layout="constrained")
+    ax = fig.add_subplot()
+    e = sweep[energy]
+    bad = ~sweep.hopping
+    z = np.where(bad, np.nan, e.values).T
+    mesh = ax.pcolormesh(_edges(x), _edges(y), np.ma.masked_invalid(z), cmap="viridis",
+                         shading="flat")
+    fig.colorbar(mesh, ax=ax, label=f"{e.label} [{e.unit}]")
+    from matplotlib.patches import Patch, Rectangle
+    ex, ey = _edges(x), _edges(y)
+    for i, j in zip(*np.nonzero(bad)):
+        ax.add_patch(Rectangle((ex[i], ey[j]), ex[i + 1] - ex[i], ey[j + 1] - ey[j],
+                               facecolor="0.85", edgecolor="0.4", hatch="///", linewidth=0.0))
+    from matplotlib import patheffects
+    from matplotlib.lines import Line2D
+    outline = [patheffects.withStroke(linewidth=2.2, foreground="black")]
+    handles = []
+    for c, colour in zip(contours, ("white", "tab:orange", "tab:red")):
+        if c not in sweep.metrics:
+            raise ValueError(f"contours: {c!r} is not a metric of this sweep "
+                             f"({', '.join(sweep.metrics)})")
+        v, u = _paper(sweep[c].values, sweep[c].unit)
+        v = np.where(sweep.hopping, v, np.nan).T
+        if np.isfinite(v).sum() >= 4 and len(x) > 1 and len(y) > 1 and np.nanmax(v) > np.nanmin(v):
+            cs = ax.contour(x, y, v, levels=levels, colors=colour, linewidths=1.0)
+            for artist in getattr(cs, "collections", [cs]):
+                artist.set_path_effects(outline)
+            ax.clabel(cs, fontsize=7, fmt="%.3g")
+            handles.append(Line2D([], [], color=colour, path_effects=outline,
+                                  label=f"{sweep[c].label} [{u}]"))
+    if bad.any():
+        handles.append(Patch(facecolor="none", edgecolor="black", hatch="///",
+                             label=f"failed or not hopping ({int(bad.sum())} runs)"))
+    for (label, point), marker in zip((marks or {}).items(), "o*sD^v"):
+        px, _ = _paper([point[ax_x.name]], ax_x.unit)
+        py, _ = _paper([point[ax_y.name]], ax_y.unit)
+        h, = ax.plot(px, py, marker, color="black", markerfacecolor="white", markersize=10,
+                     linestyle="none", label=label)
+        handles.append(h)
+    if handles:
+        ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(0.0, -0.12), ncol=2,
+                  fontsize=8, frameon=False)
+    ax.set_xlabel(f"{ax_x.label} [{ux}]")
+    ax.set_ylabel(f"{ax_y.label} [{uy}]")
+    exp = sweep.info.get("experiment")
+    ax.set_title(f"{'run ' + str(exp) + ': ' if exp is not None else ''}{e.label} over "
+                 f"{ax_x.name} x {ax_y.name}, {sweep.duration:g} s runs", fontsize=10)
+    return fig
