@@ -174,3 +174,29 @@ def test_cli_hop_energy_errors(capsys):
     assert "takes no nonlinear constraints" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main(["optimize", "hop-energy", "--experiment", "2"])
+
+
+def test_multistart_in_parallel_equals_serial():
+    """optimize_hop_energy(starts=, executor=): the local searches run in parallel give the
+    serial answers exactly; the first search is the single run's, and all share its limits."""
+    from concurrent.futures import ProcessPoolExecutor
+    b = design.HOP_PROBLEMS[4]
+    kw = dict(duration=2.0, maxeval=6, starts=3, seed=3)
+    serial = design.optimize_hop_energy(4, list(b), b, **kw)
+    with ProcessPoolExecutor(2) as pool:
+        parallel = design.optimize_hop_energy(4, list(b), b, executor=pool, **kw)
+    single = design.optimize_hop_energy(4, list(b), b, duration=2.0, maxeval=6)
+    assert len(serial.starts) == len(parallel.starts) == 3
+    for a, p in zip(serial.starts, parallel.starts):
+        assert a.x == p.x and a.x0 == p.x0 and a.objective == p.objective
+        assert a.evaluations == p.evaluations and a.limits == single.limits
+    assert serial.starts[0].x == single.x and serial.starts[0].objective == single.objective
+    assert len({tuple(s.x0.values()) for s in serial.starts}) == 3      # distinct starts
+    feasible = [s.objective for s in serial.starts if s.constraints_satisfied]
+    assert serial.objective == (min(feasible) if feasible else serial.objective)
+    assert parallel.x == serial.x and parallel.objective == serial.objective
+    with pytest.raises(ValueError, match="starts"):
+        design.optimize_hop_energy(4, list(b), b, duration=2.0, starts=0)
+    with pytest.raises(ValueError, match="progress"):
+        design.optimize_hop_energy(4, list(b), b, duration=2.0, starts=2,
+                                   progress=lambda p: False)

@@ -67,6 +67,9 @@ class HopResult(OptimizeResult):
     start_metrics: dict = None
     answer_constraints: tuple = ()
     failed_evaluations: int = 0
+    #: A multi-start's every local search (HopResult, or the OptimizationError of one that
+    #: failed), in start order; () for a single run.
+    starts: tuple = ()
 
     @property
     def energy_saved(self) -> float:
@@ -166,7 +169,7 @@ def optimize_hop_energy(config, vary, bounds, algorithm=None, *, duration=10.0, 
                         duty_max=None, clearance_min=None, voltage_max=None, x0=None,
                         local_algorithm=None, xtol_rel=1e-4, ftol_rel=0.0, ftol_abs=0.0,
                         stopval=None, maxeval=200, maxtime=0.0, ctol=1e-8, seed=1,
-                        population=0, progress=None) -> HopResult:
+                        population=0, progress=None, starts=1, executor=None) -> HopResult:
     """Choose structure parameters that minimise the energy of hopping, under constraints.
 
     Every evaluation simulates ``duration`` seconds of the hopper (``config``, with the
@@ -210,7 +213,18 @@ def optimize_hop_energy(config, vary, bounds, algorithm=None, *, duration=10.0, 
         ``xtol_rel`` to 1e-4.
     progress : callable, optional
         ``progress(p)`` with a :class:`Progress` after every simulation; returning a true
-        value stops the run. Ctrl-C stops it too (KeyboardInterrupt).
+        value stops the run. Ctrl-C stops it too (KeyboardInterrupt). Not with ``executor``.
+    starts : int or list of dict
+        A multi-start: that many local searches (``algorithm``, each with the budget
+        ``maxeval``), the first from ``x0`` (or the configuration's design), the others from
+        points drawn uniformly inside the bounds (``seed``), or one search per given start
+        dict. All use the limits of the configuration's own design (``limits="start"``: its
+        duty factor and clearance, measured once), so that they solve the same problem; the
+        answer is the best feasible one (the least violating if none is), with every search
+        in ``starts``.
+    executor : concurrent.futures.Executor, optional
+        Runs the local searches of a multi-start in parallel (a process pool, a Dask
+        cluster's ``client.get_executor()``); the answers are those of the serial run.
 
     Returns
     -------
@@ -232,6 +246,16 @@ def optimize_hop_energy(config, vary, bounds, algorithm=None, *, duration=10.0, 
     vary = _check_hop_vary(vary)
     lower, upper = _check_bounds(bounds, vary)
     start = _start({n: _hop_get(config, n) for n in vary}, vary, x0)
+    if not (isinstance(starts, (int, np.integer)) and not isinstance(starts, bool)
+            and starts == 1) or executor is not None:
+        return _multistart(config, vary, bounds, lower, upper, start, starts, executor,
+                           progress, dict(
+                               algorithm=algorithm, duration=duration, limits=limits,
+                               duty_max=duty_max, clearance_min=clearance_min,
+                               voltage_max=voltage_max, local_algorithm=local_algorithm,
+                               xtol_rel=xtol_rel, ftol_rel=ftol_rel, ftol_abs=ftol_abs,
+                               stopval=stopval, maxeval=maxeval, maxtime=maxtime, ctol=ctol,
+                               seed=seed, population=population))
     try:
         duration = float(duration)
     except (TypeError, ValueError):
@@ -257,6 +281,62 @@ def optimize_hop_energy(config, vary, bounds, algorithm=None, *, duration=10.0, 
         metrics=d["answer_metrics"], start_metrics=d["start_metrics"],
         answer_constraints=tuple(d["answer_constraints"]), failed_evaluations=failed)
     return _raise_if_failed(d, result)
+
+
+def _local_search(config, vary, bounds, x0, options):
+    """One local search of a multi-start (a task of an executor)."""
+    try:
+        return optimize_hop_energy(config, vary, bounds, x0=x0, **options)
+    except OptimizationError as e:
+        return e
+
+
+def _multistart(config, vary, bounds, lower, upper, start, starts, executor, progress, options):
+    """optimize_hop_energy's multi-start: local searches from many starts, maybe in parallel."""
+    from .. import sim
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise TypeError(f"executor: expected a concurrent.futures.Executor, got "
+                        f"{type(executor).__name__}")
+    if progress is not None:
+        raise ValueError("progress: not available for a multi-start (its searches may run "
+                         "in other processes)")
+    if isinstance(starts, (int, np.integer)) and not isinstance(starts, bool):
+        if starts < 1:
+            raise ValueError(f"starts: expected an int >= 1 or a list of start dicts, got "
+                             f"{starts}")
+        rng = np.random.default_rng(options["seed"])
+        points = [dict(zip(vary, start))] + [
+            dict(zip(vary, (float(v) for v in rng.uniform(lower, upper))))
+            for _ in range(int(starts) - 1)]
+    elif isinstance(starts, (list, tuple)) and starts and all(isinstance(p, dict)
+                                                                for p in starts):
+        points = [dict(p) for p in starts]
+        for p in points:
+            _start({n: _hop_get(config, n) for n in vary}, vary, p)   # names, bounds
+    else:
+        raise TypeError(f"starts: expected an int >= 1 or a non-empty list of dicts, got "
+                        f"{starts!r}")
+    # Every search with the limits of the configuration's own design, as one run would.
+    duty, clear, volt = _hop_limits(config, options["limits"], options["duty_max"],
+                                    options["clearance_min"], options["voltage_max"])
+    if duty is None or clear is None:
+        r = sim.simulate(config, options["duration"], rate=0.0, progress=False)
+        duty = max(r.metrics["duty_factor"]) if duty is None else duty
+        clear = min(r.metrics["ground_clearance"]) if clear is None else clear
+    options = dict(options, limits="none", duty_max=duty, clearance_min=clear,
+                   voltage_max=volt)
+    if executor is None:
+        results = [_local_search(config, vary, bounds, p, options) for p in points]
+    else:
+        futures = [executor.submit(_local_search, config, vary, bounds, p, options)
+                   for p in points]
+        results = [f.result() for f in futures]
+    ok = [r for r in results if isinstance(r, HopResult)]
+    if not ok:
+        raise results[0]
+    best = min(ok, key=lambda r: (not r.constraints_satisfied, r.max_violation
+                                  if not r.constraints_satisfied else r.objective))
+    return dataclasses.replace(best, starts=tuple(results))
 
 
 def hop_energy(experiment=4, algorithm=None, maxeval=200, duration=10.0, limits="start",
