@@ -452,7 +452,8 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
         Simulated seconds of each run.
     executor : concurrent.futures.Executor, optional
         Where the chunks run (a process pool, ``distributed.Client(...).get_executor()``);
-        None: C threads in this process, ``threads`` of them (None: every core).
+        None: ``threads`` threads in this process (None: every core), each running whole
+        chunks in C with the GIL released.
     chunk : int, optional
         Runs per task and per checkpoint write (None: :func:`default_chunk`).
     checkpoint : path, optional
@@ -536,24 +537,30 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
     bar = _Progress(n, "sweep", progress)
     bar.update(resumed * chunk if resumed < nchunk else n)
     t0 = time.perf_counter()
+    # Without an executor, `threads` Python threads each run whole chunks in C without the
+    # GIL: chunks finish independently (no barrier between them) and are stored as they come.
+    own = None
+    if executor is None and todo:
+        from concurrent.futures import ThreadPoolExecutor
+        executor = own = ThreadPoolExecutor(max_workers=min(nthreads, len(todo)))
     try:
-        if executor is None:
-            for c in todo:
-                store(c, _sweep_chunk(config, names, points[c * chunk:(c + 1) * chunk], want,
-                                      duration, nthreads))
-                bar.update(int(min(n, done.sum() * chunk)))
-        else:
-            futures = {executor.submit(_sweep_chunk, config, names,
-                                       points[c * chunk:(c + 1) * chunk], want, duration): c
-                       for c in todo}
-            pending = set(futures)
+        futures = {executor.submit(_sweep_chunk, config, names,
+                                   points[c * chunk:(c + 1) * chunk], want, duration): c
+                   for c in todo}
+        pending = set(futures)
+        try:
             while pending:
                 finished, pending = wait(pending, return_when=FIRST_COMPLETED)
                 for f in finished:
                     store(futures[f], f.result())
                     bar.update(int(min(n, done.sum() * chunk)))
+        finally:
+            for f in pending:
+                f.cancel()
     finally:
         bar.close()
+        if own is not None:
+            own.shutdown(wait=True, cancel_futures=True)
     return result(time.perf_counter() - t0)
 
 
