@@ -43,8 +43,9 @@ class _Progress(_progress.Bar):
     DELAY = 0.5
 
     def __init__(self, total, label, enabled):
-        if not isinstance(enabled, bool):
-            raise TypeError(f"progress: expected True or False, got {enabled!r}")
+        if enabled is not None and not isinstance(enabled, bool):
+            raise TypeError(f"progress: expected True, False or None, got {enabled!r}")
+        enabled = True if enabled is None else enabled
         super().__init__(total, label, None if enabled and total > 1 else False, noun="runs")
 
 

@@ -78,3 +78,16 @@ def test_sweep_map_draws_failures_and_marks():
     with pytest.raises(ValueError, match="2-D sweep"):
         plot_hop.sweep_map(biobiped.sweep_hop(4, {"gas.k": [2e3, 8e3]}, duration=1.0,
                                               progress=False))
+
+
+def test_sweep_on_a_local_dask_cluster_equals_threads(tmp_path, capsys):
+    pytest.importorskip("distributed")
+    args = ["sweep", "--vary", "gas.k=2e3,8e3,3.2e4", "--duration", "1", "--json"]
+    assert main([*args, "--scheduler", "local", "--threads", "2", "--out",
+                 str(tmp_path / "dask")]) == 0
+    assert main([*args, "--threads", "2", "--out", str(tmp_path / "threads")]) == 0
+    capsys.readouterr()
+    a = batch.load_sweep(tmp_path / "dask" / "sweep.npz")
+    b = batch.load_sweep(tmp_path / "threads" / "sweep.npz")
+    for m in batch.DEFAULT_METRICS:
+        np.testing.assert_array_equal(a[m].values, b[m].values)
