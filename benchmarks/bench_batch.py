@@ -102,12 +102,14 @@ def main(argv=None):
         distributed = None
     dask = {}
     if distributed is not None:
+        t0 = time.perf_counter()
         with distributed.LocalCluster(n_workers=CORES, processes=True, threads_per_worker=1,
                                       dashboard_address=None) as cluster, \
                 distributed.Client(cluster) as client:
             ex = client.get_executor()
             biobiped.sweep_hop(cfg, {"gas.k": [8e3, 9e3]}, duration=1.0, executor=ex,
                                progress=False)            # warm the workers' imports
+            t_start = time.perf_counter() - t0             # cluster up, biobiped imported
             t_dask, s_dask = best(lambda: biobiped.sweep_hop(cfg, g, executor=ex, **kw),
                                   a.repeat)
             t_dask1, s_dask1 = best(lambda: biobiped.sweep_hop(cfg, g, executor=ex, chunk=1,
@@ -116,13 +118,15 @@ def main(argv=None):
             assert np.array_equal(s_dask1["energy.leg"].values, s_ser["energy.leg"].values)
             cases[f"Dask LocalCluster, 2 workers, chunk = {chunk}"] = t_dask
             cases["Dask LocalCluster, 2 workers, chunk = 1"] = t_dask1
-            # The scheduler's cost per task: empty tasks' round trips, 2 workers busy.
+            # The scheduler's cost per task: empty tasks' round trips, 2 workers busy. Their
+            # rate bounds the tasks per second this scheduler (and client) can hand out.
             m = 400
             t0 = time.perf_counter()
             for f in [ex.submit(_noop, i) for i in range(m)]:
                 f.result()
-            per_task = (time.perf_counter() - t0) / m * CORES   # worker-seconds per task
-            dask = {"empty_task_s": per_task}
+            wall = time.perf_counter() - t0
+            dask = {"empty_task_s": wall / m * CORES,   # worker-seconds per task
+                    "task_rate_max": m / wall, "startup_s": t_start}
     per_run = t_loop / n   # one core's seconds per run
     out = {name: {"wall_s": t, "runs_per_s": n / t, "speedup": t_loop / t,
                   "efficiency": t_loop / t / (CORES if "threads=1" not in name and
@@ -152,18 +156,25 @@ def main(argv=None):
     else:
         rep["sweep_4000"] = {"wall_s": 4000 / thr_rate,
                              "how": f"extrapolated from {n} runs at {thr_rate:.1f} runs/s"}
-    # 100 nodes of 2 cores: the scheduler handles one task at a time, so its per-task cost
-    # bounds the task rate; the workers' rate is the per-core rate times the cores.
+    # 100 nodes of 2 cores, computed from the figures measured here: the workers' rate is the
+    # per-core rate times the cores; the scheduler hands out one task at a time, so the
+    # empty tasks' rate bounds the task rate; a 4,000-run sweep takes ceil(tasks / workers)
+    # rounds of one chunk each, at the default chunk and at a chunk that gives 4 rounds.
     if dask:
         workers = 100 * CORES
         runs_per_s = workers / per_run
-        tasks_per_s = runs_per_s / chunk
-        rep["nodes_100"] = {
-            "workers": workers, "runs_per_s_needed": runs_per_s, "tasks_per_s": tasks_per_s,
-            "scheduler_busy_fraction": tasks_per_s * dask["empty_task_s"] / CORES,
-            "result_traffic_bytes_per_s": tasks_per_s * (payload + result),
-            "sweep_4000_s": 4000 / runs_per_s + chunk * per_run,
-            "tasks_of_4000": math.ceil(4000 / chunk)}
+        est = {"workers": workers, "runs_per_s": runs_per_s}
+        for label, c in (("default", batch.default_chunk(4000)),
+                         ("balanced", math.ceil(4000 / (4 * workers)))):
+            tasks = math.ceil(4000 / c)
+            compute = math.ceil(tasks / workers) * c * per_run
+            sched = tasks / dask["task_rate_max"]
+            est[label] = {"chunk": c, "tasks": tasks, "compute_s": compute,
+                          "scheduler_s": sched,
+                          "scheduler_busy": (workers / (c * per_run)) / dask["task_rate_max"],
+                          "bytes": tasks * (payload + result * c / chunk),
+                          "sweep_4000_s": max(compute, sched)}
+        rep["nodes_100"] = est
     rep["load_after"] = os.getloadavg()
     if a.json:
         print(json.dumps(rep, indent=2))
@@ -193,12 +204,16 @@ def main(argv=None):
           f"(goal < 120 s: {'met' if s4['wall_s'] < 120 else 'MISSED'})")
     if dask:
         h = rep["nodes_100"]
-        print(f"100 nodes x {CORES} cores (computed): {h['runs_per_s_needed']:.0f} runs/s = "
-              f"{h['tasks_per_s']:.0f} tasks/s at chunk {chunk}; scheduler busy "
-              f"{h['scheduler_busy_fraction']:.0%} at the measured per-task cost; traffic "
-              f"{h['result_traffic_bytes_per_s'] / 1e6:.2f} MB/s; 4,000 runs in about "
-              f"{h['sweep_4000_s']:.1f} s ({h['tasks_of_4000']} tasks for {h['workers']} "
-              f"workers)")
+        print(f"Dask: cluster start-up with imports {rep['dask']['startup_s']:.1f} s; empty tasks "
+              f"at {rep['dask']['task_rate_max']:.0f} tasks/s")
+        print(f"100 nodes x {CORES} cores (computed): {h['workers']} workers, "
+              f"{h['runs_per_s']:.0f} runs/s")
+        for label in ("default", "balanced"):
+            e = h[label]
+            print(f"  chunk {e['chunk']:3d} ({label}): 4,000 runs = {e['tasks']} tasks, compute "
+                  f"{e['compute_s']:.2f} s, scheduler {e['scheduler_s']:.2f} s (busy "
+                  f"{e['scheduler_busy']:.0%} at full rate), {e['bytes'] / 1e6:.2f} MB shipped: "
+                  f"about {e['sweep_4000_s']:.1f} s plus start-up")
     return 0
 
 
