@@ -89,35 +89,37 @@ def main(argv=None):
     kw = dict(duration=a.duration, progress=False)
     biobiped.simulate(cfg, 1.0, rate=0.0, progress=False)   # warm-up
 
-    t_loop, e_loop = best(lambda: serial_loop(cfg, g, a.duration), a.repeat)
-    t_ser, s_ser = best(lambda: biobiped.sweep_hop(cfg, g, threads=1, **kw), a.repeat)
-    t_thr, s_thr = best(lambda: biobiped.sweep_hop(cfg, g, threads=CORES, **kw), a.repeat)
-    assert np.array_equal(s_ser["energy.leg"].values.ravel(), e_loop)
-    assert np.array_equal(s_thr["energy.leg"].values, s_ser["energy.leg"].values)
-    cases = {"serial loop of simulate()": t_loop, "sweep_hop, threads=1": t_ser,
-             "sweep_hop, threads=2": t_thr}
     try:
         import distributed
     except ImportError:
         distributed = None
+    # The cases take turns, repeat by repeat, so that a change of the machine's speed (a
+    # shared host) affects them alike; the best of each is reported.
+    runs = {"serial loop of simulate()": lambda: serial_loop(cfg, g, a.duration),
+            "sweep_hop, threads=1": lambda: biobiped.sweep_hop(cfg, g, threads=1, **kw),
+            "sweep_hop, threads=2": lambda: biobiped.sweep_hop(cfg, g, threads=CORES, **kw)}
     dask = {}
+    cluster = client = None
     if distributed is not None:
         t0 = time.perf_counter()
-        with distributed.LocalCluster(n_workers=CORES, processes=True, threads_per_worker=1,
-                                      dashboard_address=None) as cluster, \
-                distributed.Client(cluster) as client:
-            ex = client.get_executor()
-            biobiped.sweep_hop(cfg, {"gas.k": [8e3, 9e3]}, duration=1.0, executor=ex,
-                               progress=False)            # warm the workers' imports
-            t_start = time.perf_counter() - t0             # cluster up, biobiped imported
-            t_dask, s_dask = best(lambda: biobiped.sweep_hop(cfg, g, executor=ex, **kw),
-                                  a.repeat)
-            t_dask1, s_dask1 = best(lambda: biobiped.sweep_hop(cfg, g, executor=ex, chunk=1,
-                                                               **kw), 1)
-            assert np.array_equal(s_dask["energy.leg"].values, s_ser["energy.leg"].values)
-            assert np.array_equal(s_dask1["energy.leg"].values, s_ser["energy.leg"].values)
-            cases[f"Dask LocalCluster, 2 workers, chunk = {chunk}"] = t_dask
-            cases["Dask LocalCluster, 2 workers, chunk = 1"] = t_dask1
+        cluster = distributed.LocalCluster(n_workers=CORES, processes=True,
+                                           threads_per_worker=1, dashboard_address=None)
+        client = distributed.Client(cluster)
+        ex = client.get_executor()
+        biobiped.sweep_hop(cfg, {"gas.k": [8e3, 9e3]}, duration=1.0, executor=ex,
+                           progress=False)            # warm the workers' imports
+        t_start = time.perf_counter() - t0             # cluster up, biobiped imported
+        runs[f"Dask LocalCluster, 2 workers, chunk = {chunk}"] = \
+            lambda: biobiped.sweep_hop(cfg, g, executor=ex, **kw)
+        runs["Dask LocalCluster, 2 workers, chunk = 1"] = \
+            lambda: biobiped.sweep_hop(cfg, g, executor=ex, chunk=1, **kw)
+    cases, outs = {name: math.inf for name in runs}, {}
+    try:
+        for _ in range(a.repeat):
+            for name, fn in runs.items():
+                t, outs[name] = best(fn, 1)
+                cases[name] = min(cases[name], t)
+        if client is not None:
             # The scheduler's cost per task: empty tasks' round trips, 2 workers busy. Their
             # rate bounds the tasks per second this scheduler (and client) can hand out.
             m = 400
@@ -127,6 +129,16 @@ def main(argv=None):
             wall = time.perf_counter() - t0
             dask = {"empty_task_s": wall / m * CORES,   # worker-seconds per task
                     "task_rate_max": m / wall, "startup_s": t_start}
+    finally:
+        if client is not None:
+            client.close()
+            cluster.close()
+    e_loop = outs["serial loop of simulate()"]
+    for name, o in outs.items():
+        v = o if isinstance(o, np.ndarray) else o["energy.leg"].values.ravel()
+        assert np.array_equal(v, e_loop), name
+    t_loop = cases["serial loop of simulate()"]
+    t_thr = cases["sweep_hop, threads=2"]
     per_run = t_loop / n   # one core's seconds per run
     out = {name: {"wall_s": t, "runs_per_s": n / t, "speedup": t_loop / t,
                   "efficiency": t_loop / t / (CORES if "threads=1" not in name and
