@@ -53,7 +53,7 @@ TEST_CFLAGS := -Wno-missing-prototypes -Itests/c
 SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 
 .PHONY: all lib programs test test-c test-asan test-valgrind test-python python demo install examples \
-        bench bench-curves bench-hop clean
+        bench bench-curves bench-hop bench-batch clean
 
 all: lib programs
 
@@ -152,6 +152,10 @@ bench-curves: python
 
 bench-hop: python
 	$(PY) benchmarks/bench_hop.py
+
+# Batches: serial vs C threads vs a Dask LocalCluster (docs/batch.md; needs dask[distributed]).
+bench-batch: python
+	$(PY) benchmarks/bench_batch.py
 
 # ---- Fuzzing (issue 10; fuzzing/README.md) --------------------------------------------------
 #   make fuzz                   the libFuzzer harnesses fuzzing/fuzz_NAME.c -> build/fuzz/fuzz_NAME,
