@@ -16,7 +16,6 @@
 #include <pthread.h>
 #endif
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "core/bb_internal.h"
@@ -104,18 +103,17 @@ int bb_sim_run_many(bb_sim_job *jobs, int n, int threads, bb_sim_batch_fn progre
 #ifndef BB_NO_THREADS
   b.threaded = 0;
   if (threads > n) threads = n;
+  if (threads > BB_SIM_MAX_THREADS) threads = BB_SIM_MAX_THREADS;
   if (threads > 1 && pthread_mutex_init(&b.lock, NULL) == 0) {
-    pthread_t *tid = (pthread_t *)malloc((size_t)(threads - 1) * sizeof *tid);
+    /* The thread ids live on the stack: the library allocates nothing. */
+    pthread_t tid[BB_SIM_MAX_THREADS - 1];
     int started = 0;
     b.threaded = 1;
-    /* Threads that cannot be started (or no memory for their ids): the others, and the
-     * calling thread, take their jobs. */
-    if (tid != NULL)
-      while (started < threads - 1 && pthread_create(&tid[started], NULL, worker, &b) == 0)
-        started++;
+    /* Threads that cannot be started: the others, and the calling thread, take their jobs. */
+    while (started < threads - 1 && pthread_create(&tid[started], NULL, worker, &b) == 0)
+      started++;
     worker(&b);
     for (i = 0; i < started; i++) pthread_join(tid[i], NULL);
-    free(tid);
     pthread_mutex_destroy(&b.lock);
     return BB_OK;
   }

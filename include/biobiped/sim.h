@@ -484,8 +484,11 @@ typedef struct bb_sim_job {
  * not yet started are not started (rc BB_ERR_INTERRUPTED), those under way finish. */
 typedef int (*bb_sim_batch_fn)(void *ctx, int done, int n);
 
-/* Run n jobs on `threads` threads (the calling thread and threads - 1 more; at most n are
- * used), each with bb_sim_run (the built-in control). A job's results depend only on its own
+/* The most threads bb_sim_run_many uses (more are clamped to it). */
+#define BB_SIM_MAX_THREADS 256
+
+/* Run n jobs on `threads` threads (the calling thread and threads - 1 more; at most n and at
+ * most BB_SIM_MAX_THREADS are used), each with bb_sim_run (the built-in control). A job's results depend only on its own
  * inputs, never on the thread count or on the other jobs, so they are bit for bit those of
  * one bb_sim_run each; a failed run records its code and message and never stops the others.
  * If a thread cannot be started the batch runs on those that could (the results are the
