@@ -5,15 +5,19 @@
  * The layer answers one question for the rest of the simulator: what voltage does motor (l, j)
  * demand at (t, theta, thetadot), and how does that demand change with the motor's own angle
  * and speed (bbs_command; the integrator's Jacobian needs the latter). The reference comes from
- * the mode (bbtControl): the built-in raised cosine, a tabulated trajectory, or a set-point
- * written between steps; the law is the PD law with the model's gains read as V/rad and
- * V s/rad (Table IV), or no law at all for a voltage input. Saturation happens in the motor
- * (bb_sim_actuator.c), so every mode honours the supply limit in the same place.
+ * the mode (bbtControl): the built-in motion between the postures' set-points, a tabulated
+ * trajectory, or a set-point written between steps; the law is the PD law, or no law at all
+ * for a voltage input. Saturation happens in the motor (bb_sim_actuator.c), so every mode
+ * honours the supply limit in the same place.
  *
- * A further reading of the gains (issue 8: Table IV's gains as N m/rad of a torque loop, the
- * motor current set through the voltage) is a new case in bbs_control_leg: its voltage
- * u = R / k_t (kp e + kd edot) + k_v thetadot and partials kp' = R kp / k_t,
- * kd' = R kd / k_t - k_v. Nothing else changes.
+ * The PD gains have two readings (gain_unit, bbtGainUnit): V/rad and V s/rad, the law's output
+ * the voltage u = kp e + kd edot; or N m/rad and N m s/rad of a torque loop, its output the
+ * motor torque tau = kp e + kd edot realised through the current, i = tau / k_t, by the voltage
+ * u = R / k_t (kp e + kd edot) + k_v thetadot (eq. (1)). The integrator only sees u and its
+ * partials -du/dtheta = R kp / k_t and -du/dthetadot = R kd / k_t - k_v: the rotor's block of
+ * the W-matrix is then kp, kd (the back-EMF cancels while the loop is not saturated), and the
+ * error norm's armature voltage (kp' err_theta + (kd' + k_v) err_thetadot) is R / k_t times
+ * the torque error. Nothing else changes.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -28,11 +32,15 @@
 
 void bbs_builtin_reference(const bb_sim_model *m, int l, double t, double theta[BB_NJOINT],
                            double thetadot[BB_NJOINT]) {
-  /* A raised cosine between the two set-points: stretched at phase 0, bent at phase 1/2. */
-  const double w = 2.0 * PI / m->period;
-  double s, c;
+  double s, c, w;
   int j;
-  bbu_sincos(w * t + 2.0 * PI * m->phase[l], &s, &c);
+  if (m->trajectory_skew == 0.5) {
+    /* A raised cosine between the two set-points: stretched at phase 0, bent at phase 1/2. */
+    w = 2.0 * PI / m->period;
+    bbu_sincos(w * t + 2.0 * PI * m->phase[l], &s, &c);
+  } else {
+    bbs_skewed_phase(m->trajectory_skew, m->period, t / m->period + m->phase[l], &c, &s, &w);
+  }
   for (j = 0; j < BB_NJOINT; j++)
     bbs_raised_cosine(m->theta_stretched[l][j], m->theta_bent[l][j], c, s, w, &theta[j],
                       &thetadot[j]);
@@ -344,10 +352,17 @@ void bbs_control_leg(const bb_sim_model *m, const bbs_inputs *in, int l, double 
     } else if (mode[j] == BB_CTRL_INTERPOLATED) {
       interpolated(in, l, j, t, &ref[j], &refd[j]);
     }
-    /* The PD law on the motor angle (Table IV's gains as V/rad and V s/rad). */
+    /* The PD law on the motor angle (Table IV's gains). */
     cmd[j].u = m->kp[l][j] * (ref[j] - theta[j]) + m->kd[l][j] * (refd[j] - thetadot[j]);
     cmd[j].kp = m->kp[l][j];
     cmd[j].kd = m->kd[l][j];
+    if (m->gain_unit == BB_GAIN_TORQUE) {
+      /* Its output is the motor torque: the voltage that drives the current tau / k_t. */
+      const double g = m->motor_resistance[l][j] / m->motor_kt[l][j];
+      cmd[j].u = g * cmd[j].u + m->motor_kv[l][j] * thetadot[j];
+      cmd[j].kp = g * m->kp[l][j];
+      cmd[j].kd = g * m->kd[l][j] - m->motor_kv[l][j];
+    }
     cmd[j].theta_ref = ref[j];
     cmd[j].thetadot_ref = refd[j];
   }

@@ -105,7 +105,9 @@ static void default_motors(bb_sim_model *m) {
       m->limit_lo[l][j] = (j == BB_HIP ? -60.0 : j == BB_KNEE ? -150.0 : -60.0) * DEG;
       m->limit_hi[l][j] = (j == BB_HIP ? 120.0 : j == BB_KNEE ? 5.0 : 45.0) * DEG;
     }
-  m->gear_model = BB_GEAR_PAPER;
+  /* A gear that cannot create energy; eq. (2) as printed is BB_GEAR_PAPER. */
+  m->gear_model = BB_GEAR_PHYSICAL;
+  m->gain_unit = BB_GAIN_VOLTAGE;
   /* 0.3 deg: 0.1 mm of tendon on the 42 mm pulley (docs/simulator.md measures what it
    * changes). */
   m->winding_band = 0.005;
@@ -117,23 +119,36 @@ static void default_motors(bb_sim_model *m) {
 }
 
 /* Desired motion: oscillation between the stretched and the bent posture every 0.4 s; the
- * hip between 3 and 20 deg (Section V). The knee and ankle postures are ours: bent 10 deg
- * short of VAS's and PL's rest angle (-60 deg, Table III) and 5 deg short of SOL's and TA's
- * (3 deg), so that the u-SEA motors keep their tendons wound (theta > 0) instead of
- * oscillating about theta = 0, where the |theta| of eq. (4) reverses the winding; stretched:
- * knee 10 deg short of full extension, ankle plantarflexed by 20 deg for the push-off. */
-static void default_motion(bb_sim_model *m) {
-  int l;
+ * hip between 3 and 20 deg (Section V). The knee and ankle postures are ours (the paper gives
+ * none), chosen to fit the vertical guide: the foot's contact point straight under the hip in
+ * both postures, so that the ground's force has no lever on the hip and its spring does not
+ * fight the ground in stance. SOL's rest angle is 3 deg (Table III), so every ankle set-point
+ * lies below it and the foot is pitched toe down: the contact point is the toe, and given the
+ * knee the ankle follows from the constraint (bb_sim_guide_ankle). Knees: stretched -10 deg,
+ * bent -52 deg (8 deg short of VAS's and PL's rest angle -60 deg, so that the VAS motor keeps
+ * its tendon wound, theta > 0, away from the reversal of the winding at theta = 0); ankles
+ * then -55.9 and -16.4 deg. The set-points follow each motor's own tendon equilibrium at these
+ * postures, the same in every run. docs/parameters.md, "Simulator: control and motion". */
+static int default_motion(bb_sim_model *m, char *errbuf, size_t errlen) {
+  static const double hip[2] = {3.0 * DEG, 20.0 * DEG}, knee[2] = {-10.0 * DEG, -52.0 * DEG};
+  int l, k, rc;
   m->period = 0.4;
+  m->trajectory_skew = 0.5;
+  m->setpoint_rule = BB_SETPOINT_OWN;
+  m->stance_load = 0.5; /* standing: each leg carries half the weight */
   for (l = 0; l < BB_NLEG; l++) {
     m->phase[l] = 0.0;
-    m->posture_stretched[l][BB_HIP] = 3.0 * DEG;
-    m->posture_stretched[l][BB_KNEE] = -10.0 * DEG;
-    m->posture_stretched[l][BB_ANKLE] = -20.0 * DEG;
-    m->posture_bent[l][BB_HIP] = 20.0 * DEG;
-    m->posture_bent[l][BB_KNEE] = -50.0 * DEG;
-    m->posture_bent[l][BB_ANKLE] = -2.0 * DEG;
+    for (k = 0; k < 2; k++) {
+      double *q = k == 0 ? m->posture_stretched[l] : m->posture_bent[l];
+      q[BB_HIP] = hip[k];
+      q[BB_KNEE] = knee[k];
+      if ((rc = bb_sim_guide_ankle(m, l, hip[k], knee[k], &q[BB_ANKLE], errbuf, errlen))) {
+        bbu_error_prefix(errbuf, errlen, k == 0 ? "posture_stretched: " : "posture_bent: ");
+        return rc;
+      }
+    }
   }
+  return BB_OK;
 }
 
 /* Compliant ground (Hunt and Crossley 1975, Marhefka and Orin 1999): n = 1.5, alpha = 0.2 s/m;
@@ -159,6 +174,7 @@ static void default_numerics(bb_sim_model *m) {
   m->max_steps = 20000000;
   m->metrics_rate = 1000.0;
   m->metrics_skip = 0.8;
+  m->energy_window = BB_ENERGY_WHOLE;
   m->max_speed = 1e3;
   /* A control callback at 1 kHz, the rate of a typical motor driver's command interface. */
   m->control_period = 1e-3;
@@ -181,7 +197,7 @@ int bb_sim_default(bb_sim_model *m, int experiment, const bb_preset *preset, cha
     if ((rc = bb_preset_leg(&p, experiment, &m->legs[l], errbuf, errlen))) return rc;
   default_body(m, &p);
   default_motors(m);
-  default_motion(m);
+  if ((rc = default_motion(m, errbuf, errlen))) return rc;
   default_ground(m);
   default_numerics(m);
   /* Runs 1 and 2: the robot held in the air, feet well clear of the (absent) ground. */

@@ -75,6 +75,26 @@ static inline void bbs_raised_cosine(double a, double b, double c, double s, dou
   *rate = 0.5 * d * w * s;
 }
 
+/* The phase angle of the built-in motion with its bent posture at phase `skew` of the cycle
+ * (two half cosines: phi runs from 0 to pi over [0, skew) and on to 2 pi over [skew, 1)),
+ * at phase p [cycles] of a cycle of `period` seconds: cos phi, sin phi and phi's rate [rad/s],
+ * for bbs_raised_cosine. The speed is continuous, its slope jumps where the halves meet. */
+static inline void bbs_skewed_phase(double skew, double period, double p, double *c, double *s,
+                                    double *w) {
+  const double pi = 3.14159265358979323846;
+  double phi;
+  p -= floor(p);
+  if (p < skew) {
+    phi = pi * p / skew;
+    *w = pi / (skew * period);
+  } else {
+    phi = pi + pi * (p - skew) / (1.0 - skew);
+    *w = pi / ((1.0 - skew) * period);
+  }
+  *c = cos(phi);
+  *s = sin(phi);
+}
+
 /* Eq. (4)'s |theta| for a u-SEA motor angle, with the reversal of the tendon's winding at
  * theta = 0 spread over |theta| < band by the even C2 polynomial
  * w = 3 b / 8 + 3 theta^2 / (4 b) - theta^4 / (8 b^3), which meets |theta| with its first two
@@ -382,10 +402,11 @@ void bbs_meter_finish(const bbs_meter *mt, bb_sim_metrics *out);
 
 /* Add the consumed energy, eq. (27) with positive power only, over the fractions [sa, sb] of
  * the step of size h from (t0, x0, f0) to (x1, f1), by 2-point Gauss-Legendre quadrature on
- * its interpolant. */
+ * its interpolant, to energy, and the part of it after metrics_skip to steady. */
 void bbs_energy_add(const bb_sim_model *m, const bbs_inputs *in, double t0, double h, double sa,
                     double sb, const double *x0, const double *f0, const double *x1,
-                    const double *f1, double energy[BB_NLEG][BB_NJOINT]);
+                    const double *f1, double energy[BB_NLEG][BB_NJOINT],
+                    double steady[BB_NLEG][BB_NJOINT]);
 
 /* ---- outputs (bb_sim_output.c) ------------------------------------------------------------ */
 
@@ -449,6 +470,8 @@ struct bb_sim_data {
   /* The consumed energy up to the front's processed fraction s_done, which moves at output
    * samples and step ends only (as in one long call), and up to the current instant. */
   double energy[BB_NLEG][BB_NJOINT], energy_now[BB_NLEG][BB_NJOINT];
+  /* The same after metrics_skip (the steady-state window). */
+  double steady[BB_NLEG][BB_NJOINT], steady_now[BB_NLEG][BB_NJOINT];
   char msg[BBS_MSGLEN];
 };
 

@@ -3,7 +3,9 @@
  * energy, eq. (27), by quadrature along every step.
  *
  * All time averages leave out the first metrics_skip seconds (the settling from the standing
- * start); the energies cover the whole run. Definitions: docs/simulator.md, "Metrics".
+ * start); the energies are kept for the whole run and for the steady state after
+ * metrics_skip (energy_window picks the one reported as energy). Definitions:
+ * docs/simulator.md, "Metrics".
  */
 #include <string.h>
 
@@ -104,9 +106,12 @@ void bbs_meter_finish(const bbs_meter *mt, bb_sim_metrics *out) {
   out->mean_peak_grf = mt->ngrf ? mt->grf_peak_sum / mt->ngrf : 0.0;
 }
 
-void bbs_energy_add(const bb_sim_model *m, const bbs_inputs *in, double t0, double h, double sa,
-                    double sb, const double *x0, const double *f0, const double *x1,
-                    const double *f1, double energy[BB_NLEG][BB_NJOINT]) {
+/* The quadrature of the consumed energy over [sa, sb] of a step, added to e1 and, when it is
+ * not NULL, to e2 (the same terms, so that both sums see the same rounding). */
+static void energy_quadrature(const bb_sim_model *m, const bbs_inputs *in, double t0, double h,
+                              double sa, double sb, const double *x0, const double *f0,
+                              const double *x1, const double *f1, double e1[BB_NLEG][BB_NJOINT],
+                              double e2[BB_NLEG][BB_NJOINT]) {
   static const double node[2] = {0.5 - 0.28867513459481287, 0.5 + 0.28867513459481287};
   double xs[BBS_MAXS];
   int g, l, j;
@@ -117,6 +122,23 @@ void bbs_energy_add(const bb_sim_model *m, const bbs_inputs *in, double t0, doub
     bbs_power(m, in, t0 + sg * h, xs, power);
     for (l = 0; l < BB_NLEG; l++)
       for (j = 0; j < BB_NJOINT; j++)
-        if (power[l][j] > 0.0) energy[l][j] += 0.5 * (sb - sa) * h * power[l][j];
+        if (power[l][j] > 0.0) {
+          const double de = 0.5 * (sb - sa) * h * power[l][j];
+          e1[l][j] += de;
+          if (e2) e2[l][j] += de;
+        }
   }
+}
+
+void bbs_energy_add(const bb_sim_model *m, const bbs_inputs *in, double t0, double h, double sa,
+                    double sb, const double *x0, const double *f0, const double *x1,
+                    const double *f1, double energy[BB_NLEG][BB_NJOINT],
+                    double steady[BB_NLEG][BB_NJOINT]) {
+  const double skip = m->metrics_skip, ta = t0 + sa * h, tb = t0 + sb * h;
+  /* The whole run's energy is the same quadrature whatever the window; the steady state's
+   * shares its terms after metrics_skip and integrates the piece of the step that straddles
+   * it on its own. */
+  energy_quadrature(m, in, t0, h, sa, sb, x0, f0, x1, f1, energy, ta >= skip ? steady : NULL);
+  if (ta < skip && tb > skip)
+    energy_quadrature(m, in, t0, h, (skip - t0) / h, sb, x0, f0, x1, f1, steady, NULL);
 }

@@ -37,6 +37,99 @@ const bb_sim_field *bb_sim_field_find(const char *name) {
   return NULL;
 }
 
+/* ---- named values of the option fields ---------------------------------------------------- */
+
+#define BBS_OPTIONS(X)                                                                         \
+  X(trunk_mode, BB_TRUNK_FIXED, "fixed", "held fixed in the air (runs 1-2)")                   \
+  X(trunk_mode, BB_TRUNK_VERTICAL, "guide", "free on the vertical guide (runs 3-4)")           \
+  X(gear_model, BB_GEAR_PAPER, "paper", "eq. (2) as printed: mu times the load both ways")     \
+  X(gear_model, BB_GEAR_PHYSICAL, "physical",                                                  \
+    "four-quadrant: load / mu when the motor drives, mu load when back-driven")                \
+  X(gain_unit, BB_GAIN_VOLTAGE, "voltage", "kp, kd in V/rad, V s/rad: the PD output is u")     \
+  X(gain_unit, BB_GAIN_TORQUE, "torque",                                                       \
+    "kp, kd in N m/rad, N m s/rad: the PD output is the motor torque, through the current")   \
+  X(setpoint_rule, BB_SETPOINT_BALANCE, "balance",                                             \
+    "the motor angle balancing all the structures at the joint")                               \
+  X(setpoint_rule, BB_SETPOINT_OWN, "own",                                                     \
+    "each motor's own structure at rest at the posture (the same in runs 1-4)")                \
+  X(setpoint_rule, BB_SETPOINT_STANCE, "stance",                                               \
+    "each motor's own structure holding the posture against stance_load")                      \
+  X(energy_window, BB_ENERGY_WHOLE, "whole", "the consumed energy over the whole run")          \
+  X(energy_window, BB_ENERGY_STEADY, "steady", "the consumed energy after metrics_skip")       \
+  X(integrator, BB_INT_ROSW, "ros34pw2", "adaptive Rosenbrock-W ROS34PW2")                     \
+  X(integrator, BB_INT_ROSW_FIXED, "ros34pw2-fixed", "ROS34PW2 with the fixed step h_fixed")   \
+  X(integrator, BB_INT_DP5, "dp5", "adaptive Dormand-Prince 5(4)")                             \
+  X(integrator, BB_INT_RK4, "rk4", "classical Runge-Kutta 4 with the fixed step h_fixed")
+
+#define BBS_OPTION_ROW(field, value, name, doc) {#field, name, value, doc},
+static const bb_sim_option options[] = {BBS_OPTIONS(BBS_OPTION_ROW)};
+#undef BBS_OPTION_ROW
+
+int bb_sim_noption(void) { return (int)(sizeof options / sizeof options[0]); }
+
+const bb_sim_option *bb_sim_option_at(int i) {
+  return (i >= 0 && i < bb_sim_noption()) ? &options[i] : NULL;
+}
+
+const char *bb_sim_option_name(const char *field, int value) {
+  int i;
+  if (field == NULL) return NULL;
+  for (i = 0; i < bb_sim_noption(); i++)
+    if (options[i].value == value && strcmp(options[i].field, field) == 0) return options[i].name;
+  return NULL;
+}
+
+/* "0 (paper) or 1 (physical)" for the values of field, into buf. */
+static const char *option_list(const char *field, char *buf, size_t len) {
+  size_t used = 0;
+  int i, n = 0, k = 0;
+  buf[0] = '\0';
+  for (i = 0; i < bb_sim_noption(); i++) n += strcmp(options[i].field, field) == 0;
+  for (i = 0; i < bb_sim_noption() && used + 1 < len; i++) {
+    if (strcmp(options[i].field, field) != 0) continue;
+    k++;
+    used += (size_t)snprintf(buf + used, len - used, "%s%d (%s)",
+                             k == 1 ? "" : (k == n ? " or " : ", "), options[i].value,
+                             options[i].name);
+  }
+  return buf;
+}
+
+int bb_sim_option_value(const char *field, const char *name, int *value, char *errbuf,
+                        size_t errlen) {
+  char list[256];
+  int i, known = 0;
+  if (field == NULL || name == NULL || value == NULL)
+    return bbu_error(BB_ERR_NULL, errbuf, errlen, "option: NULL argument");
+  for (i = 0; i < bb_sim_noption(); i++) {
+    if (strcmp(options[i].field, field) != 0) continue;
+    known = 1;
+    if (strcmp(options[i].name, name) == 0) {
+      *value = options[i].value;
+      return BB_OK;
+    }
+  }
+  if (!known)
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: not an option field", field);
+  return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: unknown value '%s'; must be %s", field,
+                   name, option_list(field, list, sizeof list));
+}
+
+/* Every option field holds one of its named values. */
+static int check_option_fields(const bb_sim_model *m, char *errbuf, size_t errlen) {
+  int k;
+  for (k = 0; k < bb_sim_nfield(); k++) {
+    const bb_sim_field *f = bb_sim_field_at(k);
+    char list[256];
+    int v;
+    if (f->kind != 'i' || option_list(f->name, list, sizeof list)[0] == '\0') continue;
+    memcpy(&v, (const char *)m + f->offset, sizeof v);
+    if (bb_sim_option_name(f->name, v) == NULL)
+      return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be %s, got %d", f->name, list, v);
+  }
+  return BB_OK;
+}
+
 /* ---- validation -------------------------------------------------------------------------- */
 
 /* Rules per field: the sign every element must have, and its range of magnitudes. */
@@ -111,24 +204,125 @@ static int check_offsets(const bb_sim_model *m, char *errbuf, size_t errlen) {
   return BB_OK;
 }
 
-/* Motor set-points of one posture: the tendons' equilibrium (zero torque) at each joint. Where
- * no motor angle gives it (the other structures already pull the joint the way the u-SEA's
- * tendon would, which only pulls), the closest one: the tendon unloaded, just taut or, if it
- * is stretched already at theta = 0, theta = 0. clamped[j] tells which joints fell back. A
- * u-SEA without a pulley (r_m = 0) has no such angle: BB_ERR_INVALID. */
+/* ---- postures and set-points -------------------------------------------------------------- */
+
+/* Knee, ankle, heel and toe of leg l relative to the hip axis at joint angles q (world frame,
+ * the trunk upright): a segment's world angle is the sum of the joint angles above it, the
+ * thigh and shank hang along -y at q = 0, heel and toe are points of the ankle frame. */
+static void leg_points(const bb_sim_model *m, int l, const double q[BB_NJOINT],
+                       double p[4][2]) {
+  const double a1 = q[0], a2 = q[0] + q[1], a3 = q[0] + q[1] + q[2];
+  const double c3 = cos(a3), s3 = sin(a3);
+  int k;
+  p[0][0] = m->thigh_length[l] * sin(a1);
+  p[0][1] = -m->thigh_length[l] * cos(a1);
+  p[1][0] = p[0][0] + m->shank_length[l] * sin(a2);
+  p[1][1] = p[0][1] - m->shank_length[l] * cos(a2);
+  for (k = 0; k < 2; k++) {
+    const double *f = k == 0 ? m->heel[l] : m->toe[l];
+    p[2 + k][0] = p[1][0] + c3 * f[0] - s3 * f[1];
+    p[2 + k][1] = p[1][1] + s3 * f[0] + c3 * f[1];
+  }
+}
+
+int bb_sim_foot_points(const bb_sim_model *m, int leg, const double q[BB_NJOINT], double x[2],
+                       double y[2]) {
+  double p[4][2];
+  if (m == NULL || q == NULL || x == NULL || y == NULL) return BB_ERR_NULL;
+  if (leg < 0 || leg >= BB_NLEG) return BB_ERR_RANGE;
+  leg_points(m, leg, q, p);
+  x[0] = p[2][0];
+  x[1] = p[3][0];
+  y[0] = p[2][1];
+  y[1] = p[3][1];
+  return BB_OK;
+}
+
+int bb_sim_guide_ankle(const bb_sim_model *m, int leg, double hip, double knee, double *ankle,
+                       char *errbuf, size_t errlen) {
+  double q[BB_NJOINT], p[4][2], r, delta, ax, c, best = NAN, best_rise = -INFINITY;
+  int k;
+  if (m == NULL || ankle == NULL) return bbu_error(BB_ERR_NULL, errbuf, errlen, "NULL argument");
+  if (leg < 0 || leg >= BB_NLEG)
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "leg: must be 0 or 1 (got %d)", leg);
+  if (!bbu_finite(hip) || !bbu_finite(knee))
+    return bbu_error(BB_ERR_NONFINITE, errbuf, errlen, "hip, knee: must be finite");
+  q[0] = hip;
+  q[1] = knee;
+  q[2] = 0.0;
+  leg_points(m, leg, q, p);
+  /* The toe's x is ax + r cos(a3 + delta), a3 the foot's world angle: zero at
+   * a3 = -delta +- acos(-ax / r). */
+  ax = p[1][0];
+  r = hypot(m->toe[leg][0], m->toe[leg][1]);
+  delta = atan2(m->toe[leg][1], m->toe[leg][0]);
+  if (!(r > 0.0) || fabs(ax) > r)
+    return bbu_error(BB_ERR_NOSOLUTION, errbuf, errlen,
+                     "the ankle is %g m from the vertical through the hip at hip %g deg, knee "
+                     "%g deg, farther than the toe's %g m from the ankle: no ankle angle puts the "
+                     "toe under the hip", fabs(ax), hip / DEG, knee / DEG, r);
+  c = acos(-ax / r);
+  for (k = 0; k < 2; k++) {
+    /* The foot's world angle a3 = hip + knee + ankle, the ankle wrapped into (-pi, pi]. */
+    double a = (k == 0 ? -delta - c : -delta + c) - hip - knee, rise;
+    a = atan2(sin(a), cos(a));
+    q[2] = a;
+    leg_points(m, leg, q, p);
+    rise = p[2][1] - p[3][1]; /* heel above toe */
+    if (rise > best_rise) {
+      best_rise = rise;
+      best = a;
+    }
+  }
+  if (!(best_rise > 0.0))
+    return bbu_error(BB_ERR_NOSOLUTION, errbuf, errlen,
+                     "at hip %g deg, knee %g deg the toe reaches the vertical through the hip "
+                     "only with the heel below it", hip / DEG, knee / DEG);
+  *ankle = best;
+  return BB_OK;
+}
+
+/* The generalized force on joint j of leg l of the stance load: stance_load body weights
+ * pushing up at the leg's lowest contact point at posture q. The motor's structure must hold
+ * minus this. */
+static double stance_torque(const bb_sim_model *m, int l, int j, const double q[BB_NJOINT]) {
+  double p[4][2], weight = m->trunk_mass, fy, origin_x;
+  int s, k;
+  for (k = 0; k < BB_NLEG; k++)
+    for (s = 0; s < BB_NSEG; s++) weight += m->seg_mass[k][s];
+  fy = m->stance_load * weight * m->gravity;
+  leg_points(m, l, q, p);
+  k = p[3][1] <= p[2][1] ? 3 : 2; /* the lower of toe and heel */
+  origin_x = j == BB_HIP ? 0.0 : p[j - 1][0];
+  /* (p - o) x F for a vertical F: (p_x - o_x) F_y. */
+  return (p[k][0] - origin_x) * fy;
+}
+
+/* Motor set-points of one posture by the model's setpoint_rule (bbtSetpoint). balance: the
+ * tendons' equilibrium (zero torque) of all the structures at each joint; own: the motor's
+ * own structure at rest (zero torque of it alone); stance: its own structure holding the
+ * posture against the stance load. Where no motor angle gives that (a tendon only pulls: the
+ * other structures, or the load, already pull the joint the way it would), the closest one:
+ * the tendon unloaded, just taut or, if it is stretched already at theta = 0, theta = 0.
+ * clamped[j] tells which joints fell back. A u-SEA without a pulley (r_m = 0) has no such
+ * angle: BB_ERR_INVALID. */
 static int setpoints(const bb_sim_model *m, int l, const double q[BB_NJOINT],
                      double theta[BB_NJOINT], int clamped[BB_NJOINT], const char *posture,
                      char *errbuf, size_t errlen) {
   int j, rc;
   for (j = 0; j < BB_NJOINT; j++) {
     const int s = bbu_motor_structure(j);
-    char msg[200];
+    bb_leg own = m->legs[l];
+    double tau = 0.0;
+    char msg[200] = "";
     clamped[j] = 0;
     if (!(m->legs[l].enabled & BB_MASK(s))) {
       theta[j] = q[j]; /* a motor without its structure drives nothing */
       continue;
     }
-    rc = bb_leg_setpoint(&m->legs[l], j, q, 0.0, &theta[j], msg, sizeof msg);
+    if (m->setpoint_rule != BB_SETPOINT_BALANCE) own.enabled = BB_MASK(s);
+    if (m->setpoint_rule == BB_SETPOINT_STANCE) tau = -stance_torque(m, l, j, q);
+    rc = bb_leg_setpoint(&own, j, q, tau, &theta[j], msg, sizeof msg);
     if (rc == BB_ERR_NOSOLUTION && j != BB_HIP) {
       const bb_mono *u = bbu_leg_mono_const(&m->legs[l], s);
       if (u->r_m > 0.0) {
@@ -176,6 +370,7 @@ static int check_ranges(const bb_sim_model *m, char *errbuf, size_t errlen) {
       {"kd", R_NONNEG, 0, 1e6},                {"period", R_POS, 1e-3, 1e12},
       {"control_period", R_POS, 1e-6, 10},     {"phase", R_ANY, 0, 1e3},
       {"posture_stretched", R_ANY, 0, 6.3},    {"posture_bent", R_ANY, 0, 6.3},
+      {"trajectory_skew", R_POS, 0.05, 0.95},  {"stance_load", R_NONNEG, 0, 100},
       {"ground_stiffness", R_POS, 1, 1e12},    {"ground_exponent", R_POS, 0, 3},
       {"ground_alpha", R_NONNEG, 0, 1e3},      {"ground_friction", R_NONNEG, 0, 10},
       {"ground_tangent_stiffness", R_POS, 1e-3, 1e9},
@@ -205,19 +400,11 @@ static int check_ranges(const bb_sim_model *m, char *errbuf, size_t errlen) {
 
 /* The modes and switches, and the rules that tie two fields together. */
 static int check_options(const bb_sim_model *m, char *errbuf, size_t errlen) {
-  int l, j;
-  if (m->trunk_mode != BB_TRUNK_FIXED && m->trunk_mode != BB_TRUNK_VERTICAL)
-    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "trunk_mode: must be 0 (fixed) or 1 "
-                     "(vertical guide), got %d", m->trunk_mode);
+  int l, j, rc;
+  if ((rc = check_option_fields(m, errbuf, errlen)) != BB_OK) return rc;
   if (m->trunk_mode == BB_TRUNK_FIXED && !(m->trunk_height > 0.0))
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "trunk_height: a fixed trunk needs a "
                      "height > 0 (got %g)", m->trunk_height);
-  if (m->gear_model != BB_GEAR_PAPER && m->gear_model != BB_GEAR_DISSIPATIVE)
-    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "gear_model: must be 0 or 1, got %d",
-                     m->gear_model);
-  if (m->integrator < BB_INT_ROSW || m->integrator > BB_INT_RK4)
-    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "integrator: must be 0..3, got %d",
-                     m->integrator);
   if (m->ground_enabled != 0 && m->ground_enabled != 1)
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "ground_enabled: must be 0 or 1");
   if (m->limits_enabled != 0 && m->limits_enabled != 1)

@@ -35,10 +35,12 @@ int bb_sim_initial_state(const bb_sim_model *m, double *x, char *errbuf, size_t 
   for (l = 0; l < BB_NLEG; l++) {
     /* Each leg starts where its built-in motion starts (phase offsets included). */
     const double a = 2.0 * 3.14159265358979323846 * m->phase[l];
-    double th[BB_NJOINT], thd[BB_NJOINT], rate;
+    double th[BB_NJOINT], thd[BB_NJOINT], rate, c = cos(a), s = sin(a), w;
+    if (m->trajectory_skew != 0.5) bbs_skewed_phase(m->trajectory_skew, m->period, m->phase[l],
+                                                    &c, &s, &w);
     bbs_builtin_reference(m, l, 0.0, th, thd);
     for (j = 0; j < BB_NJOINT; j++) {
-      bbs_raised_cosine(m->posture_stretched[l][j], m->posture_bent[l][j], cos(a), sin(a), 0.0,
+      bbs_raised_cosine(m->posture_stretched[l][j], m->posture_bent[l][j], c, s, 0.0,
                         &x[bbs_q(m, l, j)], &rate);
       x[bbs_th(m, l, j)] = th[j];
       x[bbs_thd(m, l, j)] = thd[j];
@@ -157,6 +159,7 @@ static void flush_samples(const bb_sim_model *m, bb_sim_data *d) {
  * to it (the committed energy and the piece of the front not committed yet). */
 static void finish_instant(const bb_sim_model *m, bb_sim_data *d) {
   memcpy(d->energy_now, d->energy, sizeof d->energy);
+  memcpy(d->steady_now, d->steady, sizeof d->steady);
   if (!d->have_step || d->t >= d->t1) {
     memcpy(d->x, d->x1, (size_t)m->nstate * sizeof(double));
     d->e = d->e1;
@@ -168,7 +171,7 @@ static void finish_instant(const bb_sim_model *m, bb_sim_data *d) {
     bbs_evaluate(m, &d->in, d->t, d->x, &d->e, NULL);
     if (s > d->s_done)
       bbs_energy_add(m, &d->in, d->t0, d->h_front, d->s_done, s, d->x0, d->f0, d->x1,
-                     d->f1, d->energy_now);
+                     d->f1, d->energy_now, d->steady_now);
   }
 }
 
@@ -185,7 +188,7 @@ static void process_front(const bb_sim_model *m, bb_sim_data *d, double target) 
     const double frac = fmin(1.0, (tau - d->t0) / h);
     bbs_eval es;
     bbs_energy_add(m, &d->in, d->t0, h, d->s_done, frac, d->x0, d->f0, d->x1, d->f1,
-                   d->energy);
+                   d->energy, d->steady);
     d->s_done = frac;
     bbs_hermite(m->nstate, h, frac, d->x0, d->f0, d->x1, d->f1, xs);
     bbs_evaluate(m, &d->in, tau, xs, &es, NULL);
@@ -201,7 +204,7 @@ static void process_front(const bb_sim_model *m, bb_sim_data *d, double target) 
   }
   if (whole) {
     bbs_energy_add(m, &d->in, d->t0, h, d->s_done, 1.0, d->x0, d->f0, d->x1, d->f1,
-                   d->energy);
+                   d->energy, d->steady);
     d->s_done = 1.0;
   }
   d->t = whole ? d->t1 : target;
@@ -235,6 +238,7 @@ static int restart(const bb_sim_model *m, bb_sim_data *d, double t_next) {
   if ((rc = bbs_control_check(&d->ctrl, d->msg, BBS_MSGLEN)) != BB_OK) return rc;
   /* A front cut at the current instant: its energy up to here is final. */
   memcpy(d->energy, d->energy_now, sizeof d->energy);
+  memcpy(d->steady, d->steady_now, sizeof d->steady);
   same = !d->force_restart && d->have_step && d->t >= d->t1 && continues(&d->in, &d->ctrl);
   bbs_inputs_update(m, &d->in, &d->ctrl, d->t, t_next, d->x);
   d->force_restart = 0;
@@ -466,6 +470,8 @@ int bb_sim_reset(const bb_sim_model *m, bb_sim_data *d, const double *x0) {
   memset(&d->met, 0, sizeof d->met);
   memset(d->energy, 0, sizeof d->energy);
   memset(d->energy_now, 0, sizeof d->energy_now);
+  memset(d->steady, 0, sizeof d->steady);
+  memset(d->steady_now, 0, sizeof d->steady_now);
   bbs_meter_init(m, &d->meter, &d->met);
   bbs_tolerances(m, d->atol);
   d->nout = 0;
@@ -534,7 +540,10 @@ int bb_sim_data_metrics(const bb_sim_model *m, const bb_sim_data *d, bb_sim_metr
   for (j = 0; j < BB_NJOINT; j++) {
     out->energy_joint[j] = 0.0;
     for (l = 0; l < BB_NLEG; l++) {
-      out->energy[l][j] = d->energy_now[l][j];
+      out->energy_whole[l][j] = d->energy_now[l][j];
+      out->energy_steady[l][j] = d->steady_now[l][j];
+      out->energy[l][j] =
+          m->energy_window == BB_ENERGY_STEADY ? d->steady_now[l][j] : d->energy_now[l][j];
       out->energy_joint[j] += out->energy[l][j] / BB_NLEG;
     }
     out->energy_leg += out->energy_joint[j];

@@ -46,10 +46,48 @@ typedef enum bbtTrunk {
   BB_TRUNK_VERTICAL = 1  /* free on a vertical guide (runs 3 and 4) */
 } bbtTrunk;
 
+/* The gearhead's efficiency mu in eq. (2) (docs/simulator.md, "Motors"). */
 typedef enum bbtGear {
-  BB_GEAR_PAPER = 0,       /* eq. (2) as printed: the rotor feels mu times the elastic load */
-  BB_GEAR_DISSIPATIVE = 1  /* the gear loses (1 - mu) of the power it transmits, both ways */
+  BB_GEAR_PAPER = 0,    /* eq. (2) as printed: the rotor feels mu times the elastic load in
+                           both directions of power flow, so with mu < 1 the gear hands the
+                           spring more power than the motor gives it (it creates energy) */
+  BB_GEAR_PHYSICAL = 1, /* four-quadrant (the default): load / mu when the motor drives the
+                           load, mu times the load when the load drives the motor; the gear
+                           loses (1 - mu) of the power in the direction it flows */
+  BB_GEAR_DISSIPATIVE = BB_GEAR_PHYSICAL /* the former name of BB_GEAR_PHYSICAL */
 } bbtGear;
+
+/* How the motor set-points of the two postures are derived at set-up (docs/simulator.md,
+ * "Control"). Section V estimates the motor angles "by computing the equilibrium length of
+ * the tendons for the desired joint angles" and keeps "the motor trajectories and control"
+ * unchanged from run to run. */
+typedef enum bbtSetpoint {
+  BB_SETPOINT_BALANCE = 0, /* the motor angle at which all the structures spanning the joint
+                              are in balance (zero torque): it changes when an antagonist is
+                              attached, so runs 1-4 get different set-points */
+  BB_SETPOINT_OWN = 1,     /* each motor's own structure at rest at the posture: the u-SEA's
+                              tendon just taut (dl = 0), the b-SEA undeflected (theta = q);
+                              the same set-points in runs 1-4 (the default) */
+  BB_SETPOINT_STANCE = 2   /* each motor's own structure holds the posture against the stance
+                              load: stance_load body weights per leg pushing up at the foot's
+                              lowest contact point; the same in runs 1-4 */
+} bbtSetpoint;
+
+/* The unit of the PD gains kp, kd (Table IV gives none). */
+typedef enum bbtGainUnit {
+  BB_GAIN_VOLTAGE = 0, /* V/rad and V s/rad: the PD law's output is the voltage (the default) */
+  BB_GAIN_TORQUE = 1   /* N m/rad and N m s/rad of a torque loop: the motor torque
+                          kp e + kd edot, realised through the current by the voltage
+                          u = R / k_t (kp e + kd edot) + k_v thetadot, saturated at
+                          voltage_limit like every command */
+} bbtGainUnit;
+
+/* Which part of a run the consumed energy (metrics energy, energy_joint, energy_leg) covers;
+ * both are always in energy_whole and energy_steady. */
+typedef enum bbtEnergyWindow {
+  BB_ENERGY_WHOLE = 0, /* the whole run (the default) */
+  BB_ENERGY_STEADY = 1 /* the steady state after metrics_skip, like the other metrics */
+} bbtEnergyWindow;
 
 typedef enum bbtIntegrator {
   BB_INT_ROSW = 0,       /* adaptive Rosenbrock-W ROS34PW2, order 3(2): the default */
@@ -90,7 +128,7 @@ typedef enum bbtIntegrator {
   BB_M(motor_damping, 2, 3, "N m s/rad", "viscous friction d_m of the rotor")                  \
   BB_M(motor_coulomb, 2, 3, "N m", "Coulomb friction of the rotor (smoothed)")                 \
   BB_M(motor_efficiency, 2, 3, "1", "gearhead efficiency mu, in (0, 1]")                       \
-  BB_I(gear_model, "0: eq. (2) as printed, 1: dissipative gear (see bbtGear)")                 \
+  BB_I(gear_model, "bbtGear: 0 paper (eq. (2) as printed), 1 physical (four-quadrant)")       \
   BB_S(winding_band, "rad", "half-width of the band about theta = 0 over which a u-SEA's "      \
        "tendon reverses its winding: eq. (4)'s |theta| is a C2 polynomial inside it (0: exact)")  \
   BB_S(voltage_limit, "V", "supply voltage: |u| is saturated here")                            \
@@ -104,8 +142,11 @@ typedef enum bbtIntegrator {
   BB_S(limit_stiffness, "N m/rad", "stiffness of a joint limit")                               \
   BB_S(limit_damping, "N m s/rad", "damping of a joint limit (only while it is penetrated)")   \
   /* control */                                                                                \
-  BB_M(kp, 2, 3, "V/rad", "P gain of the motor-angle PD controller (Table IV)")                \
-  BB_M(kd, 2, 3, "V s/rad", "D gain (Table IV)")                                               \
+  BB_M(kp, 2, 3, "V/rad", "P gain of the motor-angle PD controller (Table IV; N m/rad with "  \
+       "gain_unit torque)")                                                                    \
+  BB_M(kd, 2, 3, "V s/rad", "D gain (Table IV; N m s/rad with gain_unit torque)")              \
+  BB_I(gain_unit, "bbtGainUnit: 0 voltage (kp, kd in V/rad), 1 torque (N m/rad of a torque "   \
+       "loop)")                                                                                \
   BB_S(period, "s", "cycle time of the desired motor trajectories")                            \
   BB_S(control_period, "s", "period of a control callback (or a Python controller): its "      \
        "output is held for one period (zero-order hold)")                                      \
@@ -114,6 +155,12 @@ typedef enum bbtIntegrator {
   BB_M(posture_stretched, 2, 3, "rad", "joint angles of the stretched posture (hip, knee, "    \
        "ankle)")                                                                               \
   BB_M(posture_bent, 2, 3, "rad", "joint angles of the bent posture")                          \
+  BB_S(trajectory_skew, "1", "phase of the cycle at which the built-in motion reaches the "     \
+       "bent posture (0.5: the raised cosine; else two half cosines)")                        \
+  BB_I(setpoint_rule, "bbtSetpoint: 0 balance (all structures), 1 own (each motor's own "      \
+       "structure at rest), 2 stance (own structure against stance_load)")                    \
+  BB_S(stance_load, "1", "setpoint_rule stance: the vertical force on each leg's lowest "       \
+       "contact point, in body weights")                                                       \
   /* ground */                                                                                 \
   BB_I(ground_enabled, "1: ground contact at heel and toe (runs 3-4); 0: no ground")           \
   BB_S(ground_stiffness, "N/m^n", "Hunt-Crossley stiffness k: f = k z^n (1 + 1.5 alpha zdot)")  \
@@ -132,6 +179,7 @@ typedef enum bbtIntegrator {
   BB_I(max_steps, "step budget: a run that needs more stops with BB_ERR_STEPSIZE")             \
   BB_S(metrics_rate, "Hz", "sampling rate of the metrics (duty factor, clearance, voltage)")   \
   BB_S(metrics_skip, "s", "initial transient left out of the metrics")                         \
+  BB_I(energy_window, "bbtEnergyWindow: 0 whole run, 1 steady state after metrics_skip")       \
   BB_S(max_speed, "rad/s", "a joint or rotor speed beyond this counts as divergence")
 
 typedef struct bb_sim_model {
@@ -171,6 +219,25 @@ const bb_sim_field *bb_sim_field_at(int i);
 /* The field called name, or NULL. */
 const bb_sim_field *bb_sim_field_find(const char *name);
 
+/* The named values of the option fields (the int fields that select a reading or a mode:
+ * trunk_mode, gear_model, gain_unit, setpoint_rule, energy_window, integrator), declared
+ * once; set-up refuses a value that is not listed, naming the field and its values, and the
+ * Python layer takes the names. */
+typedef struct bb_sim_option {
+  const char *field, *name; /* e.g. "gear_model", "physical" */
+  int value;                /* the enum value, e.g. BB_GEAR_PHYSICAL */
+  const char *doc;
+} bb_sim_option;
+/* The number of named values, and value i (NULL when out of range); static storage. */
+int bb_sim_noption(void);
+const bb_sim_option *bb_sim_option_at(int i);
+/* The value called name of the option field `field` into *value: BB_OK, or BB_ERR_RANGE (with
+ * a message listing the names) for an unknown field or name. */
+int bb_sim_option_value(const char *field, const char *name, int *value, char *errbuf,
+                        size_t errlen);
+/* The name of value `value` of the option field `field`, or NULL. */
+const char *bb_sim_option_name(const char *field, int value);
+
 /* BioBiped1's defaults (docs/parameters.md) with the legs and settings of experiment 1..4 of
  * Table III (runs 1-2: trunk fixed, no ground; runs 3-4: vertical guide on the ground), or 0
  * for every structure attached, on the ground. preset may be NULL for bb_preset_default. The
@@ -184,6 +251,24 @@ int bb_sim_default(bb_sim_model *m, int experiment, const bb_preset *preset, cha
  * none exists, the closest motor angle, flagged in clamped_*; a u-SEA without a pulley,
  * r_m = 0, has none: BB_ERR_INVALID) and the derived sizes. */
 int bb_sim_setup(bb_sim_model *m, char *errbuf, size_t errlen);
+
+/* Postures that fit the vertical guide: the ankle angle [rad] that puts the toe of leg `leg`
+ * straight under the hip axis (zero horizontal distance) at the hip and knee angles hip,
+ * knee [rad], with the foot pitched toe down (the toe its lowest contact point, as SOL's 3 deg
+ * rest angle of Table III requires of every ankle set-point below it), from the model's
+ * thigh_length, shank_length, heel and toe (m need not be set up). Of the two ankle angles
+ * that put the toe under the hip, the one with the heel above the toe. BB_ERR_NOSOLUTION when
+ * the toe cannot reach the vertical through the hip (the ankle lies farther from it than the
+ * toe's distance from the ankle); BB_ERR_RANGE for a bad leg. docs/parameters.md gives the
+ * constraint and the default postures derived from it. */
+int bb_sim_guide_ankle(const bb_sim_model *m, int leg, double hip, double knee, double *ankle,
+                       char *errbuf, size_t errlen);
+
+/* The horizontal position [m] of the toe and heel of leg `leg` relative to the hip axis, and
+ * their heights relative to it, at joint angles q (hip, knee, ankle) [rad]: x[0] heel, x[1]
+ * toe; y likewise (forward kinematics of docs/conventions.md; m need not be set up). */
+int bb_sim_foot_points(const bb_sim_model *m, int leg, const double q[BB_NJOINT], double x[2],
+                       double y[2]);
 
 /* ------------------------------------------------------------------------------------------ */
 /* Outputs                                                                                    */
@@ -225,6 +310,10 @@ typedef struct bb_sim_channel_group {
 int bb_sim_nchannel_group(void);
 const bb_sim_channel_group *bb_sim_channel_group_at(int g);
 
+/* The smallest prominence of a hump of the ground reaction force, as a fraction of its contact
+ * phase's peak (bb_sim_metrics). */
+#define BB_SIM_HUMP_FRACTION 0.1
+
 /* What a run reports: the paper's figures and the integrator's statistics. Time averages
  * leave out the first metrics_skip seconds. */
 typedef struct bb_sim_metrics {
@@ -251,6 +340,23 @@ typedef struct bb_sim_metrics {
                                             saturates */
   double standing_height;                /* hip height standing still in the stretched
                                             posture, the reference of hop_height [m] */
+  /* Energies of both windows (bbtEnergyWindow), whatever energy_window says [J]. */
+  double energy_whole[BB_NLEG][BB_NJOINT];  /* over the whole run */
+  double energy_steady[BB_NLEG][BB_NJOINT]; /* after metrics_skip */
+  /* The shape of the ground reaction force, per leg over its contact phases after
+   * metrics_skip (a contact phase: some contact point of the leg carries a normal force). A
+   * hump is a local maximum of the leg's vertical ground force whose prominence (its height
+   * above the higher of the lowest points between it and a higher maximum on either side, or
+   * the contact's start and end) is at least BB_SIM_HUMP_FRACTION of the contact's peak;
+   * the force is sampled at metrics_rate. Definitions: docs/simulator.md, "Metrics". */
+  int ncontacts[BB_NLEG];                /* contact phases counted */
+  int nhumps[BB_NLEG];                   /* humps over those contacts */
+  int nsingle_humped[BB_NLEG];           /* contacts with exactly one hump */
+  int nheel_strikes[BB_NLEG];            /* contacts in which the heel touched the ground */
+  double humps_per_contact;              /* nhumps / ncontacts over both legs (0: none) */
+  double grf_roughness;                  /* mean over contacts of the total variation of
+                                            the leg's vertical force over twice its peak (1:
+                                            one smooth hump, 0: no contact) */
 } bb_sim_metrics;
 
 /* Called about every 20 ms of simulated time (and at least every 256 passes of the
