@@ -4,6 +4,7 @@
  *   sim_fields()                      the model's field table: (name, kind, rows, cols, unit, doc)
  *   sim_channels()                    output channels: (name, unit)
  *   sim_channel_groups()              channel groups: (name, alias, unit, doc, rows, cols, first)
+ *   sim_options()                     named values of the option fields: (field, name, value, doc)
  *   sim_defaults(experiment, preset)  (fields dict, legs) of an experiment
  *   sim_run(fields, legs, duration, rate, x0, progress) -> dict with rc, message, data,
  *       metrics, setpoints: the run happens without the GIL; progress(t, t_end) is called
@@ -122,6 +123,22 @@ static PyObject *sim_channel_groups(PyObject *self, PyObject *noargs) {
   return list;
 }
 
+static PyObject *sim_options(PyObject *self, PyObject *noargs) {
+  PyObject *list = PyList_New(0);
+  int i;
+  (void)self;
+  (void)noargs;
+  if (list == NULL) return NULL;
+  for (i = 0; i < bb_sim_noption(); i++) {
+    const bb_sim_option *o = bb_sim_option_at(i);
+    if (bbpy_append(list, Py_BuildValue("(ssis)", o->field, o->name, o->value, o->doc)) < 0) {
+      Py_DECREF(list);
+      return NULL;
+    }
+  }
+  return list;
+}
+
 static PyObject *model_fields_dict(const bb_sim_model *m) {
   PyObject *d = PyDict_New();
   int i;
@@ -225,6 +242,8 @@ PyObject *bbpy_metrics_dict(const bb_sim_metrics *me) {
       bbpy_set_item(d, "nrejected", PyLong_FromLong(me->nrejected)) < 0 ||
       bbpy_set_item(d, "nrhs", PyLong_FromLong(me->nrhs)) < 0 ||
       bbpy_set_item(d, "energy_motors", matrix23(&me->energy[0][0])) < 0 ||
+      bbpy_set_item(d, "energy_whole", matrix23(&me->energy_whole[0][0])) < 0 ||
+      bbpy_set_item(d, "energy_steady", matrix23(&me->energy_steady[0][0])) < 0 ||
       bbpy_set_item(d, "energy_joint", Py_BuildValue("(ddd)", me->energy_joint[0],
                                                       me->energy_joint[1], me->energy_joint[2])) < 0 ||
       set_double_item(d, "energy_leg", me->energy_leg) < 0 ||
@@ -869,6 +888,8 @@ static PyMethodDef sim_methods[] = {
     {"sim_channels", (PyCFunction)sim_channels, METH_NOARGS, "Output channels: (name, unit)."},
     {"sim_channel_groups", (PyCFunction)sim_channel_groups, METH_NOARGS,
      "Channel groups: (name, alias, unit, doc, rows, cols, first channel)."},
+    {"sim_options", (PyCFunction)sim_options, METH_NOARGS,
+     "Named values of the option fields: (field, name, value, doc)."},
     {"sim_defaults", (PyCFunction)(void (*)(void))sim_defaults, METH_VARARGS | METH_KEYWORDS,
      "sim_defaults(experiment, preset=None) -> fields dict"},
     {"sim_run", (PyCFunction)(void (*)(void))sim_run, METH_VARARGS | METH_KEYWORDS,

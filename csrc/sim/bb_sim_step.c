@@ -35,12 +35,12 @@ int bb_sim_initial_state(const bb_sim_model *m, double *x, char *errbuf, size_t 
   for (l = 0; l < BB_NLEG; l++) {
     /* Each leg starts where its built-in motion starts (phase offsets included). */
     const double a = 2.0 * 3.14159265358979323846 * m->phase[l];
-    double th[BB_NJOINT], thd[BB_NJOINT], rate, c = cos(a), s = sin(a), w;
-    if (m->trajectory_skew != 0.5) bbs_skewed_phase(m->trajectory_skew, m->period, m->phase[l],
-                                                    &c, &s, &w);
+    double th[BB_NJOINT], thd[BB_NJOINT], rate, ca = cos(a), sa = sin(a), w;
+    if (m->trajectory_skew != 0.5)
+      bbs_skewed_phase(m->trajectory_skew, m->period, m->phase[l], &ca, &sa, &w);
     bbs_builtin_reference(m, l, 0.0, th, thd);
     for (j = 0; j < BB_NJOINT; j++) {
-      bbs_raised_cosine(m->posture_stretched[l][j], m->posture_bent[l][j], c, s, 0.0,
+      bbs_raised_cosine(m->posture_stretched[l][j], m->posture_bent[l][j], ca, sa, 0.0,
                         &x[bbs_q(m, l, j)], &rate);
       x[bbs_th(m, l, j)] = th[j];
       x[bbs_thd(m, l, j)] = thd[j];

@@ -310,10 +310,6 @@ typedef struct bb_sim_channel_group {
 int bb_sim_nchannel_group(void);
 const bb_sim_channel_group *bb_sim_channel_group_at(int g);
 
-/* The smallest prominence of a hump of the ground reaction force, as a fraction of its contact
- * phase's peak (bb_sim_metrics). */
-#define BB_SIM_HUMP_FRACTION 0.1
-
 /* What a run reports: the paper's figures and the integrator's statistics. Time averages
  * leave out the first metrics_skip seconds. */
 typedef struct bb_sim_metrics {
@@ -343,20 +339,6 @@ typedef struct bb_sim_metrics {
   /* Energies of both windows (bbtEnergyWindow), whatever energy_window says [J]. */
   double energy_whole[BB_NLEG][BB_NJOINT];  /* over the whole run */
   double energy_steady[BB_NLEG][BB_NJOINT]; /* after metrics_skip */
-  /* The shape of the ground reaction force, per leg over its contact phases after
-   * metrics_skip (a contact phase: some contact point of the leg carries a normal force). A
-   * hump is a local maximum of the leg's vertical ground force whose prominence (its height
-   * above the higher of the lowest points between it and a higher maximum on either side, or
-   * the contact's start and end) is at least BB_SIM_HUMP_FRACTION of the contact's peak;
-   * the force is sampled at metrics_rate. Definitions: docs/simulator.md, "Metrics". */
-  int ncontacts[BB_NLEG];                /* contact phases counted */
-  int nhumps[BB_NLEG];                   /* humps over those contacts */
-  int nsingle_humped[BB_NLEG];           /* contacts with exactly one hump */
-  int nheel_strikes[BB_NLEG];            /* contacts in which the heel touched the ground */
-  double humps_per_contact;              /* nhumps / ncontacts over both legs (0: none) */
-  double grf_roughness;                  /* mean over contacts of the total variation of
-                                            the leg's vertical force over twice its peak (1:
-                                            one smooth hump, 0: no contact) */
 } bb_sim_metrics;
 
 /* Called about every 20 ms of simulated time (and at least every 256 passes of the
