@@ -26,6 +26,16 @@ static bb_sim_model model(int experiment) {
   return m;
 }
 
+/* The same with the gear model `gear`. */
+static bb_sim_model model_gear(int experiment, int gear) {
+  bb_sim_model m;
+  char msg[512];
+  BB_CHECK(bb_sim_default(&m, experiment, NULL, msg, sizeof msg) == BB_OK);
+  m.gear_model = gear;
+  BB_CHECK_MSG(bb_sim_setup(&m, msg, sizeof msg) == BB_OK, "%s", msg);
+  return m;
+}
+
 static double rel(double a, double b) { return fabs(a - b) / fmax(fabs(b), 1e-300); }
 
 /* ---- the spline -------------------------------------------------------------------------- */
@@ -198,12 +208,15 @@ static void test_builtin_as_trajectory(void) {
 
 /* The built-in reference (angle and speed) written before every step of dt, as held
  * set-points or as interpolated points (for the step's end); the energies' largest relative
- * difference from the built-in run, the steps into *steps. */
+ * difference from the built-in run, the steps into *steps. Eq. (2)'s gear: with the default
+ * four-quadrant gear the hop on the ground is sensitive to any perturbation of the steps (its
+ * switch at zero power; docs/simulator.md, "Numerics"), by 2-3 % in 5 s, which is not what this
+ * test is about. */
 #define POINTS_DURATION 5.0
 
 static double builtin_as_points(int e, int mode, double dt, const bb_sim_metrics *a,
                                 long *steps) {
-  bb_sim_model m = model(e);
+  bb_sim_model m = model_gear(e, BB_GEAR_PAPER);
   bb_sim_metrics b;
   bb_sim_data *d = bb_sim_data_create(&m, NULL, 0);
   bb_sim_ctrl *c = bb_sim_data_ctrl(d);
@@ -225,7 +238,7 @@ static double builtin_as_points(int e, int mode, double dt, const bb_sim_metrics
 static void test_builtin_as_points(void) {
   int e;
   for (e = 3; e <= 4; e++) {
-    bb_sim_model m = model(e);
+    bb_sim_model m = model_gear(e, BB_GEAR_PAPER);
     const bb_sim_metrics a = run_builtin(&m, POINTS_DURATION);
     long s_int, s_held, s_half;
     const double interp = builtin_as_points(e, BB_CTRL_INTERPOLATED, 1e-3, &a, &s_int);
