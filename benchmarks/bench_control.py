@@ -69,7 +69,8 @@ def build_programs():
 
 def cases(duration):
     callback, hop_height = build_programs()
-    cfg = biobiped.experiment(3)
+    from biobiped.control import controller_model
+    cfg = controller_model()
 
     def program(exe):
         return lambda: subprocess.run([str(exe), str(duration)], check=True, capture_output=True)

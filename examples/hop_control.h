@@ -175,8 +175,23 @@ static int hop_control_setup(bb_sim_model *m, bb_sim_data **d, hop_control *c) {
   char msg[512];
   bb_sim_ctrl *ctrl;
   int l;
-  if (bb_sim_default(m, 3, NULL, msg, sizeof msg) != BB_OK ||
-      bb_sim_setup(m, msg, sizeof msg) != BB_OK ||
+  if (bb_sim_default(m, 3, NULL, msg, sizeof msg) != BB_OK) {
+    fprintf(stderr, "hop_control: %s\n", msg);
+    return -1;
+  }
+  /* The model the controller was tuned on (biobiped.control.controller_model): eq. (2)'s
+   * gear, balanced set-points and the postures (3, -10, -20) / (20, -50, -2) deg. */
+  m->gear_model = BB_GEAR_PAPER;
+  m->setpoint_rule = BB_SETPOINT_BALANCE;
+  for (l = 0; l < BB_NLEG; l++) {
+    static const double s[BB_NJOINT] = {3.0, -10.0, -20.0}, b[BB_NJOINT] = {20.0, -50.0, -2.0};
+    int j;
+    for (j = 0; j < BB_NJOINT; j++) {
+      m->posture_stretched[l][j] = s[j] * 3.14159265358979323846 / 180.0;
+      m->posture_bent[l][j] = b[j] * 3.14159265358979323846 / 180.0;
+    }
+  }
+  if (bb_sim_setup(m, msg, sizeof msg) != BB_OK ||
       (*d = bb_sim_data_create(m, msg, sizeof msg)) == NULL) {
     fprintf(stderr, "hop_control: %s\n", msg);
     return -1;

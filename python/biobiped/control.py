@@ -15,7 +15,25 @@ import math
 
 import numpy as np
 
-__all__ = ["ApexHeightController", "plot_apex"]
+__all__ = ["ApexHeightController", "plot_apex", "controller_model", "CONTROLLER_POSTURES"]
+
+#: The postures the controller was tuned on (issue 11), in degrees (hip, knee, ankle): the
+#: simulator's defaults before issue 8 put the foot under the hip. With the guide postures the
+#: stretched ankle is at -56 deg, and the ankle wind-up no longer moves the apex (measured:
+#: 16 cm whatever the target), so the controller keeps its own model until it is retuned.
+CONTROLLER_POSTURES = {"stretched": (3.0, -10.0, -20.0), "bent": (20.0, -50.0, -2.0)}
+
+
+def controller_model(n: int = 3):
+    """Experiment ``n`` as the apex-height controller was tuned on it: eq. (2)'s gear
+    (``gear_model="paper"``), set-points balancing all the structures
+    (``setpoint_rule="balance"``) and :data:`CONTROLLER_POSTURES`. examples/hop_control.h
+    sets up the C twin the same way."""
+    from . import sim
+    cfg = sim.experiment(n, gear_model="paper", setpoint_rule="balance")
+    cfg.posture_stretched = np.radians([CONTROLLER_POSTURES["stretched"]] * 2)
+    cfg.posture_bent = np.radians([CONTROLLER_POSTURES["bent"]] * 2)
+    return cfg
 
 
 class ApexHeightController:

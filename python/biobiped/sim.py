@@ -25,13 +25,45 @@ from . import _core, _progress
 from .structures import Leg, STRUCTURES
 
 __all__ = ["SimConfig", "SimResult", "SimulationError", "experiment", "simulate", "FIELDS",
-           "CHANNELS", "CHANNEL_GROUPS", "CHANNEL_ALIASES", "PAPER_TABLE5"]
+           "CHANNELS", "CHANNEL_GROUPS", "CHANNEL_ALIASES", "PAPER_TABLE5", "OPTIONS",
+           "AP_NUMBERINGS", "contact_analysis"]
 
 #: The model's parameters: name -> (kind 'i' or 'd', shape, unit, meaning), from the C table.
 FIELDS = {}
 for _name, _kind, _rows, _cols, _unit, _doc in _core.sim_fields():
     _shape = () if _rows == 1 and _cols == 1 else ((_cols,) if _rows == 1 else (_rows, _cols))
     FIELDS[_name] = (_kind, _shape, _unit, _doc)
+
+#: The named values of the option fields, from the C table (bb_sim_option): field -> {name:
+#: value}. A SimConfig takes either, ``cfg.gear_model = "paper"`` or ``= 0``.
+OPTIONS = {}
+#: The same with each value's meaning: field -> {name: doc}.
+OPTION_DOCS = {}
+for _field, _oname, _value, _odoc in _core.sim_options():
+    OPTIONS.setdefault(_field, {})[_oname] = _value
+    OPTION_DOCS.setdefault(_field, {})[_oname] = _odoc
+
+#: Readings of the attachment-point numbering (issue 8; docs/parameters.md): "near-first", AP1
+#: the nearest to the joint axis (36.4 mm) and AP5 the farthest (66.5 mm), as
+#: ``presets.AP_RADIUS`` lists them; "far-first", the reverse (AP1 at 66.5 mm).
+AP_NUMBERINGS = ("near-first", "far-first")
+
+
+def _choice(argument, value, choices):
+    """value if it is one of choices, else a ValueError naming the argument and the choices."""
+    if value not in choices:
+        raise ValueError(f"{argument}: must be one of {', '.join(repr(c) for c in choices)} "
+                         f"(got {value!r})")
+    return value
+
+
+def option_name(field: str, value: int) -> str:
+    """The name of value ``value`` of option field ``field`` (e.g. "physical")."""
+    for name, v in OPTIONS[field].items():
+        if v == value:
+            return name
+    raise ValueError(f"{field}: {value} is not one of its values {OPTIONS[field]}")
+
 
 #: Output channels of the C simulator: (name, unit), in column order.
 CHANNELS = tuple(_core.sim_channels())
@@ -98,6 +130,7 @@ class SimConfig:
             setattr(self, name, value)
         object.__setattr__(self, "legs", [legs[0], legs[1]])
         object.__setattr__(self, "experiment", experiment)
+        object.__setattr__(self, "ap_numbering", "near-first")
 
     def __getattr__(self, name):
         fields = object.__getattribute__(self, "_fields")
@@ -109,9 +142,14 @@ class SimConfig:
         if name in ("legs", "experiment"):
             object.__setattr__(self, name, value)
             return
+        if name == "ap_numbering":
+            raise AttributeError("ap_numbering: set it with biobiped.experiment(n, "
+                                 "ap_numbering=...); it decides how the structures are built")
         if name not in FIELDS:
             raise AttributeError(f"SimConfig has no parameter {name!r}; see biobiped.sim.FIELDS")
         kind, shape, _, _ = FIELDS[name]
+        if isinstance(value, str) and name in OPTIONS:
+            value = OPTIONS[name][_choice(name, value, tuple(OPTIONS[name]))]
         if kind == "i":
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
                 raise TypeError(f"{name}: expected an int, got {type(value).__name__}")
@@ -152,6 +190,13 @@ class SimConfig:
             out.append(tuple(getattr(leg, n) for n in STRUCTURES))
         return tuple(out)
 
+    def option(self, name: str) -> str:
+        """The name of an option field's current value: ``cfg.option("gear_model")`` is
+        "physical" or "paper" (see :data:`OPTIONS`)."""
+        if name not in OPTIONS:
+            raise KeyError(f"{name}: not an option field; option fields: {', '.join(OPTIONS)}")
+        return option_name(name, self._fields[name])
+
     def __repr__(self):
         exp = f"experiment {self.experiment}, " if self.experiment is not None else ""
         mode = "vertical guide" if self.trunk_mode == 1 else "held fixed"
@@ -160,19 +205,50 @@ class SimConfig:
         return f"SimConfig({exp}trunk {mode}, {ground}, structures {s})"
 
 
-def experiment(n: int = 3, preset=None) -> SimConfig:
+def experiment(n: int = 3, preset=None, *, gear_model=None, ap_numbering="near-first",
+               gain_unit=None, setpoint_rule=None, energy_window=None) -> SimConfig:
     """The configuration of the paper's experiment ``n`` (Table III): 1 and 2 held in the air
     without ground, 3 and 4 hopping on a vertical guide; 0 attaches all eight structures on
     the ground. ``preset`` replaces BioBiped1's structure defaults (see
-    :func:`biobiped.presets.defaults`)."""
+    :func:`biobiped.presets.defaults`).
+
+    The readings of the paper that it leaves open (issue 8; docs/simulator.md), by name; None
+    keeps the default (the first name):
+
+    - ``gear_model``: "physical" (load / mu when the motor drives, mu times the load when it
+      is back-driven: the gear never creates energy) or "paper" (eq. (2) as printed).
+    - ``ap_numbering``: "near-first" (AP1 nearest the joint axis) or "far-first" (the
+      attachment radii reversed, :data:`AP_NUMBERINGS`): it builds the structures from a
+      preset whose ``ap_radius`` is reversed.
+    - ``gain_unit``: "voltage" (Table IV's kp, kd in V/rad) or "torque" (N m/rad of a torque
+      loop).
+    - ``setpoint_rule``: "own" (each motor's own tendon at rest at the desired posture: the
+      same set-points in runs 1-4) or "balance" (all the structures at the joint in balance).
+    - ``energy_window``: "whole" (the whole run) or "steady" (after ``metrics_skip``).
+
+    Bad names raise ValueError naming the argument and listing the choices."""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
         raise TypeError(f"n: expected an experiment number 0..4, got {type(n).__name__}")
     if not 0 <= n <= 4:
         raise ValueError(f"n: experiment must be 0..4 (got {n})")
+    options = {"gear_model": gear_model, "gain_unit": gain_unit,
+               "setpoint_rule": setpoint_rule, "energy_window": energy_window}
+    for name, value in options.items():
+        if value is not None:
+            _choice(name, value, tuple(OPTIONS[name]))
+    _choice("ap_numbering", ap_numbering, AP_NUMBERINGS)
     from . import presets
+    if ap_numbering == "far-first":
+        preset = dict(presets.defaults() if preset is None else preset)
+        preset["ap_radius"] = tuple(preset["ap_radius"])[::-1]
     fields = _core.sim_defaults(int(n), preset)
     legs = [presets.leg(int(n), preset=preset), presets.leg(int(n), preset=preset)]
-    return SimConfig(fields, legs, int(n))
+    cfg = SimConfig(fields, legs, int(n))
+    for name, value in options.items():
+        if value is not None:
+            setattr(cfg, name, value)
+    object.__setattr__(cfg, "ap_numbering", ap_numbering)
+    return cfg
 
 
 @dataclass
@@ -380,3 +456,74 @@ def initial_state(config: SimConfig):
 def mechanical_energy(config: SimConfig, x) -> float:
     """Kinetic + gravitational + elastic + contact-spring energy of a state [J]."""
     return _core.sim_energy(config._c_fields(), config._leg_tuples(), x)
+
+
+#: The smallest prominence of a hump of the ground force, as a fraction of its contact's peak.
+HUMP_FRACTION = 0.1
+
+
+def _humps(y, prominence):
+    """The local maxima of y whose prominence (their height above the higher of the lowest
+    points between them and a higher sample on either side, or the ends) is >= prominence."""
+    count, n = 0, len(y)
+    for i in range(n):
+        left = y[i - 1] if i > 0 else -math.inf
+        right = y[i + 1] if i < n - 1 else -math.inf
+        if not (y[i] > left and y[i] >= right):
+            continue
+        j, lo_l = i, y[i]
+        while j > 0 and y[j - 1] <= y[i]:
+            j -= 1
+            lo_l = min(lo_l, y[j])
+        k, lo_r = i, y[i]
+        while k < n - 1 and y[k + 1] <= y[i]:
+            k += 1
+            lo_r = min(lo_r, y[k])
+        if y[i] - max(lo_l, lo_r) >= prominence:
+            count += 1
+    return count
+
+
+def contact_analysis(result: "SimResult", skip: float = None) -> dict:
+    """The shape of the ground reaction force per contact, from a run's channels (sample it
+    at 500 Hz or more: ``simulate(cfg, rate=1000)``).
+
+    A contact is a leg's phase with a normal force at its heel or toe that starts after
+    ``skip`` (default ``metrics_skip``) and ends before the run does. Per contact: the number
+    of humps of the leg's vertical force (local maxima with a prominence of at least
+    :data:`HUMP_FRACTION` of the contact's peak; the first and last samples count as the
+    lowest points) and whether the heel touched the ground (a heel strike, with the toe the
+    first to land). Returns ``contacts``, ``humps`` (per contact, a list), ``humps_per_contact``
+    (the mean; NaN without contacts), ``single_humped`` (the fraction with exactly one),
+    ``heel_strikes`` (contacts in which the heel touched), ``roughness`` (the mean over
+    contacts of the force's total variation over twice its peak: 1 for one smooth hump) and
+    ``peak_grf`` (the mean peak per contact, in body weights)."""
+    if not isinstance(result, SimResult):
+        raise TypeError(f"result: expected a SimResult, got {type(result).__name__}")
+    if "grf_y" not in result.series or len(result.t) < 3:
+        raise ValueError("result: needs the ground-force channels sampled (rate > 0)")
+    cfg = result.config
+    skip = float(cfg.metrics_skip if skip is None else skip)
+    weight = (cfg.trunk_mass + float(np.sum(cfg.seg_mass))) * cfg.gravity
+    t, fy = result.t, result.grf_y
+    humps, heel, tv, peak = [], 0, [], []
+    for leg in range(fy.shape[1]):
+        touch = (fy[:, leg, 0] > 0) | (fy[:, leg, 1] > 0)
+        edges = np.concatenate([[0], np.flatnonzero(np.diff(touch.astype(np.int8))) + 1,
+                                [len(t)]])
+        for a, b in zip(edges[:-1], edges[1:]):
+            if not touch[a] or a == 0 or t[a] < skip or b >= len(t):
+                continue
+            f = fy[a:b, leg, :].sum(axis=1)
+            top = float(f.max())
+            humps.append(_humps(f, HUMP_FRACTION * top))
+            heel += bool(np.any(fy[a:b, leg, 0] > 0))
+            tv.append(float(np.sum(np.abs(np.diff(np.concatenate([[0.0], f, [0.0]]))))) /
+                      (2.0 * top))
+            peak.append(top / weight if weight > 0 else math.nan)
+    n = len(humps)
+    return {"contacts": n, "humps": humps,
+            "humps_per_contact": float(np.mean(humps)) if n else math.nan,
+            "single_humped": float(np.mean(np.array(humps) == 1)) if n else math.nan,
+            "heel_strikes": heel, "roughness": float(np.mean(tv)) if n else math.nan,
+            "peak_grf": float(np.mean(peak)) if n else math.nan}

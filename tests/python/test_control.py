@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import biobiped as bb
-from biobiped.control import ApexHeightController
+from biobiped.control import ApexHeightController, controller_model
 
 ROOT = pathlib.Path(__file__).parents[2]
 BIN = ROOT / "build" / "examples"
@@ -30,7 +30,7 @@ def examples():
 @pytest.fixture(scope="module")
 def height():
     c = ApexHeightController([(0.0, 0.10), (8.0, 0.15)])
-    res = bb.simulate(bb.experiment(3), 16.0, controller=c, rate=0, progress=False)
+    res = bb.simulate(controller_model(), 16.0, controller=c, rate=0, progress=False)
     return c, res
 
 
@@ -38,7 +38,7 @@ def height():
 def alternate():
     c = ApexHeightController([(0.0, 0.07)], alternate=True, ankle_windup=0.5,
                              ankle_range=(0.1, 0.8))
-    res = bb.simulate(bb.experiment(3), 10.0, controller=c, rate=500.0, progress=False)
+    res = bb.simulate(controller_model(), 10.0, controller=c, rate=500.0, progress=False)
     return c, res
 
 
@@ -55,7 +55,7 @@ def test_python_controller_holds_10_then_15_cm(height):
     assert np.max(np.abs(high[-5:] - 0.15)) < 0.01
     # The apex's reference is the hop_height metric's: the hip standing in the stretched
     # posture, where the run starts.
-    x0, _ = bb.sim.initial_state(bb.experiment(3))
+    x0, _ = bb.sim.initial_state(controller_model())
     assert res.metrics["standing_height"] == x0[0]
     assert abs(res.hop_height - np.mean(c.apexes(0.8))) < 0.01
 
