@@ -214,7 +214,9 @@ def test_pose_draws_the_stick_figure(run3, t):
     red = np.all(np.isclose(contacts.get_facecolors(),
                             matplotlib.colors.to_rgba(plot_hop.CONTACT_COLOUR)), axis=1)
     np.testing.assert_array_equal(red, loaded)
-    assert loaded.sum() == {0.2: 2, 1.1: 4, 1.3: 0}[t]
+    # Only the toes carry the robot: with the foot under the hip the heels stay up in stance.
+    assert loaded.sum() == {0.2: 2, 1.1: 2, 1.3: 0}[t]
+    assert not np.any(run3.grf_y[i, :, 0] > 0)
     assert ax.texts[0].get_text().startswith(f"t = {run3.t[i]:.2f} s")
 
 

@@ -79,7 +79,7 @@ def test_the_former_postures_put_the_toe_in_front_of_the_hip():
 def test_lower_efficiency_never_lowers_the_consumed_energy(n):
     """At a tight tolerance: at the default rtol 1e-3 the hop on the ground is sensitive to the
     steps by a few per cent (docs/simulator.md, "Numerics"); run 4 then gives 502.0 J at
-    mu = 1 and 499.6 J at 0.85, and 495.5 / 499.4 J at rtol 1e-5."""
+    mu = 1 and 499.7 J at 0.85, and 495.5 / 499.5 J at rtol 1e-5."""
     energies = []
     for mu in (1.0, 0.85, 0.7, 0.6):
         cfg = bb.experiment(n)
@@ -216,3 +216,17 @@ def test_hump_counter():
     assert sim._humps(one, 0.1) == 1
     assert sim._humps(two, 0.1 * two.max()) == 2
     assert sim._humps(one + 0.01 * np.sin(40 * np.pi * t), 0.1) == 1   # ripple is no hump
+
+
+def test_run4_against_run3_at_a_converged_tolerance():
+    """Run 4 (GAS added) against run 3 at rtol 1e-5, where both are converged to about 1 %:
+    lower mean ground-force peaks, as in the paper, but less energy and a lower clearance
+    (measured E4/E3 = 0.94, 12.3 against 13.5 cm; the paper 1.13, 14 and 13 cm)."""
+    r = {}
+    for n in (3, 4):
+        cfg = bb.experiment(n)
+        cfg.rtol = 1e-5
+        r[n] = bb.simulate(cfg, 10.0, rate=0, progress=False)
+    assert r[4].mean_peak_grf < r[3].mean_peak_grf
+    assert r[4].energy["leg"] < r[3].energy["leg"]
+    assert r[4].ground_clearance < r[3].ground_clearance

@@ -243,7 +243,8 @@ def test_run3_hops(runs):
 
 
 def test_gas_smooths_the_ground_forces(runs):
-    """Run 4 (GAS added): lower, smoother ground-force peaks and no smaller clearance."""
+    """Run 4 (GAS added): lower ground-force peaks. With issue 8's defaults (the foot under
+    the hip, the four-quadrant gear, equal set-points) run 4's larger clearance and energy no
+    longer hold: at a converged tolerance (rtol 1e-5) its clearance is 12.3 cm against run 3's
+    13.5 cm and E4/E3 = 0.94 (the paper: 14 and 13 cm, 1.13); test_readings.py measures it."""
     assert runs[4].mean_peak_grf < runs[3].mean_peak_grf
-    assert runs[4].ground_clearance >= runs[3].ground_clearance
-    assert runs[4].energy["leg"] > runs[3].energy["leg"]

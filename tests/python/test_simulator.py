@@ -72,8 +72,10 @@ def test_observe_is_the_current_row(run3):
 def test_builtin_reference_fed_back_each_step():
     """Issue 11: the built-in trajectory fed back through set_control(theta_desired=...)
     each step gives the built-in run's energies within 0.5 % (interpolated points, written
-    for the end of the step); held set-points pay for their jumps at the stiff hip."""
-    cfg = bb.experiment(3)
+    for the end of the step); held set-points pay for their jumps at the stiff hip. With
+    eq. (2)'s gear: the default four-quadrant gear makes the hop sensitive to any change of
+    the steps by 2-3 % (docs/simulator.md, "Numerics"; the C twin in test_sim_control.c)."""
+    cfg = bb.experiment(3, gear_model="paper")
     base = bb.simulate(cfg, 5.0, rate=0, progress=False)
     out = {}
     for interpolate in (True, False):
