@@ -7,6 +7,7 @@ Commands:
     biobiped curves ...            the paper's Fig. 5 and 6 as image files and data
     biobiped hop, table5 ...       the paper's hopping experiments (Section V)
     biobiped optimize PROBLEM ...  design optimization on NLopt
+    biobiped calibrate [--budget N] fit every reading of the paper to Table V (issue 8)
 
 One module per command in this package, each with a ``register(subparsers)`` function that
 adds its parsers (see ``COMMAND_MODULES``); what they share is in ``_common``, which imports
@@ -28,7 +29,7 @@ _need_matplotlib = need_matplotlib
 
 #: Modules that add commands, in help order.
 COMMAND_MODULES = ("biobiped.cli.curves", "biobiped.cli.hop", "biobiped.cli.optimize",
-                   "biobiped.cli.demo", "biobiped.cli.table")
+                   "biobiped.cli.demo", "biobiped.cli.table", "biobiped.cli.calibrate")
 _SUBCOMMAND_MODULES = COMMAND_MODULES
 
 __all__ = ["main", "build_parser", "CLIError", "knee_table", "cmd_table", "cmd_demo", "DEG"]
