@@ -701,6 +701,7 @@ def figures(report: Report, out_dir: str) -> list:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
     names = []
     fits = [f for f in report.fits if f.ratios]
     if fits:
@@ -734,6 +735,9 @@ def figures(report: Report, out_dir: str) -> list:
         ax.plot([p21], [p32], "k*", ms=12, label="paper (box: 15 %)")
         ax.set_xscale("log")
         ax.set_yscale("log")
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+            axis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
         ax.set_xlabel("E2/E1 (run 2 in the air / run 1)")
         ax.set_ylabel("E3/E2 (run 3 on the ground / run 2)")
         ax.set_title("Every feasible evaluation: run 3 hops, <= 1 % at 24 V")
