@@ -17,10 +17,18 @@ GAS = design.HOP_PROBLEMS[4]
 SHORT = 3.0
 
 
+def start_model():
+    """Run 4 on eq. (2)'s gear. With the default four-quadrant gear (issue 8) the start sits
+    on its own "start" limits: COBYLA finds no feasible improvement in 30 or 60 evaluations of
+    3 s (218.43 J stays 218.43 J; measured 2026-12-16), so the optimiser's behaviour is
+    tested where there is something to improve (92.5 -> 86.5 J)."""
+    return biobiped.experiment(4, gear_model="paper")
+
+
 def gas_run(**kw):
     kw.setdefault("duration", SHORT)
     kw.setdefault("maxeval", 30)
-    return design.optimize_hop_energy(4, list(GAS), GAS, **kw)
+    return design.optimize_hop_energy(start_model(), list(GAS), GAS, **kw)
 
 
 @pytest.fixture(scope="module")
@@ -30,7 +38,7 @@ def result():
 
 def test_constrained_run_improves_on_its_start(result):
     assert result.algorithm == "LN_COBYLA"
-    start = sim.simulate(biobiped.experiment(4), SHORT, rate=0, progress=False)
+    start = sim.simulate(start_model(), SHORT, rate=0, progress=False)
     assert result.start_objective == start.energy["leg"]
     assert result.objective < result.start_objective
     assert result.constraints_satisfied
