@@ -125,7 +125,7 @@ FITTED_RATIOS = ("E2/E1", "E3/E2", "hip2/hip1", "knee2/knee1", "ankle2/ankle1", 
                  "knee3/knee2", "ankle3/ankle2")
 
 #: Evaluations (runs 1-3 each) per hypothesis of the full study.
-DEFAULT_BUDGET = 160
+DEFAULT_BUDGET = 400
 #: Caps of one 10 s simulation inside the calibration (docs/calibration.md, "Robustness").
 MAX_STEPS = 150_000
 WALL_LIMIT = 4.0

@@ -7,7 +7,7 @@ Fits every structural hypothesis (gear model x AP numbering x gain unit x set-po
 runs 1-3 within physical bounds (biobiped.calibration, docs/calibration.md), predicts the
 held-out findings, and prints the verdict (``--json``: the report as JSON, one record per
 hypothesis). ``--out DIR`` writes calibration.json, calibration.md and the figures there.
-``--budget`` is evaluations of runs 1-3 per hypothesis (the full study: 160; a few for a
+``--budget`` is evaluations of runs 1-3 per hypothesis (the full study: 400; a few for a
 quick run).
 """
 from __future__ import annotations
