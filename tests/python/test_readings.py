@@ -230,3 +230,19 @@ def test_run4_against_run3_at_a_converged_tolerance():
     assert r[4].mean_peak_grf < r[3].mean_peak_grf
     assert r[4].energy["leg"] < r[3].energy["leg"]
     assert r[4].ground_clearance < r[3].ground_clearance
+
+
+def test_stance_rule_is_equal_in_runs_1_to_4_and_allows_for_the_load():
+    """setpoint_rule="stance": the own structure holds the posture against half the weight at
+    the toe, so the set-points wind the tendons further than "own" (knee 77.7 against 76.7 deg,
+    ankle 82.2 against 79.1 deg), the same in runs 1-4; run 3 lands without heel strikes."""
+    sp = {n: bb.simulate(bb.experiment(n, setpoint_rule="stance"), 0.01, rate=0,
+                         progress=False).setpoints["theta_stretched"] for n in (1, 2, 3, 4)}
+    own = bb.simulate(bb.experiment(1), 0.01, rate=0, progress=False).setpoints
+    for n in (2, 3, 4):
+        np.testing.assert_array_equal(sp[n], sp[1])
+    assert np.all(sp[1][:, 1:] > own["theta_stretched"][:, 1:])
+    # The toe is under the hip: the load has no lever on it, the hip set-point stays.
+    np.testing.assert_allclose(sp[1][:, 0], own["theta_stretched"][:, 0], atol=1e-12)
+    r = bb.simulate(bb.experiment(3, setpoint_rule="stance"), 10.0, rate=1000.0, progress=False)
+    assert sim.contact_analysis(r)["heel_strikes"] == 0
