@@ -3,6 +3,7 @@ whatever runs them (C threads, a thread or process pool, a Dask LocalCluster), f
 in their slots, checkpoints resume without recomputing, and the core never imports Dask.
 Runs are short (1 s) so that the file stays fast; identities, not today's energies, are
 asserted."""
+import copy
 import os
 import pickle
 import signal
@@ -102,6 +103,9 @@ def test_pickling():
     c2 = pickle.loads(pickle.dumps(c))
     assert c2.legs[0].gas == c.legs[0].gas and np.array_equal(c2.kd, c.kd)
     assert c2.experiment == 4 and c2.fields().keys() == c.fields().keys()
+    far = biobiped.experiment(3, ap_numbering="far-first")
+    for twin in (pickle.loads(pickle.dumps(far)), copy.deepcopy(far)):
+        assert twin.ap_numbering == "far-first" and twin.legs[0].pl == far.legs[0].pl
     r = biobiped.simulate(c, 0.5, rate=50.0, progress=False)
     assert same(pickle.loads(pickle.dumps(r)), r)
     e = pickle.loads(pickle.dumps(biobiped.SimulationError("m", "BB_ERR_DIVERGED", r)))
