@@ -180,8 +180,10 @@ static int hop_control_setup(bb_sim_model *m, bb_sim_data **d, hop_control *c) {
     return -1;
   }
   /* The model the controller was tuned on (biobiped.control.controller_model): eq. (2)'s
-   * gear, balanced set-points and the postures (3, -10, -20) / (20, -50, -2) deg. */
+   * gear, balanced set-points, the postures (3, -10, -20) / (20, -50, -2) deg and the
+   * tolerance of the time, rtol = 1e-3. */
   m->gear_model = BB_GEAR_PAPER;
+  m->rtol = 1e-3;
   m->setpoint_rule = BB_SETPOINT_BALANCE;
   for (l = 0; l < BB_NLEG; l++) {
     static const double s[BB_NJOINT] = {3.0, -10.0, -20.0}, b[BB_NJOINT] = {20.0, -50.0, -2.0};

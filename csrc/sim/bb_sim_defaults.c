@@ -166,7 +166,9 @@ static void default_ground(bb_sim_model *m) {
 
 static void default_numerics(bb_sim_model *m) {
   m->integrator = BB_INT_ROSW;
-  m->rtol = 1e-3;
+  /* 1e-4: with the four-quadrant gear the hop on the ground needs it (at 1e-3 run 4's leg
+   * energy is 7 % above its converged value; docs/simulator.md, "Numerics"). */
+  m->rtol = 1e-4;
   m->atol = 1e-6;
   m->h_fixed = 1e-3; /* converged for ROS34PW2 (tests/c/sim/test_sim.c); RK4 needs about 1e-4 s */
   m->h_max = 5e-3;

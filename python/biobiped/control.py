@@ -27,10 +27,12 @@ CONTROLLER_POSTURES = {"stretched": (3.0, -10.0, -20.0), "bent": (20.0, -50.0, -
 def controller_model(n: int = 3):
     """Experiment ``n`` as the apex-height controller was tuned on it: eq. (2)'s gear
     (``gear_model="paper"``), set-points balancing all the structures
-    (``setpoint_rule="balance"``) and :data:`CONTROLLER_POSTURES`. examples/hop_control.h
-    sets up the C twin the same way."""
+    (``setpoint_rule="balance"``), :data:`CONTROLLER_POSTURES` and the tolerance
+    ``rtol = 1e-3`` (the default then). examples/hop_control.h sets up the C twin the same
+    way."""
     from . import sim
     cfg = sim.experiment(n, gear_model="paper", setpoint_rule="balance")
+    cfg.rtol = 1e-3
     cfg.posture_stretched = np.radians([CONTROLLER_POSTURES["stretched"]] * 2)
     cfg.posture_bent = np.radians([CONTROLLER_POSTURES["bent"]] * 2)
     return cfg

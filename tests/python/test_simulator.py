@@ -180,7 +180,9 @@ def test_controller_returning_none_keeps_the_builtin(run3):
 
 
 def test_trajectory_table_reproduces_the_builtin():
-    cfg = bb.experiment(4)
+    # Run 3: run 4's hop on the four-quadrant gear keeps about 1 % of step sensitivity at the
+    # default rtol (docs/simulator.md, "Numerics"), more than the spline's own 0.5 % here.
+    cfg = bb.experiment(3)
     base = bb.simulate(cfg, 5.0, rate=0, progress=False)
     s = bb.Simulator(cfg)
     t = np.linspace(0.0, cfg.period, 100, endpoint=False)

@@ -490,10 +490,11 @@ static double rel(double a, double b) { return fabs(a - b) / fmax(fabs(b), 1e-9)
  * each Table V figure by less than 0.5 %, and the two integrators agree. This holds for
  * eq. (2)'s gear (gear_model paper) in runs 1-4 and for the default four-quadrant gear in
  * runs 1-2. On the ground the four-quadrant gear's switch between load / mu and mu load at
- * zero power (smoothed over 0.1 W) makes the hop sensitive: halving rtol moves a joint's
- * energy by up to 3.6 % and run 4's clearance by 8 % (docs/simulator.md, "Numerics"), so
- * there the bounds are 5 % (halving) and 15 % (adaptive against fixed: run 4's hip spreads
- * over 164-183 J), and the duty factor 2 %. */
+ * zero power (smoothed over 0.1 W) makes the hop sensitive: at the former default rtol 1e-3
+ * halving it moved a joint's energy by up to 3.6 % and run 4's clearance by 8 %; at the
+ * default 1e-4, halving moves run 4's hip by 0.5 % and the fixed 0.5 ms step against 0.25 ms
+ * its ankle by 1.6 % (docs/simulator.md, "Numerics"), so there the bounds are 2 % (halving)
+ * and 3 % (adaptive against fixed), and the duty factor 2 %. */
 static void test_convergence(void) {
   int e, j, g;
   double worst_a = 0, worst_f = 0, worst_x = 0;
@@ -501,7 +502,7 @@ static void test_convergence(void) {
   for (e = 1; e <= 4; e++) {
     bb_sim_model m = model(e), half;
     const int loose = g == BB_GEAR_PHYSICAL && e >= 3;
-    const double tol = loose ? 0.05 : 0.005, tolx = loose ? 0.15 : 0.01;
+    const double tol = loose ? 0.02 : 0.005, tolx = loose ? 0.03 : 0.01;
     m.gear_model = g;
     bb_sim_metrics a, a2, f, f2;
     double fa[4], fa2[4], ff[4], ff2[4];
