@@ -3,7 +3,9 @@
     python benchmarks/bench_control.py [--json] [--repeat N] [--duration S]
 
 Experiment 3 with control at 1 kHz, each case pinned to one core, and the built-in control's
-one-call run beside them as the baseline of the same machine and moment:
+one-call run beside them as the baseline of the same machine and moment (the default model for
+the built-in gait and the observer; ``control.controller_model()``, the model the apex-height
+controller was tuned on, for the apex-height cases, with its own one-call run):
 
 - C callback, built-in gait: a callback (benchmarks/bench_control_callback.c) that writes the
   built-in reference as interpolated points every 1 ms: the same physics as the baseline
@@ -16,8 +18,9 @@ one-call run beside them as the baseline of the same machine and moment:
 
 The C programs are built as ``make examples`` builds the examples (against a staging install,
 through pkg-config); their wall time includes starting the process (under a millisecond).
-Goals: >= 150x real time with the C callback (built-in gait), >= 10x with the Python
-controller; the exit status is 1 when the best run of either misses its goal. The machine may
+Goals: >= 150x real time with the C callback (built-in gait; set when the default model ran
+about 250x in one call, before issue 8's physical gear and rtol 1e-4 made it 3-4 times
+slower: read its ratio to the one-call run beside it), >= 10x with the Python controller; the exit status is 1 when the best run of either misses its goal. The machine may
 be shared: repeat, and read the median beside the best.
 """
 from __future__ import annotations
@@ -70,14 +73,17 @@ def build_programs():
 def cases(duration):
     callback, hop_height = build_programs()
     from biobiped.control import controller_model
-    cfg = controller_model()
+    # The built-in gait on the default model (bench_control_callback.c uses bb_sim_default),
+    # the apex-height controller on the model it was tuned on, each beside its own one-call run.
+    cfg = biobiped.experiment(3)
+    tuned = controller_model()
 
     def program(exe):
         return lambda: subprocess.run([str(exe), str(duration)], check=True, capture_output=True)
 
     def python_controller():
         c = ApexHeightController([(0.0, 0.10), (0.5 * duration, 0.15)])
-        biobiped.simulate(cfg, duration, rate=0, controller=c, progress=False)
+        biobiped.simulate(tuned, duration, rate=0, controller=c, progress=False)
 
     def python_observer():
         biobiped.simulate(cfg, duration, rate=0, controller=lambda t, obs: None, progress=False)
@@ -85,11 +91,15 @@ def cases(duration):
     def builtin():
         biobiped.simulate(cfg, duration, rate=0, progress=False)
 
+    def builtin_tuned():
+        biobiped.simulate(tuned, duration, rate=0, progress=False)
+
     return {"built-in control, one call": builtin,
             "C callback, built-in gait": program(callback),
+            "Python observer (no control)": python_observer,
+            "built-in control, controller's model, one call": builtin_tuned,
             "C callback, apex height": program(hop_height),
-            "Python controller, apex height": python_controller,
-            "Python observer (no control)": python_observer}
+            "Python controller, apex height": python_controller}
 
 
 def main(argv=None):
@@ -118,13 +128,13 @@ def main(argv=None):
               f"load average {info['load'][0]:.2f}")
         print(f"experiment 3, {args.duration:g} s simulated per run, 1 kHz control, best and "
               f"median of {args.repeat} runs")
-        head = f"{'case':32} {'best':>8} {'median':>8}  goal"
+        head = f"{'case':47} {'best':>8} {'median':>8}  goal"
         print(head)
         print("-" * len(head))
         for r in results:
             goal = "" if r["goal_x"] is None else (f">= {r['goal_x']:g}x "
                                                    + ("met" if r["ok"] else "MISSED"))
-            print(f"{r['case']:32} {r['best_x']:7.0f}x {r['median_x']:7.0f}x  {goal}")
+            print(f"{r['case']:47} {r['best_x']:7.0f}x {r['median_x']:7.0f}x  {goal}")
     return 0 if all(r["ok"] is not False for r in results) else 1
 
 
