@@ -491,21 +491,110 @@ static PyObject *fetch_exception(void) {
  * configuration raised (ValueError, TypeError: it was not run). The runs happen on `threads`
  * threads without the GIL (bb_sim_run_many); progress(done, n) is called about ten times a
  * second; Ctrl-C stops the batch and raises KeyboardInterrupt. */
+/* The arrays of one batch call: one model, job, output and final state per run that could be
+ * set up (njob of them), and job_of[i], run i's job or -1 (its slot holds its error). */
+typedef struct batch_arrays {
+  bb_sim_model *models;
+  bb_sim_job *jobs;
+  bb_sim_output *outs;
+  size_t *nwritten;
+  double *x_end;
+  int *job_of;
+  int njob;
+} batch_arrays;
+
+static void batch_free(batch_arrays *b) {
+  PyMem_Free(b->models);
+  PyMem_Free(b->jobs);
+  PyMem_Free(b->outs);
+  PyMem_Free(b->nwritten);
+  PyMem_Free(b->x_end);
+  PyMem_Free(b->job_of);
+}
+
+/* Allocate b for n runs: 0, or -1 with MemoryError. */
+static int batch_alloc(batch_arrays *b, Py_ssize_t n) {
+  const size_t m = (size_t)n + 1;
+  memset(b, 0, sizeof *b);
+  b->models = (bb_sim_model *)PyMem_Calloc(m, sizeof *b->models);
+  b->jobs = (bb_sim_job *)PyMem_Calloc(m, sizeof *b->jobs);
+  b->outs = (bb_sim_output *)PyMem_Calloc(m, sizeof *b->outs);
+  b->nwritten = (size_t *)PyMem_Calloc(m, sizeof *b->nwritten);
+  b->x_end = (double *)PyMem_Calloc(m * BB_SIM_MAXSTATE, sizeof *b->x_end);
+  b->job_of = (int *)PyMem_Calloc(m, sizeof *b->job_of);
+  if (!b->models || !b->jobs || !b->outs || !b->nwritten || !b->x_end || !b->job_of) {
+    PyErr_NoMemory();
+    return -1;
+  }
+  return 0;
+}
+
+/* Set up every run of seq with the GIL: a job for each one that can be set up (its samples go
+ * to a fresh dims-shaped array in datas), its error in slots for each one that cannot. 0, or
+ * -1 with an exception (an item that is not a (fields, legs) pair, no memory). */
+static int batch_prepare(PyObject *seq, double duration, double rate, const npy_intp dims[2],
+                         PyObject *slots, PyObject *datas, batch_arrays *b) {
+  const Py_ssize_t n = PySequence_Fast_GET_SIZE(seq);
+  Py_ssize_t i;
+  for (i = 0; i < n; i++) {
+    PyObject *item = PySequence_Fast_GET_ITEM(seq, i), *data;
+    const int k = b->njob;
+    Py_INCREF(Py_None);
+    PyList_SET_ITEM(datas, i, Py_None);
+    b->job_of[i] = -1;
+    if (!PyTuple_Check(item) || PyTuple_GET_SIZE(item) != 2) {
+      PyErr_Format(PyExc_TypeError, "items[%zd]: expected a (fields, legs) pair", i);
+      return -1;
+    }
+    if (bbpy_model_from_python(PyTuple_GET_ITEM(item, 0), PyTuple_GET_ITEM(item, 1),
+                               &b->models[k]) < 0 ||
+        check_duration(&b->models[k], duration) < 0) {
+      PyObject *e = fetch_exception();
+      if (e == NULL) return -1;
+      PyList_SET_ITEM(slots, i, e);
+      continue;
+    }
+    if ((data = PyArray_ZEROS(2, (npy_intp *)dims, NPY_DOUBLE, 0)) == NULL) return -1;
+    PyList_SetItem(datas, i, data);
+    b->outs[k].rate = rate;
+    b->outs[k].buffer = (double *)PyArray_DATA((PyArrayObject *)data);
+    b->outs[k].capacity = (size_t)dims[0];
+    b->outs[k].nwritten = &b->nwritten[k];
+    b->jobs[k].model = &b->models[k];
+    b->jobs[k].duration = duration;
+    b->jobs[k].out = rate > 0.0 ? &b->outs[k] : NULL;
+    b->jobs[k].x_end = &b->x_end[(size_t)k * BB_SIM_MAXSTATE];
+    b->job_of[i] = b->njob++;
+  }
+  return 0;
+}
+
+/* The finished runs' results into their slots. 0, or -1 with an exception. */
+static int batch_collect(const batch_arrays *b, Py_ssize_t n, PyObject *slots, PyObject *datas) {
+  Py_ssize_t i;
+  for (i = 0; i < n; i++) {
+    const int j = b->job_of[i];
+    PyObject *r;
+    if (j < 0) continue;
+    r = run_result(&b->models[j], PyList_GET_ITEM(datas, i), b->nwritten[j], b->jobs[j].rc,
+                   b->jobs[j].message, &b->jobs[j].metrics, b->jobs[j].x_end);
+    if (r == NULL) return -1;
+    PyList_SET_ITEM(slots, i, r);
+  }
+  return 0;
+}
+
 static PyObject *sim_run_many(PyObject *self, PyObject *args, PyObject *kwds) {
   static char *kw[] = {"items", "duration", "rate", "threads", "progress", NULL};
   PyObject *items, *seq = NULL, *cb = Py_None, *slots = NULL, *datas = NULL, *result = NULL;
   double duration, rate;
   int threads, rc;
-  Py_ssize_t n, i;
-  bb_sim_model *models = NULL;
-  bb_sim_job *jobs = NULL;
-  bb_sim_output *outs = NULL;
-  size_t *nwritten = NULL;
-  double *x_end = NULL;
-  int *job_of = NULL, njob = 0;
+  Py_ssize_t n;
+  batch_arrays b;
   batch_ctx bc;
   npy_intp dims[2];
   (void)self;
+  memset(&b, 0, sizeof b);
   if (!PyArg_ParseTupleAndKeywords(args, kwds, "Oddi|O", kw, &items, &duration, &rate, &threads,
                                    &cb))
     return NULL;
@@ -533,81 +622,28 @@ static PyObject *sim_run_many(PyObject *self, PyObject *args, PyObject *kwds) {
   }
   dims[0] = rate > 0.0 ? (npy_intp)(duration * rate + 1e-9) + 1 : 0;
   dims[1] = bb_sim_nchannel();
-  slots = PyList_New(n);
-  datas = PyList_New(n);
-  models = (bb_sim_model *)PyMem_Calloc((size_t)n + 1, sizeof *models);
-  jobs = (bb_sim_job *)PyMem_Calloc((size_t)n + 1, sizeof *jobs);
-  outs = (bb_sim_output *)PyMem_Calloc((size_t)n + 1, sizeof *outs);
-  nwritten = (size_t *)PyMem_Calloc((size_t)n + 1, sizeof *nwritten);
-  x_end = (double *)PyMem_Calloc(((size_t)n + 1) * BB_SIM_MAXSTATE, sizeof *x_end);
-  job_of = (int *)PyMem_Calloc((size_t)n + 1, sizeof *job_of);
-  if (slots == NULL || datas == NULL) goto done;
-  if (!models || !jobs || !outs || !nwritten || !x_end || !job_of) {
-    PyErr_NoMemory();
+  if ((slots = PyList_New(n)) == NULL || (datas = PyList_New(n)) == NULL ||
+      batch_alloc(&b, n) < 0 || batch_prepare(seq, duration, rate, dims, slots, datas, &b) < 0)
     goto done;
-  }
-  /* Set up every model with the GIL (a bad configuration fills its slot with its error). */
-  for (i = 0; i < n; i++) {
-    PyObject *item = PySequence_Fast_GET_ITEM(seq, i), *data;
-    Py_INCREF(Py_None);
-    PyList_SET_ITEM(datas, i, Py_None);
-    job_of[i] = -1;
-    if (!PyTuple_Check(item) || PyTuple_GET_SIZE(item) != 2) {
-      PyErr_Format(PyExc_TypeError, "items[%zd]: expected a (fields, legs) pair", i);
-      goto done;
-    }
-    if (bbpy_model_from_python(PyTuple_GET_ITEM(item, 0), PyTuple_GET_ITEM(item, 1),
-                               &models[njob]) < 0 ||
-        check_duration(&models[njob], duration) < 0) {
-      PyObject *e = fetch_exception();
-      if (e == NULL) goto done;
-      PyList_SET_ITEM(slots, i, e);
-      continue;
-    }
-    if ((data = PyArray_ZEROS(2, dims, NPY_DOUBLE, 0)) == NULL) goto done;
-    PyList_SetItem(datas, i, data);
-    outs[njob].rate = rate;
-    outs[njob].buffer = (double *)PyArray_DATA((PyArrayObject *)data);
-    outs[njob].capacity = (size_t)dims[0];
-    outs[njob].nwritten = &nwritten[njob];
-    jobs[njob].model = &models[njob];
-    jobs[njob].duration = duration;
-    jobs[njob].out = rate > 0.0 ? &outs[njob] : NULL;
-    jobs[njob].x_end = &x_end[(size_t)njob * BB_SIM_MAXSTATE];
-    job_of[i] = njob++;
-  }
   bc.callback = cb == Py_None ? NULL : cb;
   bc.next_wall = wall_now() + 0.1;
   bc.interrupted = 0;
   Py_BEGIN_ALLOW_THREADS;
-  rc = bb_sim_run_many(jobs, njob, threads, batch_shim, &bc);
+  rc = bb_sim_run_many(b.jobs, b.njob, threads, batch_shim, &bc);
   Py_END_ALLOW_THREADS;
   if (bc.interrupted && PyErr_Occurred()) goto done;
   if (rc != BB_OK) {
     bbpy_raise(rc, "sim_run_many: ", "bad arguments");
     goto done;
   }
-  for (i = 0; i < n; i++) {
-    const int j = job_of[i];
-    PyObject *r;
-    if (j < 0) continue;
-    r = run_result(&models[j], PyList_GET_ITEM(datas, i), nwritten[j], jobs[j].rc,
-                   jobs[j].message, &jobs[j].metrics, jobs[j].x_end);
-    if (r == NULL) goto done;
-    PyList_SET_ITEM(slots, i, r);
-  }
+  if (batch_collect(&b, n, slots, datas) < 0) goto done;
   result = slots;
   slots = NULL;
 done:
   Py_XDECREF(slots);
   Py_XDECREF(datas);
   Py_XDECREF(seq);
-  PyMem_Free(models);
-  PyMem_Free(jobs);
-  PyMem_Free(outs);
-  PyMem_Free(nwritten);
-  PyMem_Free(x_end);
-  PyMem_Free(job_of);
+  batch_free(&b);
   return result;
 }
 

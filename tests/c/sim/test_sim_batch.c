@@ -16,11 +16,14 @@
 enum { NJOB = 5 };
 static const double DURATION = 0.6, RATE = 100.0;
 
-static bb_sim_model model(int experiment, double gas_k) {
+/* Experiment `experiment`, with the knee motors' P gain kp_knee [V/rad] where it is > 0 (it acts
+ * from the first instant, unlike GAS, which stays slack in the first 0.6 s of the guide
+ * postures). */
+static bb_sim_model model(int experiment, double kp_knee) {
   bb_sim_model m;
   char msg[512];
   BB_CHECK(bb_sim_default(&m, experiment, NULL, msg, sizeof msg) == BB_OK);
-  if (gas_k > 0.0) m.legs[0].gas.k = m.legs[1].gas.k = gas_k;
+  if (kp_knee > 0.0) m.kp[0][BB_KNEE] = m.kp[1][BB_KNEE] = kp_knee;
   BB_CHECK_MSG(bb_sim_setup(&m, msg, sizeof msg) == BB_OK, "%s", msg);
   return m;
 }
@@ -82,7 +85,7 @@ static void test_threads_bit_identical(void) {
   const int counts[] = {1, 2, NJOB, 16};
   char msg[256];
   int i, c;
-  for (i = 0; i < NJOB; i++) models[i] = model(4, 4000.0 + 3000.0 * i);
+  for (i = 0; i < NJOB; i++) models[i] = model(4, 20.0 + 4.0 * i);
   /* The reference: one bb_sim_run per job. */
   make_jobs(ref, models, &bref);
   for (i = 0; i < NJOB; i++) {
