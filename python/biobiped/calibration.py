@@ -129,6 +129,12 @@ DEFAULT_BUDGET = 400
 #: Caps of one 10 s simulation inside the calibration (docs/calibration.md, "Robustness").
 MAX_STEPS = 150_000
 WALL_LIMIT = 4.0
+#: The integrator's tolerance of every calibration run: 1e-3, the simulator's default when the
+#: study was measured (the default is now 1e-4, for run 4 on the four-quadrant gear). Runs 1-3,
+#: the fitted ones, move by at most 0.3 % between the two (docs/simulator.md, "Numerics"; two
+#: fits re-run at 1e-4 in docs/calibration.md), and 1e-3 keeps the full study within the
+#: 750 s measured for it.
+RTOL = 1e-3
 #: The objective of a failed evaluation, and the weight of a violated constraint.
 FAIL_OBJECTIVE = 1.0e4
 PENALTY = 2000.0
@@ -183,6 +189,7 @@ def configure(n: int, hypothesis: Hypothesis, params=None):
         setattr(cfg, "posture_" + name, q)
     cfg.trajectory_skew = p["skew"]
     cfg.ground_stiffness = p["ground_stiffness"]
+    cfg.rtol = RTOL
     coulomb = cfg.motor_coulomb.copy()
     coulomb[:, 1:] *= p["friction"]          # the u-SEAs' rotors (the hip has none)
     cfg.motor_coulomb = coulomb
