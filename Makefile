@@ -99,7 +99,7 @@ test-asan: $(ASAN_BIN)
 
 test-valgrind: $(TEST_BIN)
 	@for t in $(TEST_BIN); do echo "== $$t (valgrind)"; \
-	  valgrind -q --error-exitcode=3 --leak-check=full --errors-for-leak-kinds=all $$t > /dev/null || exit 1; \
+	  BB_TEST_SHORT=1 valgrind -q --error-exitcode=3 --leak-check=full --errors-for-leak-kinds=all $$t > /dev/null || exit 1; \
 	  echo "valgrind: no errors, no leaks"; done
 
 $(VENV)/.installed: requirements-dev.txt

@@ -10,6 +10,7 @@
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 static int tst_checks = 0, tst_failures = 0, tst_tests = 0, tst_failed_tests = 0;
 
@@ -49,6 +50,18 @@ static int tst_checks = 0, tst_failures = 0, tst_tests = 0, tst_failed_tests = 0
     } else {                                                                                   \
       printf("ok %s\n", #fn);                                                                  \
     }                                                                                          \
+  } while (0)
+
+/* BB_RUN for a test that only repeats, at length, code paths the other tests already run
+ * (convergence studies: dozens of 10 s simulations): skipped when the environment sets
+ * BB_TEST_SHORT, as the valgrind run does (make test-valgrind), where it would take minutes
+ * and find nothing the native and ASan runs, which run it, do not. */
+#define BB_RUN_LONG(fn)                                                                        \
+  do {                                                                                         \
+    if (getenv("BB_TEST_SHORT") != NULL)                                                       \
+      printf("skipped %s (BB_TEST_SHORT)\n", #fn);                                             \
+    else                                                                                       \
+      BB_RUN(fn);                                                                              \
   } while (0)
 
 /* Print the summary line and return the process exit status. */

@@ -698,7 +698,7 @@ int main(void) {
   BB_RUN(test_energy_conservation_through_the_reversal);
   BB_RUN(test_winding_reversal_never_spins);
   BB_RUN(test_integrator_order);
-  BB_RUN(test_convergence);
+  BB_RUN_LONG(test_convergence);
   BB_RUN(test_standing);
   BB_RUN(test_symmetry);
   BB_RUN(test_failures);
