@@ -30,7 +30,7 @@ import numpy as np
 
 from . import _core, _progress
 from .curves import Axis, LabelledArray
-from .sim import FIELDS, SimConfig, SimulationError, _result
+from .sim import FIELDS, SimConfig, SimulationError, _duration_rate, _result
 
 __all__ = ["simulate_many", "sweep_hop", "SweepResult", "SWEEP_METRICS", "DEFAULT_METRICS",
            "load_sweep", "default_chunk"]
@@ -138,14 +138,7 @@ def simulate_many(configs, duration: float = 10.0, *, rate: float = 0.0, threads
         if not isinstance(c, SimConfig):
             raise TypeError(f"configs[{i}]: expected a SimConfig (biobiped.experiment(n)), "
                             f"got {type(c).__name__}")
-    try:
-        duration, rate = float(duration), float(rate)
-    except (TypeError, ValueError):
-        raise TypeError("duration, rate: expected numbers") from None
-    if not (duration > 0 and math.isfinite(duration)):
-        raise ValueError(f"duration: must be a finite number of seconds > 0 (got {duration})")
-    if not (rate >= 0 and math.isfinite(rate)):
-        raise ValueError(f"rate: must be >= 0 Hz (got {rate})")
+    duration, rate = _duration_rate(duration, rate)
     _check_executor(executor)
     bar = _Progress(len(configs), "simulating", progress)
     try:
@@ -481,12 +474,7 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
                              f"{', '.join(SWEEP_METRICS)}")
     if len(set(metrics)) != len(metrics):
         raise ValueError(f"metrics: {list(metrics)} names one twice")
-    try:
-        duration = float(duration)
-    except (TypeError, ValueError):
-        raise TypeError("duration: expected a number of seconds") from None
-    if not (duration > 0 and math.isfinite(duration)):
-        raise ValueError(f"duration: must be a finite number of seconds > 0 (got {duration})")
+    duration, _ = _duration_rate(duration, 0.0)
     _check_executor(executor)
     nthreads = _threads(threads)
     shape = tuple(len(v) for v in values)

@@ -434,15 +434,7 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
     if not isinstance(config, SimConfig):
         raise TypeError(f"config: expected a SimConfig (biobiped.experiment(n)), got "
                         f"{type(config).__name__}")
-    try:
-        duration = float(duration)
-        rate = float(rate)
-    except (TypeError, ValueError):
-        raise TypeError("duration, rate: expected numbers") from None
-    if not (duration > 0 and math.isfinite(duration)):
-        raise ValueError(f"duration: must be a finite number of seconds > 0 (got {duration})")
-    if not (rate >= 0 and math.isfinite(rate)):
-        raise ValueError(f"rate: must be >= 0 Hz (got {rate})")
+    duration, rate = _duration_rate(duration, rate)
     if controller is not None or trajectory is not None:
         from .simulator import run_controlled
         return run_controlled(config, duration, rate, x0, progress, controller, trajectory)
@@ -464,6 +456,24 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
     if isinstance(res, SimulationError):
         raise res
     return res
+
+
+def _duration_rate(duration, rate):
+    """``duration`` [s] and ``rate`` [Hz] as floats, or the TypeError / ValueError that names
+    the one that is not a finite duration > 0 or a finite rate >= 0."""
+    try:
+        duration = float(duration)
+    except (TypeError, ValueError):
+        raise TypeError(f"duration: expected a number of seconds, got {duration!r}") from None
+    try:
+        rate = float(rate)
+    except (TypeError, ValueError):
+        raise TypeError(f"rate: expected a number of Hz, got {rate!r}") from None
+    if not (duration > 0 and math.isfinite(duration)):
+        raise ValueError(f"duration: must be a finite number of seconds > 0 (got {duration})")
+    if not (rate >= 0 and math.isfinite(rate)):
+        raise ValueError(f"rate: must be >= 0 Hz (got {rate})")
+    return duration, rate
 
 
 def _result(config, duration, wall, out):
