@@ -53,7 +53,7 @@ static int tst_checks = 0, tst_failures = 0, tst_tests = 0, tst_failed_tests = 0
   } while (0)
 
 /* BB_RUN for a test that only repeats, at length, code paths the other tests already run
- * (convergence studies: dozens of 10 s simulations): skipped when the environment sets
+ * (convergence and order studies, conservation at rtol 1e-10: many long simulations): skipped when the environment sets
  * BB_TEST_SHORT, as the valgrind run does (make test-valgrind), where it would take minutes
  * and find nothing the native and ASan runs, which run it, do not. */
 #define BB_RUN_LONG(fn)                                                                        \

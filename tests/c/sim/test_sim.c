@@ -692,12 +692,12 @@ int main(void) {
   BB_RUN(test_setpoints);
   BB_RUN(test_guide_postures);
   BB_RUN(test_setpoint_without_pulley);
-  BB_RUN(test_energy_conservation);
+  BB_RUN_LONG(test_energy_conservation);
   BB_RUN(test_winding_function);
   BB_RUN(test_winding_force_is_potential);
   BB_RUN(test_energy_conservation_through_the_reversal);
   BB_RUN(test_winding_reversal_never_spins);
-  BB_RUN(test_integrator_order);
+  BB_RUN_LONG(test_integrator_order);
   BB_RUN_LONG(test_convergence);
   BB_RUN(test_standing);
   BB_RUN(test_symmetry);
