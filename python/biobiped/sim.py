@@ -438,13 +438,7 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
     if controller is not None or trajectory is not None:
         from .simulator import run_controlled
         return run_controlled(config, duration, rate, x0, progress, controller, trajectory)
-    bar = None
-    cb = progress
-    if progress is None or isinstance(progress, bool):
-        bar = _Progress(progress)   # None: only on a terminal
-        cb = bar
-    elif not callable(progress):
-        raise TypeError("progress: expected None, a bool or a callable(t, t_end)")
+    bar, cb = _progress_callback(progress)
     t0 = time.perf_counter()
     try:
         out = _core.sim_run(config._c_fields(), config._leg_tuples(), duration, rate, x0, cb)
@@ -456,6 +450,18 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
     if isinstance(res, SimulationError):
         raise res
     return res
+
+
+def _progress_callback(progress):
+    """(bar, callback) for a run's ``progress`` argument: None or a bool gives a progress bar
+    (None: only on a terminal), which is also the callback and must be closed; a callable is
+    the callback itself (bar None); anything else is a TypeError."""
+    if progress is None or isinstance(progress, bool):
+        bar = _Progress(progress)
+        return bar, bar
+    if not callable(progress):
+        raise TypeError("progress: expected None, a bool or a callable(t, t_end)")
+    return None, progress
 
 
 def _duration_rate(duration, rate):

@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 from . import _core
-from .sim import (CHANNEL_GROUPS, SimConfig, SimResult, SimulationError, _Progress, _split,
+from .sim import (CHANNEL_GROUPS, SimConfig, SimResult, SimulationError, _progress_callback, _split,
                   initial_state)
 
 __all__ = ["Simulator", "CONTROL_KEYS"]
@@ -227,13 +227,7 @@ def run_controlled(config, duration, rate, x0, progress, controller, trajectory)
             raise TypeError("trajectory: expected (t, theta_desired) or (t, theta_desired, "
                             "period)")
         sim.set_trajectory(*trajectory)
-    bar = None
-    cb = progress
-    if progress is None or isinstance(progress, bool):
-        bar = _Progress(progress)   # None: only on a terminal
-        cb = bar
-    elif not callable(progress):
-        raise TypeError("progress: expected None, a bool or a callable(t, t_end)")
+    bar, cb = _progress_callback(progress)
     w = time.perf_counter()
     try:
         if controller is None:

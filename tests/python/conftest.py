@@ -1,5 +1,8 @@
 """Shared fixtures of the Python test suite."""
 import os
+import pathlib
+import shutil
+import subprocess
 import sys
 
 import numpy as np
@@ -37,3 +40,15 @@ def random_biart_params(rng):
                 offset=(ro * np.cos(a[1]), ro * np.sin(a[1])),
                 attach=(ra * np.cos(a[2]), ra * np.sin(a[2])),
                 q0=tuple(rng.uniform(-np.pi, np.pi, 2)))
+
+
+@pytest.fixture(scope="module")
+def examples():
+    """The C examples, built as `make examples` builds them (against a staging install):
+    their folder, build/examples."""
+    if shutil.which("make") is None or shutil.which("pkg-config") is None:
+        pytest.skip("make and pkg-config are needed to build the C examples")
+    root = pathlib.Path(__file__).parents[2]
+    subprocess.run(["make", "-s", "--no-print-directory", "examples"], cwd=root, check=True,
+                   capture_output=True)
+    return root / "build" / "examples"

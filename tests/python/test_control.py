@@ -1,9 +1,7 @@
 """The apex-height controller (biobiped.control) and its C twin (examples/hop_height.c,
 examples/alternate.c through the control callback): each reaches its targets within 1 cm over
 the last 5 hops, and the two implementations give the same hops."""
-import pathlib
 import re
-import shutil
 import subprocess
 
 import numpy as np
@@ -12,19 +10,8 @@ import pytest
 import biobiped as bb
 from biobiped.control import ApexHeightController, controller_model
 
-ROOT = pathlib.Path(__file__).parents[2]
-BIN = ROOT / "build" / "examples"
 HOP = re.compile(r"hop +(\d+) +t = +([\d.]+) s +(?:pushed by leg (\d) +)?apex +(-?[\d.]+) cm "
                  r"+target +([\d.]+) cm")
-
-
-@pytest.fixture(scope="module")
-def examples():
-    if shutil.which("make") is None or shutil.which("pkg-config") is None:
-        pytest.skip("make and pkg-config are needed to build the C examples")
-    subprocess.run(["make", "-s", "--no-print-directory", "examples"], cwd=ROOT, check=True,
-                   capture_output=True)
-    return BIN
 
 
 @pytest.fixture(scope="module")

@@ -1,26 +1,12 @@
 """The C examples build against an installed copy through pkg-config (``make examples``) and
 print what the Python API computes."""
 import math
-import pathlib
 import re
-import shutil
 import subprocess
 
 import pytest
 
 from biobiped import design, presets
-
-ROOT = pathlib.Path(__file__).parents[2]
-BIN = ROOT / "build" / "examples"
-
-
-@pytest.fixture(scope="module")
-def examples():
-    if shutil.which("make") is None or shutil.which("pkg-config") is None:
-        pytest.skip("make and pkg-config are needed to build the C examples")
-    subprocess.run(["make", "-s", "--no-print-directory", "examples"], cwd=ROOT, check=True,
-                   capture_output=True)
-    return BIN
 
 
 def test_knee_table_matches_python(examples):
