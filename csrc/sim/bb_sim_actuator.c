@@ -65,12 +65,21 @@ static void motor_load(const bb_sim_model *m, int l, int j, const bbs_eval *e, d
 }
 
 /* The gearhead's factor on the load: eq. (2) scales it by mu; the dissipative gear loses
- * (1 - mu) of the power in the direction it flows (smoothed over 0.1 W). */
-static inline double gear_factor(const bb_sim_model *m, int l, int j, double load, double w) {
-  if (m->gear_model == BB_GEAR_PAPER) return m->motor_efficiency[l][j];
+ * (1 - mu) of the power in the direction it flows (smoothed over GEAR_BAND W). Also its
+ * derivative with respect to the power p = load w, which the W-matrix needs: within the band
+ * the factor changes by (1/mu - mu) over 0.2 W, a stiff damping load^2 |dfactor/dp| on the
+ * rotor. */
+#define GEAR_BAND 0.1
+static inline double gear_factor(const bb_sim_model *m, int l, int j, double load, double w,
+                                 double *dfactor_dp) {
+  if (m->gear_model == BB_GEAR_PAPER) {
+    *dfactor_dp = 0.0;
+    return m->motor_efficiency[l][j];
+  }
   {
-    const double mu = m->motor_efficiency[l][j], p = load * w;
-    return 0.5 * (mu + 1.0 / mu) + 0.5 * (mu - 1.0 / mu) * tanh(p / 0.1);
+    const double mu = m->motor_efficiency[l][j], th = tanh(load * w / GEAR_BAND);
+    *dfactor_dp = 0.5 * (mu - 1.0 / mu) * (1.0 - th * th) / GEAR_BAND;
+    return 0.5 * (mu + 1.0 / mu) + 0.5 * (mu - 1.0 / mu) * th;
   }
 }
 
@@ -83,7 +92,7 @@ void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
     const double R = m->motor_resistance[l][j], kt = m->motor_kt[l][j];
     const double Im = m->motor_inertia[l][j];
     const double tw = m->motor_coulomb[l][j] > 0.0 ? tanh(w / vs) : 0.0;
-    double u, load, dload, factor, a_el, b_el = 0.0;
+    double u, load, dload, factor, dfactor, a_el, b_el;
     int sat;
     /* The control's demand, saturated at the supply; eq. (1). */
     e->theta_des[l][j] = cmd[j].theta_ref;
@@ -98,14 +107,20 @@ void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
     e->tau_m[l][j] = kt * e->current[l][j];
     e->power[l][j] = u * e->current[l][j];
     motor_load(m, l, j, e, w1[j], w2[j], &load, &dload);
-    factor = gear_factor(m, l, j, load, w);
+    factor = gear_factor(m, l, j, load, w, &dfactor);
     /* Rotor, eq. (2). */
     e->thdd[l][j] = (e->tau_m[l][j] - m->motor_damping[l][j] * w - m->motor_coulomb[l][j] * tw +
                      factor * load) / Im;
     /* Its stiff diagonal part, for the Rosenbrock-W step: the control law's partials (none
-     * while saturated), back-EMF, friction and the elastic load. */
-    a_el = factor * dload;
-    if (j == BB_HIP && (m->legs[l].enabled & BB_MASK(BB_GLIL))) b_el = factor * m->legs[l].glil.d;
+     * while saturated), back-EMF, friction and the geared elastic load: -d(factor load)/dtheta
+     * and -d(factor load)/dthetadot, with factor a function of the power load thetadot. */
+    a_el = dload * (factor + dfactor * load * w);
+    {
+      /* The hip's b-SEA damping makes the load depend on the rotor speed too. */
+      const double dload_dw =
+          j == BB_HIP && (m->legs[l].enabled & BB_MASK(BB_GLIL)) ? -m->legs[l].glil.d : 0.0;
+      b_el = -(dfactor * load * (load + w * dload_dw) + factor * dload_dw);
+    }
     e->rotor_a[l][j] = ((sat ? 0.0 : kt / R * cmd[j].kp) + a_el) / Im;
     e->rotor_b[l][j] = (kt / R * ((sat ? 0.0 : cmd[j].kd) + m->motor_kv[l][j]) +
                         m->motor_damping[l][j] + m->motor_coulomb[l][j] / vs * (1.0 - tw * tw) +

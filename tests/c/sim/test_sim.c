@@ -492,9 +492,9 @@ static double rel(double a, double b) { return fabs(a - b) / fmax(fabs(b), 1e-9)
  * runs 1-2. On the ground the four-quadrant gear's switch between load / mu and mu load at
  * zero power (smoothed over 0.1 W) makes the hop sensitive: at the former default rtol 1e-3
  * halving it moved a joint's energy by up to 3.6 % and run 4's clearance by 8 %; at the
- * default 1e-4, halving moves run 4's hip by 0.5 % and the fixed 0.5 ms step against 0.25 ms
- * its ankle by 1.6 % (docs/simulator.md, "Numerics"), so there the bounds are 2 % (halving)
- * and 3 % (adaptive against fixed), and the duty factor 2 %. */
+ * default 1e-4, halving moves run 4's hip by 0.8 %; its fixed step must be 0.25 ms or less
+ * (docs/simulator.md, "Numerics"), so there the bounds are 2 % (halving) and 3 % (adaptive
+ * against fixed), and the duty factor 2 %. */
 static void test_convergence(void) {
   int e, j, g;
   double worst_a = 0, worst_f = 0, worst_x = 0;
@@ -511,7 +511,10 @@ static void test_convergence(void) {
     half.rtol = m.rtol / 2;
     a2 = run(half, 10.0);
     m.integrator = BB_INT_ROSW_FIXED;
-    m.h_fixed = 5e-4; /* 1 ms moves run 4's energies by 1.6 % with the guide postures */
+    /* 1 ms moves run 4's energies by 1.6 % with the guide postures; with the four-quadrant
+     * gear, 0.5 ms still lets run 4 settle into another hopping pattern (3.8 % off 0.25 ms,
+     * which 0.125 ms confirms to 0.06 %). */
+    m.h_fixed = loose ? 2.5e-4 : 5e-4;
     f = run(m, 10.0);
     half = m;
     half.h_fixed = m.h_fixed / 2;
