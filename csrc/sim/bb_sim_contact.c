@@ -7,6 +7,8 @@
  * in the friction cone, sliding on the cone otherwise. The right-hand side is continuous, so
  * stiction needs no event and no switching state (docs/simulator.md).
  */
+#include <string.h>
+
 #include "core/bb_internal.h"
 #include "sim/bb_sim_internal.h"
 
@@ -31,10 +33,10 @@ void bbs_contact_force(const bb_sim_model *m, const double pos[2], const double 
   f[1] = fn;
 }
 
-void bbs_contacts(const bb_sim_model *m, const bbs_tree *t, const double *x, bbs_eval *e,
-                  double fext[BBS_NBODY][3]) {
+void bbs_contacts(const bb_sim_model *m, const bbs_tree *t, const double *x, int nleg,
+                  bbs_eval *e, double fext[BBS_NBODY][3]) {
   int l, c;
-  for (l = 0; l < BB_NLEG; l++) {
+  for (l = 0; l < nleg; l++) {
     const int b = 3 + 3 * l;
     const double cb = t->cphi[b], sb = t->sphi[b];
     for (c = 0; c < 2; c++) {
@@ -51,5 +53,12 @@ void bbs_contacts(const bb_sim_model *m, const bbs_tree *t, const double *x, bbs
       fext[b][1] += fb[0];
       fext[b][2] += fb[1];
     }
+  }
+  if (nleg == 1) { /* mirrored legs: leg 1's contacts are leg 0's */
+    memcpy(e->contact_pos[2], e->contact_pos[0], 2 * sizeof e->contact_pos[0]);
+    memcpy(e->contact_force[2], e->contact_force[0], 2 * sizeof e->contact_force[0]);
+    e->slipd[2] = e->slipd[0];
+    e->slipd[3] = e->slipd[1];
+    memcpy(fext[6], fext[3], sizeof fext[3]);
   }
 }

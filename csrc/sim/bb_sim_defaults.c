@@ -114,6 +114,7 @@ static void default_motors(bb_sim_model *m) {
   m->voltage_limit = 24.0;
   m->friction_speed = 0.05;
   m->limits_enabled = 0;
+  m->mirror_legs = 1;
   m->limit_stiffness = 500.0;
   m->limit_damping = 5.0;
 }

@@ -36,23 +36,77 @@ static void gather_leg(const bb_sim_model *m, int l, const double *x, leg_vars *
   }
 }
 
+/* ---- mirrored legs ------------------------------------------------------------------------ */
+
+static int same(const double *a, const double *b, size_t n) {
+  return memcmp(a, b, n * sizeof(double)) == 0;
+}
+
+int bbs_mirrored(const bb_sim_model *m, const bbs_inputs *in, const double *x) {
+  int j, c;
+  if (!m->mirror_legs || !m->legs_identical) return 0;
+  for (j = 0; j < BB_NJOINT; j++)
+    if (!same(&x[bbs_q(m, 0, j)], &x[bbs_q(m, 1, j)], 1) ||
+        !same(&x[bbs_qd(m, 0, j)], &x[bbs_qd(m, 1, j)], 1) ||
+        !same(&x[bbs_th(m, 0, j)], &x[bbs_th(m, 1, j)], 1) ||
+        !same(&x[bbs_thd(m, 0, j)], &x[bbs_thd(m, 1, j)], 1))
+      return 0;
+  for (c = 0; c < 2; c++)
+    if (!same(&x[bbs_slip(m, 0, c)], &x[bbs_slip(m, 1, c)], 1)) return 0;
+  if (in == NULL) return 1;
+  for (j = 0; j < BB_NJOINT; j++)
+    if (in->ctrl.mode[0][j] != in->ctrl.mode[1][j] || in->ctrl.mode[0][j] == BB_CTRL_TRAJECTORY)
+      return 0;
+  return same(in->ctrl.theta[0], in->ctrl.theta[1], BB_NJOINT) &&
+         same(in->ctrl.thetadot[0], in->ctrl.thetadot[1], BB_NJOINT) &&
+         same(in->ctrl.voltage[0], in->ctrl.voltage[1], BB_NJOINT) &&
+         same(in->a[0], in->a[1], BB_NJOINT) && same(in->adot[0], in->adot[1], BB_NJOINT);
+}
+
+/* Leg 1's share of an evaluation, copied from leg 0's (bbs_evaluate with one leg). */
+static void mirror_eval(const bb_sim_model *m, bbs_eval *e, double *tau) {
+#define COPY_ROW(field) memcpy(e->field[1], e->field[0], sizeof e->field[0])
+  int j;
+  COPY_ROW(thdd);
+  COPY_ROW(power);
+  COPY_ROW(u);
+  COPY_ROW(u_command);
+  COPY_ROW(current);
+  COPY_ROW(tau_m);
+  COPY_ROW(theta_des);
+  COPY_ROW(thetadot_des);
+  COPY_ROW(saturated);
+  COPY_ROW(law_kp);
+  COPY_ROW(law_kd);
+  COPY_ROW(rotor_a);
+  COPY_ROW(rotor_b);
+#undef COPY_ROW
+  e->leg[1] = e->leg[0];
+  for (j = 0; j < BB_NJOINT; j++) {
+    const int d0 = bbs_q(m, 0, j), d1 = bbs_q(m, 1, j);
+    tau[d1] = tau[d0];
+    e->link_damping[d1] = e->link_damping[d0];
+    e->link_stiffness[d1] = e->link_stiffness[d0];
+  }
+}
+
 int bbs_evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
                  bbs_eval *e, double *dxdt) {
-  const int nq = m->nq;
+  const int nq = m->nq, nleg = bbs_mirrored(m, in, x) ? 1 : BB_NLEG;
   bbs_tree tr;
   double fext[BBS_NBODY][3], tau[BBS_MAXQ];
   int l, j, i, rc;
   memset(fext, 0, sizeof fext);
-  bbs_tree_kinematics(m, x, &tr);
+  bbs_tree_kinematics(m, x, nleg, &tr);
   e->hip_height = tr.o[0][1];
-  bbs_contacts(m, &tr, x, e, fext);
+  bbs_contacts(m, &tr, x, nleg, e, fext);
   /* Structures, joint friction and limits, control, motors. */
   for (i = 0; i < nq; i++) {
     tau[i] = 0.0;
     e->link_damping[i] = 0.0;
     e->link_stiffness[i] = 0.0;
   }
-  for (l = 0; l < BB_NLEG; l++) {
+  for (l = 0; l < nleg; l++) {
     leg_vars v;
     bbs_command cmd[BB_NJOINT];
     double cq[BB_NJOINT], sq[BB_NJOINT];
@@ -66,6 +120,7 @@ int bbs_evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const do
     bbs_control_leg(m, in, l, t, v.th, v.thd, cmd);
     bbs_motors(m, l, v.thd, v.w1, v.w2, cmd, e);
   }
+  if (nleg == 1) mirror_eval(m, e, tau);
   /* Everything an output sample needs is there: without dxdt, the link dynamics (bias
    * forces, mass matrix and its factorisation) are skipped. */
   if (dxdt == NULL) return BB_OK;
@@ -105,7 +160,7 @@ void bbs_observe(const bb_sim_model *m, const bbs_inputs *in, double t, const do
                  bbs_obs *o) {
   bbs_tree tr;
   int l, j, k;
-  bbs_tree_kinematics(m, x, &tr);
+  bbs_tree_kinematics(m, x, BB_NLEG, &tr);
   o->hip_height = tr.o[0][1];
   for (l = 0; l < BB_NLEG; l++) {
     double th[BB_NJOINT], thd[BB_NJOINT];
@@ -128,8 +183,10 @@ void bbs_observe(const bb_sim_model *m, const bbs_inputs *in, double t, const do
 
 void bbs_power(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
                double power[BB_NLEG][BB_NJOINT]) {
+  const int nleg = bbs_mirrored(m, in, x) ? 1 : BB_NLEG;
   int l, j, sat;
-  for (l = 0; l < BB_NLEG; l++) {
+  if (nleg == 1) memset(power[1], 0, sizeof power[1]);
+  for (l = 0; l < nleg; l++) {
     double th[BB_NJOINT], thd[BB_NJOINT];
     bbs_command cmd[BB_NJOINT];
     leg_motors(m, l, x, th, thd);
@@ -139,6 +196,7 @@ void bbs_power(const bb_sim_model *m, const bbs_inputs *in, double t, const doub
       power[l][j] = u * (u - m->motor_kv[l][j] * thd[j]) / m->motor_resistance[l][j];
     }
   }
+  if (nleg == 1) memcpy(power[1], power[0], sizeof power[0]);
 }
 
 /* ---- mechanical energy ------------------------------------------------------------------- */
@@ -175,7 +233,7 @@ double bb_sim_mechanical_energy(const bb_sim_model *m, const double *x) {
   int i, k, l, j, c;
   if (m == NULL || x == NULL || !m->ready) return NAN;
   memset(fext, 0, sizeof fext);
-  bbs_tree_kinematics(m, x, &tr);
+  bbs_tree_kinematics(m, x, BB_NLEG, &tr);
   bbs_tree_dynamics(m, x, &tr, fext, bias, mass);
   for (i = 0; i < m->nq; i++)
     for (k = 0; k < m->nq; k++) E += 0.5 * x[m->nq + i] * mass[i][k] * x[m->nq + k];

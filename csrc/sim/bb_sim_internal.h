@@ -159,6 +159,12 @@ typedef struct bbs_eval {
   double mass[BBS_MAXQ][BBS_MAXQ];          /* link mass matrix M(q) */
 } bbs_eval;
 
+/* 1 when leg 1 may be copied from leg 0 at (x, in): the model allows it (mirror_legs, and the
+ * legs are identical), leg 1's state equals leg 0's bit for bit, and so do their inputs (no
+ * motor follows a trajectory table, whose columns may differ). Both legs then move alike
+ * for ever (nothing in the dynamics tells them apart), so the copy is exact. */
+int bbs_mirrored(const bb_sim_model *m, const bbs_inputs *in, const double *x);
+
 /* Evaluate the model at (t, x) with the control inputs in (NULL: the built-in control of every
  * motor): fills e and, if dxdt is not NULL, the state derivative. Returns BB_OK or
  * BB_ERR_DIVERGED (a singular mass matrix). With dxdt NULL (an output sample: all
@@ -207,10 +213,13 @@ typedef struct bbs_tree {
   double cphi[BBS_NBODY], sphi[BBS_NBODY]; /* cosine and sine of the world orientation */
   double o[BBS_NBODY][2];                  /* world origin */
   double v[BBS_NBODY][3];                  /* velocity, body coordinates */
+  int nleg;                                /* 1: leg 1's bodies are copies of leg 0's */
 } bbs_tree;
 
-/* Kinematics: transforms, world poses and velocities of every body. */
-void bbs_tree_kinematics(const bb_sim_model *m, const double *x, bbs_tree *t);
+/* Kinematics: transforms, world poses and velocities of every body. nleg = 1 (mirrored legs,
+ * bbs_mirrored): leg 0's are computed and copied to leg 1, and bbs_tree_dynamics copies its
+ * results likewise (bit for bit what both legs computed would give). */
+void bbs_tree_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_tree *t);
 
 /* World position and velocity (vel may be NULL) of point p (body coordinates) of body b. */
 static inline void bbs_point_state(const bbs_tree *t, int b, const double p[2], double pos[2],
@@ -255,9 +264,10 @@ void bbs_contact_force(const bb_sim_model *m, const double pos[2], const double 
                        double s, double f[2], double *sdot);
 
 /* Every contact point of state x: positions, forces and deflection rates into e, and the
- * forces as spatial forces on the feet (body coordinates) added to fext. */
-void bbs_contacts(const bb_sim_model *m, const bbs_tree *t, const double *x, bbs_eval *e,
-                  double fext[BBS_NBODY][3]);
+ * forces as spatial forces on the feet (body coordinates) added to fext. nleg = 1 (mirrored
+ * legs, bbs_mirrored): leg 0's are computed and copied to leg 1. */
+void bbs_contacts(const bb_sim_model *m, const bbs_tree *t, const double *x, int nleg,
+                  bbs_eval *e, double fext[BBS_NBODY][3]);
 
 /* ---- control (bb_sim_control.c) ----------------------------------------------------------- */
 

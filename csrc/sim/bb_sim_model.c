@@ -409,6 +409,8 @@ static int check_options(const bb_sim_model *m, char *errbuf, size_t errlen) {
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "ground_enabled: must be 0 or 1");
   if (m->limits_enabled != 0 && m->limits_enabled != 1)
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "limits_enabled: must be 0 or 1");
+  if (m->mirror_legs != 0 && m->mirror_legs != 1)
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "mirror_legs: must be 0 or 1");
   if (m->ground_exponent < 1.0)
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "ground_exponent: must be >= 1 (got %g)",
                      m->ground_exponent);
@@ -426,6 +428,34 @@ static int check_options(const bb_sim_model *m, char *errbuf, size_t errlen) {
           return bbu_error(BB_ERR_RANGE, errbuf, errlen, "limit_lo[%d][%d]: must be < "
                            "limit_hi (%g >= %g)", l, j, m->limit_lo[l][j], m->limit_hi[l][j]);
   return BB_OK;
+}
+
+/* 1 when the two legs are the same model, bit for bit: every per-leg field of the table (its
+ * rows for a matrix, its two entries for a vector of BB_NLEG, the trunk's centre of mass
+ * excepted, which is a point), the structures and the derived set-points. Comparing bits
+ * errs only toward 0 (-0.0 against 0.0, padding), which costs speed, never correctness; a
+ * per-leg field added to the table is compared without a change here. */
+static int legs_identical(const bb_sim_model *m) {
+  const char *base = (const char *)m;
+  size_t row;
+  int i;
+  for (i = 0; i < bb_sim_nfield(); i++) {
+    const bb_sim_field *f = &fields[i];
+    if (f->kind != 'd' || strcmp(f->name, "trunk_com") == 0) continue;
+    if (f->rows == BB_NLEG) {
+      row = (size_t)f->cols * sizeof(double);
+      if (memcmp(base + f->offset, base + f->offset + row, row) != 0) return 0;
+    } else if (f->rows == 1 && f->cols == BB_NLEG) {
+      if (memcmp(base + f->offset, base + f->offset + sizeof(double), sizeof(double)) != 0)
+        return 0;
+    }
+  }
+  row = sizeof m->theta_stretched[0];
+  return memcmp(&m->legs[0], &m->legs[1], sizeof m->legs[0]) == 0 &&
+         memcmp(m->theta_stretched[0], m->theta_stretched[1], row) == 0 &&
+         memcmp(m->theta_bent[0], m->theta_bent[1], row) == 0 &&
+         memcmp(m->clamped_stretched[0], m->clamped_stretched[1], sizeof m->clamped_stretched[0]) == 0 &&
+         memcmp(m->clamped_bent[0], m->clamped_bent[1], sizeof m->clamped_bent[0]) == 0;
 }
 
 int bb_sim_setup(bb_sim_model *m, char *errbuf, size_t errlen) {
@@ -453,6 +483,7 @@ int bb_sim_setup(bb_sim_model *m, char *errbuf, size_t errlen) {
   }
   m->nq = m->trunk_mode == BB_TRUNK_VERTICAL ? 7 : 6;
   m->nstate = 2 * m->nq + 16;
+  m->legs_identical = legs_identical(m);
   m->ready = 1;
   return BB_OK;
 }

@@ -61,9 +61,25 @@ static inline bbs_inertia body_inertia(double m, double cx, double cy, double ic
   return I;
 }
 
-void bbs_tree_kinematics(const bb_sim_model *m, const double *x, bbs_tree *t) {
+/* Body i of leg 1 as a copy of its twin in leg 0 (i - BB_NSEG), with its own place in the
+ * tree. */
+static void mirror_body(const bb_sim_model *m, bbs_tree *t, int i) {
+  const int i0 = i - BB_NSEG, b = i0 - 1;
+  t->parent[i] = b == 0 ? 0 : i - 1;
+  t->type[i] = t->type[i0];
+  t->dof[i] = bbs_q(m, 1, b);
+  t->X[i] = t->X[i0];
+  t->I[i] = t->I[i0];
+  t->cphi[i] = t->cphi[i0];
+  t->sphi[i] = t->sphi[i0];
+  memcpy(t->o[i], t->o[i0], sizeof t->o[i]);
+  memcpy(t->v[i], t->v[i0], sizeof t->v[i]);
+}
+
+void bbs_tree_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_tree *t) {
   const double *q = x, *qd = x + m->nq;
   int l, b;
+  t->nleg = nleg;
   /* Trunk. */
   t->parent[0] = -1;
   t->I[0] = body_inertia(m->trunk_mass, m->trunk_com[0], m->trunk_com[1], m->trunk_inertia);
@@ -88,7 +104,7 @@ void bbs_tree_kinematics(const bb_sim_model *m, const double *x, bbs_tree *t) {
   t->o[0][0] = 0.0;
   t->o[0][1] = t->X[0].y;
   /* Legs: thigh at the hip, shank at the knee, foot at the ankle. */
-  for (l = 0; l < BB_NLEG; l++) {
+  for (l = 0; l < nleg; l++) {
     for (b = 0; b < BB_NSEG; b++) {
       const int i = 1 + 3 * l + b, p = b == 0 ? 0 : i - 1, d = bbs_q(m, l, b);
       const double ry = b == 0 ? 0.0 : (b == 1 ? -m->thigh_length[l] : -m->shank_length[l]);
@@ -113,12 +129,14 @@ void bbs_tree_kinematics(const bb_sim_model *m, const double *x, bbs_tree *t) {
       memcpy(t->v[i], vj, sizeof vj);
     }
   }
+  if (nleg == 1)
+    for (b = 1 + BB_NSEG; b < BBS_NBODY; b++) mirror_body(m, t, b);
 }
 
 void bbs_contact_points(const bb_sim_model *m, const double *x, double pos[BBS_NCONTACT][2]) {
   bbs_tree t;
   int l;
-  bbs_tree_kinematics(m, x, &t);
+  bbs_tree_kinematics(m, x, BB_NLEG, &t);
   for (l = 0; l < BB_NLEG; l++) {
     bbs_point_state(&t, 3 + 3 * l, m->heel[l], pos[2 * l], NULL);
     bbs_point_state(&t, 3 + 3 * l, m->toe[l], pos[2 * l + 1], NULL);
@@ -130,14 +148,38 @@ static inline double s_dot(int type, const double *f) {
   return type == J_RZ ? f[0] : type == J_PY ? f[2] : 0.0;
 }
 
+/* The backward pass of body i: its bias force on its own degree of freedom, its force and
+ * composite inertia added to its parent's. */
+static inline void backward(const bbs_tree *t, int i, double f[BBS_NBODY][3], bbs_inertia *Ic,
+                            double *bias) {
+  if (t->dof[i] >= 0) bias[t->dof[i]] = s_dot(t->type[i], f[i]);
+  if (t->parent[i] >= 0) {
+    xt_force_add(&t->X[i], f[i], f[t->parent[i]]);
+    xt_inertia_add(&t->X[i], &Ic[i], &Ic[t->parent[i]]);
+  }
+}
+
+/* Leg 1's rows of the mass matrix (its own block and its coupling to the trunk) from leg
+ * 0's. */
+static void mirror_mass(const bb_sim_model *m, const bbs_tree *t, double mass[BBS_MAXQ][BBS_MAXQ]) {
+  const int trunk = t->dof[0];
+  int a, b;
+  for (a = 0; a < BB_NJOINT; a++) {
+    const int a0 = bbs_q(m, 0, a), a1 = bbs_q(m, 1, a);
+    for (b = 0; b < BB_NJOINT; b++) mass[a1][bbs_q(m, 1, b)] = mass[a0][bbs_q(m, 0, b)];
+    if (trunk >= 0) mass[a1][trunk] = mass[trunk][a1] = mass[a0][trunk];
+  }
+}
+
 void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t,
                        double fext[BBS_NBODY][3], double *bias, double mass[BBS_MAXQ][BBS_MAXQ]) {
   const double *qd = x + m->nq;
   const double a0[3] = {0.0, 0.0, m->gravity}; /* gravity as an upward base acceleration */
   double a[BBS_NBODY][3], f[BBS_NBODY][3];
   bbs_inertia Ic[BBS_NBODY];
+  const int mirrored = t->nleg == 1, nbody = mirrored ? 1 + BB_NSEG : BBS_NBODY;
   int i, j;
-  for (i = 0; i < BBS_NBODY; i++) {
+  for (i = 0; i < nbody; i++) {
     const double *v = t->v[i];
     const double rate = t->dof[i] >= 0 ? qd[t->dof[i]] : 0.0;
     double Iv[3];
@@ -157,17 +199,26 @@ void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t
     f[i][2] += v[0] * Iv[1] - fext[i][2];
     Ic[i] = t->I[i];
   }
-  for (i = BBS_NBODY - 1; i >= 0; i--) {
-    if (t->dof[i] >= 0) bias[t->dof[i]] = s_dot(t->type[i], f[i]);
-    if (t->parent[i] >= 0) {
-      xt_force_add(&t->X[i], f[i], f[t->parent[i]]);
-      xt_inertia_add(&t->X[i], &Ic[i], &Ic[t->parent[i]]);
+  /* Children before parents. */
+  if (!mirrored) {
+    for (i = BBS_NBODY - 1; i >= 0; i--) backward(t, i, f, Ic, bias);
+  } else {
+    /* Leg 0's foot and shank, whose finished forces and composite inertias leg 1 copies; then
+     * the thighs into the trunk, leg 1's first as above. */
+    for (i = BB_NSEG; i > 1; i--) backward(t, i, f, Ic, bias);
+    for (i = 1 + BB_NSEG; i < BBS_NBODY; i++) {
+      memcpy(f[i], f[i - BB_NSEG], sizeof f[i]);
+      Ic[i] = Ic[i - BB_NSEG];
+      if (i > 1 + BB_NSEG) bias[t->dof[i]] = bias[t->dof[i - BB_NSEG]];
     }
+    backward(t, 1 + BB_NSEG, f, Ic, bias);
+    backward(t, 1, f, Ic, bias);
+    backward(t, 0, f, Ic, bias);
   }
   /* Mass matrix: entries of unrelated branches (left and right leg) are zero. */
   for (i = 0; i < m->nq; i++)
     for (j = 0; j < m->nq; j++) mass[i][j] = 0.0;
-  for (i = 0; i < BBS_NBODY; i++) {
+  for (i = 0; i < nbody; i++) {
     double F[3], G[3];
     const int di = t->dof[i];
     if (di < 0) continue;
@@ -190,6 +241,7 @@ void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t
       if (t->dof[j] >= 0) mass[di][t->dof[j]] = mass[t->dof[j]][di] = s_dot(t->type[j], F);
     }
   }
+  if (mirrored) mirror_mass(m, t, mass);
 }
 
 /* ---- the mass matrix's tree-structured factorisation ------------------------------------- */

@@ -180,7 +180,9 @@ typedef enum bbtIntegrator {
   BB_S(metrics_rate, "Hz", "sampling rate of the metrics (duty factor, clearance, voltage)")   \
   BB_S(metrics_skip, "s", "initial transient left out of the metrics")                         \
   BB_I(energy_window, "bbtEnergyWindow: 0 whole run, 1 steady state after metrics_skip")       \
-  BB_S(max_speed, "rad/s", "a joint or rotor speed beyond this counts as divergence")
+  BB_S(max_speed, "rad/s", "a joint or rotor speed beyond this counts as divergence")         \
+  BB_I(mirror_legs, "1: while the two legs, their states and their inputs are identical, "     \
+       "evaluate one and copy it to the other (bit for bit the same results); 0: both always")
 
 typedef struct bb_sim_model {
 #define BB_DECL_I(name, doc) int name;
@@ -199,6 +201,7 @@ typedef struct bb_sim_model {
   /* 1 where no motor angle holds the posture in equilibrium (the other structures pull the
    * joint the way the tendon would) and the set-point is the tendon just unloaded instead. */
   int clamped_stretched[BB_NLEG][BB_NJOINT], clamped_bent[BB_NLEG][BB_NJOINT];
+  int legs_identical; /* 1: the legs' parameters are equal bit for bit (mirror_legs can act) */
   int nq;      /* link degrees of freedom: 6 (trunk fixed) or 7 */
   int nstate;  /* length of the state vector */
   int ready;   /* set by a successful bb_sim_setup */

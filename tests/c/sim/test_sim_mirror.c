@@ -1,0 +1,210 @@
+/*
+ * Tests of the simulator's shortcuts, which must change no result:
+ *  - mirrored legs (mirror_legs, bbs_mirrored): while both legs, their states and their inputs
+ *    are identical, leg 1 is copied from leg 0; every output and metric is bit for bit that
+ *    of evaluating both, in synchronous hopping, and in a run whose inputs part the legs;
+ *  - the legs count as identical only when every per-leg field is (each one perturbed);
+ *  - the Rosenbrock-W matrix's rotor entries are the exact partial derivatives of the rotor's
+ *    acceleration with respect to its own angle and speed (finite differences), the gear's
+ *    switch at zero power included.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "sim/bb_sim_internal.h"
+#include "bb_test.h"
+
+static bb_sim_model model(int experiment) {
+  bb_sim_model m;
+  char msg[512];
+  BB_CHECK(bb_sim_default(&m, experiment, NULL, msg, sizeof msg) == BB_OK);
+  return m;
+}
+
+static int setup(bb_sim_model *m) {
+  char msg[512];
+  return bb_sim_setup(m, msg, sizeof msg);
+}
+
+/* Every per-leg field of the table perturbed in leg 1 alone makes the legs different; the
+ * synchronous defaults are identical. */
+static void test_identical_legs(void) {
+  bb_sim_model m = model(3);
+  int i, perturbed = 0;
+  BB_CHECK(setup(&m) == BB_OK && m.legs_identical == 1);
+  for (i = 0; i < bb_sim_nfield(); i++) {
+    const bb_sim_field *f = bb_sim_field_at(i);
+    double *v;
+    if (f->kind != 'd' || !strcmp(f->name, "trunk_com")) continue;
+    if (f->rows == BB_NLEG)
+      v = (double *)((char *)&m + f->offset) + f->cols; /* leg 1's row, first entry */
+    else if (f->rows == 1 && f->cols == BB_NLEG)
+      v = (double *)((char *)&m + f->offset) + 1;
+    else
+      continue;
+    {
+      const bb_sim_model keep = m;
+      *v = *v != 0.0 ? *v * (1.0 - 1e-9) : 1e-12;
+      if (setup(&m) == BB_OK) {
+        BB_CHECK_MSG(m.legs_identical == 0, "%s: leg 1 changed, legs still identical", f->name);
+        perturbed++;
+      }
+      m = keep;
+    }
+  }
+  printf("  %d per-leg fields perturbed one at a time: legs never identical\n", perturbed);
+  BB_CHECK(perturbed >= 20);
+  /* A structure of leg 1, and the phase of the alternate gait. */
+  m.legs[1].gas.k *= 1.0 + 1e-9;
+  BB_CHECK(setup(&m) == BB_OK && m.legs_identical == 0);
+  m = model(3);
+  m.phase[1] = 0.5;
+  BB_CHECK(setup(&m) == BB_OK && m.legs_identical == 0);
+}
+
+/* One run's metrics and 500 Hz outputs (caller frees *buf). */
+static bb_sim_metrics run(bb_sim_model m, double duration, double **buf, size_t *rows) {
+  bb_sim_metrics me;
+  bb_sim_output out;
+  char msg[512];
+  const size_t cap = (size_t)(duration * 500.0) + 2;
+  *buf = calloc(cap * (size_t)bb_sim_nchannel(), sizeof(double));
+  out.rate = 500.0;
+  out.buffer = *buf;
+  out.capacity = cap;
+  out.nwritten = rows;
+  BB_CHECK(setup(&m) == BB_OK);
+  BB_CHECK_MSG(bb_sim_run(&m, NULL, duration, &out, &me, NULL, NULL, NULL, msg, sizeof msg) ==
+                   BB_OK, "%s", msg);
+  return me;
+}
+
+/* Mirrored and full evaluation give the same runs, bit for bit, in every experiment. */
+static void test_mirror_is_exact(void) {
+  int e;
+  for (e = 1; e <= 4; e++) {
+    bb_sim_model m = model(e), full = m;
+    double *a, *b, x[BB_SIM_MAXSTATE];
+    size_t na = 0, nb = 0;
+    bb_sim_metrics ma, mb;
+    char msg[512];
+    full.mirror_legs = 0;
+    BB_CHECK(setup(&m) == BB_OK && bb_sim_initial_state(&m, x, msg, sizeof msg) == BB_OK);
+    BB_CHECK_MSG(bbs_mirrored(&m, NULL, x), "experiment %d starts unmirrored", e);
+    ma = run(m, 3.0, &a, &na);
+    mb = run(full, 3.0, &b, &nb);
+    BB_CHECK(na == nb && na > 1000);
+    BB_CHECK_MSG(memcmp(a, b, na * (size_t)bb_sim_nchannel() * sizeof(double)) == 0,
+                 "experiment %d: outputs differ", e);
+    BB_CHECK_MSG(memcmp(ma.energy, mb.energy, sizeof ma.energy) == 0 &&
+                     ma.nsteps == mb.nsteps && ma.nrhs == mb.nrhs &&
+                     ma.duty_factor[0] == mb.duty_factor[0],
+                 "experiment %d: metrics differ", e);
+    free(a);
+    free(b);
+  }
+}
+
+/* Inputs that part the legs end the mirroring: a step-by-step run with equal set-points, then
+ * different ones, equals the run that evaluates both legs throughout. */
+static void run_parting(int mirror, double x_end[BB_SIM_MAXSTATE], bb_sim_metrics *me) {
+  bb_sim_model m = model(3);
+  bb_sim_data *d;
+  bb_sim_ctrl *c;
+  int l, j;
+  m.mirror_legs = mirror;
+  BB_CHECK(setup(&m) == BB_OK);
+  d = bb_sim_data_create(&m, NULL, 0);
+  c = bb_sim_data_ctrl(d);
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++) {
+      c->mode[l][j] = BB_CTRL_SETPOINT;
+      c->theta[l][j] = m.theta_bent[l][j];
+    }
+  BB_CHECK(bbs_mirrored(&m, NULL, bb_sim_data_state(d)) == mirror);
+  BB_CHECK(bb_sim_step(&m, d, 0.4) == BB_OK);
+  c->theta[1][BB_KNEE] = m.theta_stretched[1][BB_KNEE];
+  BB_CHECK(bb_sim_step(&m, d, 0.6) == BB_OK);
+  memcpy(x_end, bb_sim_data_state(d), (size_t)m.nstate * sizeof(double));
+  bb_sim_data_metrics(&m, d, me);
+  BB_CHECK(!bbs_mirrored(&m, NULL, x_end));
+  bb_sim_data_free(d);
+}
+
+static void test_mirror_parts(void) {
+  double xa[BB_SIM_MAXSTATE], xb[BB_SIM_MAXSTATE];
+  bb_sim_metrics ma, mb;
+  bb_sim_model m = model(3);
+  BB_CHECK(setup(&m) == BB_OK);
+  run_parting(1, xa, &ma);
+  run_parting(0, xb, &mb);
+  BB_CHECK(memcmp(xa, xb, (size_t)m.nstate * sizeof(double)) == 0);
+  BB_CHECK(memcmp(ma.energy, mb.energy, sizeof ma.energy) == 0 && ma.nsteps == mb.nsteps);
+  /* The legs did part. */
+  BB_CHECK(fabs(xa[bbs_q(&m, 0, BB_KNEE)] - xa[bbs_q(&m, 1, BB_KNEE)]) > 1e-3);
+}
+
+/* The W-matrix's rotor entries: a = -d thetadd / d theta and b = -d thetadd / d thetadot of
+ * the rotor's own angle and speed, against central differences, at states of a hop whose
+ * motor speeds are set so that the gear's power lies in its switching band (and outside). */
+static void test_rotor_jacobian(void) {
+  static const double powers[3] = {0.0, 0.03, 5.0}; /* W: the middle of the band, in, out */
+  static const double times[3] = {0.83, 1.37, 2.11};
+  bb_sim_model m = model(3);
+  double x[BB_SIM_MAXSTATE], f[BB_SIM_MAXSTATE];
+  char msg[512];
+  int l = 0, j, p, k, checked = 0;
+  double worst = 0.0;
+  /* A supply that never saturates the PD law at the speeds set below. */
+  m.voltage_limit = 1e4;
+  BB_CHECK(setup(&m) == BB_OK);
+  for (k = 0; k < 3; k++)
+  for (j = 0; j < BB_NJOINT; j++)
+    for (p = 0; p < 3; p++) {
+      const int ith = bbs_th(&m, l, j), ithd = bbs_thd(&m, l, j);
+      const double hth = 1e-7, hw = 1e-7;
+      bbs_eval e, ep, em;
+      double load, da, db, a_fd, b_fd;
+      BB_CHECK_MSG(bb_sim_run(&m, NULL, times[k], NULL, NULL, x, NULL, NULL, msg, sizeof msg) ==
+                       BB_OK, "%s", msg);
+      bbs_evaluate(&m, NULL, 1.37, x, &e, f);
+      /* The elastic load on the rotor (motor_load in bb_sim_actuator.c, outside the winding
+       * band) and the speed that makes the gear's power load * speed the one wanted. */
+      load = e.leg[l].tau_struct_motor[bb_motor_structure(j)] *
+             (j == BB_HIP ? -1.0 : x[ith] >= 0.0 ? 1.0 : -1.0);
+      if (fabs(load) < 1e-3 || fabs(x[ith]) < 2 * m.winding_band) continue;
+      x[ithd] = powers[p] / load;
+      bbs_evaluate(&m, NULL, 1.37, x, &e, f);
+      BB_CHECK(!e.saturated[l][j]);
+      x[ith] += hth;
+      bbs_evaluate(&m, NULL, 1.37, x, &ep, f);
+      x[ith] -= 2 * hth;
+      bbs_evaluate(&m, NULL, 1.37, x, &em, f);
+      x[ith] += hth;
+      a_fd = -(ep.thdd[l][j] - em.thdd[l][j]) / (2 * hth);
+      x[ithd] += hw;
+      bbs_evaluate(&m, NULL, 1.37, x, &ep, f);
+      x[ithd] -= 2 * hw;
+      bbs_evaluate(&m, NULL, 1.37, x, &em, f);
+      x[ithd] += hw;
+      b_fd = -(ep.thdd[l][j] - em.thdd[l][j]) / (2 * hw);
+      da = fabs(e.rotor_a[l][j] - fmax(a_fd, 0.0)) / (1.0 + fabs(a_fd));
+      db = fabs(e.rotor_b[l][j] - b_fd) / (1.0 + fabs(b_fd));
+      BB_CHECK_MSG(da < 1e-5 && db < 1e-5,
+                   "motor %d at %g W: a %.8g vs FD %.8g, b %.8g vs FD %.8g", j, powers[p],
+                   e.rotor_a[l][j], a_fd, e.rotor_b[l][j], b_fd);
+      worst = fmax(worst, fmax(da, db));
+      checked++;
+    }
+  printf("  %d rotor entries against finite differences: largest relative difference %.1e\n",
+         checked, worst);
+  BB_CHECK(checked >= 12);
+}
+
+int main(void) {
+  BB_RUN(test_identical_legs);
+  BB_RUN(test_mirror_is_exact);
+  BB_RUN(test_mirror_parts);
+  BB_RUN(test_rotor_jacobian);
+  return tst_summary("test_sim_mirror");
+}
