@@ -16,6 +16,12 @@
 #include "py_design.h"
 
 #define ERRLEN 512
+/* The start design's own duty factor is the default limit; one that never touches the ground
+ * (after metrics_skip) gives none to keep. The multi-start (design/hop_problem.py) says the
+ * same. */
+#define NO_STANCE                                                                           \
+  "duty_max: the start design never touches the ground in the run (duty factor 0), so it "  \
+  "gives no duty-factor limit to keep; set duty_max (1: none), or a longer duration"
 
 static int real_or_none(PyObject *v, const char *name, double *out, int *given) {
   *given = 0;
@@ -164,6 +170,10 @@ static PyObject *hop_optimize(PyObject *self, PyObject *args) {
   }
   if (!given[0]) h->duty_max = bb_hop_duty(&h->start.metrics);
   if (!given[1]) h->clearance_min = bb_hop_clearance(&h->start.metrics);
+  if (!given[0] && !(h->duty_max > 0.0)) {
+    PyErr_SetString(PyExc_ValueError, NO_STANCE);
+    goto done;
+  }
   if ((rc = bb_hop_problem(h, &p, msg, sizeof msg)) != BB_OK) {
     bbpy_raise(rc, "", msg);
     goto done;

@@ -155,6 +155,21 @@ def test_a_start_the_simulator_cannot_run_is_refused():
         design.optimize_hop_energy(cfg, ["gas.k"], {"gas.k": GAS["gas.k"]}, duration=SHORT)
 
 
+@pytest.mark.parametrize("starts", [1, 2])
+def test_a_start_that_never_lands_is_refused_naming_duty_max(starts):
+    # 0.9 s of run 4 end before the first landing: the start's duty factor is 0.
+    cfg = biobiped.experiment(4)
+    assert max(biobiped.simulate(cfg, 0.9, progress=False).metrics["duty_factor"]) == 0.0
+    kw = {} if starts == 1 else {"starts": starts}
+    with pytest.raises(ValueError, match="duty_max: the start design never touches the ground"):
+        design.optimize_hop_energy(cfg, ["gas.k"], {"gas.k": GAS["gas.k"]}, duration=0.9,
+                                   maxeval=2, **kw)
+    # With a limit of one's own it runs.
+    r = design.optimize_hop_energy(cfg, ["gas.k"], {"gas.k": GAS["gas.k"]}, duration=0.9,
+                                   maxeval=2, duty_max=1.0, **kw)
+    assert math.isfinite(r.objective) and r.limits["duty_max"] == 1.0
+
+
 def test_cli_hop_energy_json_and_plots(tmp_path, capsys):
     out = tmp_path / "plots"
     assert main(["optimize", "hop-energy", "--json", "--budget", "12", "--duration", "2",

@@ -122,6 +122,13 @@ def _hop_apply(config, values):
     return out
 
 
+# The message of a start that never touches the ground under limits="start" (the single run
+# raises the same from C, csrc/pyext/py_hop.c).
+NO_STANCE = ("duty_max: the start design never touches the ground in the run (duty factor 0), "
+             "so it gives no duty-factor limit to keep; set duty_max (1: none), or a longer "
+             "duration")
+
+
 def _hop_limits(config, limits, duty_max, clearance_min, voltage_max):
     from .. import sim
     if limits not in ("start", "paper", "none"):
@@ -321,6 +328,8 @@ def _multistart(config, vary, bounds, lower, upper, start, starts, executor, pro
                                     options["clearance_min"], options["voltage_max"])
     if duty is None or clear is None:
         r = sim.simulate(config, options["duration"], rate=0.0, progress=False)
+        if duty is None and not max(r.metrics["duty_factor"]) > 0.0:
+            raise ValueError(NO_STANCE)
         duty = max(r.metrics["duty_factor"]) if duty is None else duty
         clear = min(r.metrics["ground_clearance"]) if clear is None else clear
     options = dict(options, limits="none", duty_max=duty, clearance_min=clear,
