@@ -12,6 +12,8 @@ more, sampling the time series at 500 Hz. It reports the best and the median rea
 the integrator's steps and the energy per leg (the two integrators must agree), with the
 machine and the date. Goal: >= 200x real time computing the metrics (the time series cost
 extra and are reported beside); the exit status is 1 when the best run of a case misses it.
+Beside them, the adaptive runs evaluating both legs (``mirror_legs = 0``): the baseline of the
+mirrored legs, with the same steps and energies (checked), and the speed-up over it.
 The machine may be shared: repeat, and read the median beside the best.
 """
 from __future__ import annotations
@@ -33,6 +35,9 @@ GOAL = 200.0
 GOAL_TEXT = {True: "met", False: "MISSED", None: ""}
 INTEGRATORS = {"adaptive ROS34PW2 (rtol default)": {"integrator": 0},
                "fixed-step ROS34PW2, h = 1 ms": {"integrator": 1, "h_fixed": 1e-3}}
+# The baseline of the mirrored legs: the default run evaluating both legs (no goal; the same
+# results bit for bit, docs/simulator.md "Mirrored legs").
+FULL_LEGS = ("adaptive, both legs evaluated", {"integrator": 0, "mirror_legs": 0})
 
 
 def pin_to_one_core():
@@ -77,6 +82,10 @@ def print_table(results, info, duration, repeat):
         print(f"{r['integrator']:34} {r['experiment']:>3} {output:>9} {r['best_x']:7.0f}x "
               f"{r['median_x']:7.0f}x {r['steps']:>7} {r['rejected']:>8} "
               f"{r['energy_leg_J']:10.2f}  {GOAL_TEXT[r['ok']]}")
+    for r in results:
+        if "mirrored_speedup" in r:
+            print(f"run {r['experiment']}: mirrored legs (the default) {r['mirrored_speedup']:.2f}x "
+                  f"faster than evaluating both, the same results")
 
 
 def main(argv=None):
@@ -95,6 +104,12 @@ def main(argv=None):
             for rate in (0.0, 500.0):
                 r = bench_case(n, settings, args.duration, args.repeat, rate)
                 results.append({"integrator": label, "settings": settings, **r})
+    for n in (3, 4):
+        r = bench_case(n, FULL_LEGS[1], args.duration, args.repeat, 0.0)
+        mirrored = next(q for q in results if q["experiment"] == n and q["rate_hz"] == 0)
+        assert r["energy_leg_J"] == mirrored["energy_leg_J"] and r["steps"] == mirrored["steps"]
+        results.append({"integrator": FULL_LEGS[0], "settings": FULL_LEGS[1], **r, "ok": None,
+                        "mirrored_speedup": mirrored["best_x"] / r["best_x"]})
     if args.json:
         print(json.dumps({"machine": info, "duration_s": args.duration, "repeat": args.repeat,
                           "goal_x": GOAL, "results": results}, indent=1))
