@@ -14,7 +14,9 @@
  *     gives BB_ERR_INTERRUPTED;
  *   - the output buffer is written within its capacity (ASan sees any overrun of the exactly
  *     sized allocation), and on success the metrics, the samples and the final state are
- *     finite and the run reached its duration.
+ *     finite and the run reached its duration;
+ *   - where the legs may be mirrored (mirror_legs set and the legs identical), the same run
+ *     evaluating both legs gives the same code, metrics, samples and final state, bit for bit.
  */
 #include "fuzz_common.h"
 
@@ -65,6 +67,43 @@ static void mutate_field(fz_in *in, bb_sim_model *m) {
     v = fz_near(in, v, 1.0);
     memcpy(base + (size_t)e * sizeof(double), &v, sizeof v);
   }
+}
+
+/* The run again with both legs evaluated (mirror_legs 0): the same code, and on success the
+ * same metrics, samples and final state, bit for bit. */
+static void check_mirror(const bb_sim_model *mirrored, const double *x0, double duration,
+                         const bb_sim_output *out1, long stop_after, int rc1,
+                         const bb_sim_metrics *me1, const double *xe1) {
+  const size_t nch = (size_t)bb_sim_nchannel();
+  bb_sim_model m = *mirrored;
+  bb_sim_metrics me;
+  bb_sim_output out = *out1;
+  prog pr;
+  double xe[BB_SIM_MAXSTATE];
+  double *buffer = malloc((out.capacity > 0 ? out.capacity : 1) * nch * sizeof(double));
+  size_t nwritten = 0;
+  char msg[512];
+  int rc;
+  if (buffer == NULL) return;
+  m.mirror_legs = 0;
+  FZ_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_OK, "mirror_legs 0 refused: %s", msg);
+  out.buffer = buffer;
+  out.nwritten = &nwritten;
+  pr.calls = 0;
+  pr.last_t = -INFINITY;
+  pr.stop_after = stop_after;
+  memset(&me, 0, sizeof me);
+  rc = bb_sim_run(&m, x0, duration, &out, &me, xe, progress, &pr, msg, sizeof msg);
+  FZ_CHECK(rc == rc1, "mirrored legs: code %d, both legs evaluated: %d", rc1, rc);
+  if (rc == BB_OK && rc1 == BB_OK) {
+    FZ_CHECK(memcmp(&me, me1, sizeof me) == 0, "mirrored legs change the metrics");
+    FZ_CHECK(nwritten == *out1->nwritten &&
+                 memcmp(buffer, out1->buffer, nwritten * nch * sizeof(double)) == 0,
+             "mirrored legs change the samples");
+    FZ_CHECK(memcmp(xe, xe1, (size_t)m.nstate * sizeof(double)) == 0,
+             "mirrored legs change the final state");
+  }
+  free(buffer);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
@@ -150,6 +189,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     FZ_CHECK(me.max_abs_voltage <= m.voltage_limit * (1 + 1e-12), "|u| = %g beyond the "
              "supply limit %g", me.max_abs_voltage, m.voltage_limit);
   }
+  if (m.mirror_legs && m.legs_identical) check_mirror(&m, use_x0 ? x0 : NULL, duration, &out,
+                                                    pr.stop_after, rc, &me, xe);
   free(buffer);
   return 0;
 }
