@@ -165,6 +165,67 @@ static void test_setpoints(void) {
     }
 }
 
+/* setpoint_rule "stance": at each posture every motor's own structure holds the joint against
+ * the stance load, by virtual work: its joint torque plus F dy/dq_j is zero, with F the load
+ * (stance_load body weights, up) and y the height of the leg's lowest contact point, its
+ * derivative by central differences of bb_sim_foot_points. */
+static void test_stance_setpoints(void) {
+  const double loads[3] = {0.0, 0.5, 1.0};
+  int e, l, j, p, i, checked = 0, loaded = 0;
+  double worst = 0.0;
+  for (i = 0; i < 3; i++)
+    for (e = 3; e <= 5; e++) {
+      bb_sim_model m = model(e == 5 ? 3 : e);
+      double weight = m.trunk_mass;
+      m.setpoint_rule = BB_SETPOINT_STANCE;
+      m.stance_load = loads[i];
+      if (e == 5) /* the hips flexed: the toe ahead of the hip axis, so the hip is loaded too */
+        for (l = 0; l < BB_NLEG; l++) {
+          m.posture_stretched[l][BB_HIP] += 0.3;
+          m.posture_bent[l][BB_HIP] += 0.3;
+        }
+      setup_ok(&m);
+      for (l = 0; l < BB_NLEG; l++)
+        for (j = 0; j < BB_NSEG; j++) weight += m.seg_mass[l][j];
+      for (l = 0; l < BB_NLEG; l++)
+        for (p = 0; p < 2; p++) {
+          const double *q = p ? m.posture_bent[l] : m.posture_stretched[l];
+          const double *th = p ? m.theta_bent[l] : m.theta_stretched[l];
+          const int *cl = p ? m.clamped_bent[l] : m.clamped_stretched[l];
+          double x[2], y[2];
+          int low;
+          BB_CHECK(bb_sim_foot_points(&m, l, q, x, y) == BB_OK);
+          low = y[1] <= y[0] ? 1 : 0; /* toe or heel */
+          for (j = 0; j < BB_NJOINT; j++) {
+            const double h = 1e-6, F = m.stance_load * weight * m.gravity;
+            double qp[BB_NJOINT], qm[BB_NJOINT], yp[2], ym[2], dy, balance;
+            bb_leg one = m.legs[l];
+            bb_leg_out o;
+            if (cl[j]) continue;
+            memcpy(qp, q, sizeof qp);
+            memcpy(qm, q, sizeof qm);
+            qp[j] += h;
+            qm[j] -= h;
+            bb_sim_foot_points(&m, l, qp, x, yp);
+            bb_sim_foot_points(&m, l, qm, x, ym);
+            dy = (yp[low] - ym[low]) / (2 * h);
+            one.enabled = BB_MASK(bb_motor_structure(j));
+            bb_leg_eval(&one, q, th, NULL, NULL, &o);
+            balance = o.tau_joint[j] + F * dy;
+            BB_CHECK_MSG(fabs(balance) <= 1e-6 * (1.0 + fabs(F * dy)),
+                         "load %g exp %d leg %d posture %d joint %d: own torque %.10g, load's "
+                         "%.10g", loads[i], e, l, p, j, o.tau_joint[j], F * dy);
+            worst = fmax(worst, fabs(balance) / (1.0 + fabs(F * dy)));
+            checked++;
+            loaded += fabs(F * dy) > 1.0; /* N m */
+          }
+        }
+    }
+  printf("  stance set-points: %d joints (%d of them loaded by more than 1 N m) hold the load "
+         "by virtual work to %.1e\n", checked, loaded, worst);
+  BB_CHECK(checked >= 60 && loaded >= 20);
+}
+
 /* The default postures fit the vertical guide: the toe, the foot's lowest point, is
  * straight under the hip axis in both, and bb_sim_guide_ankle solves the constraint for other
  * knee angles too; a knee that puts the ankle out of the toe's reach is refused. */
@@ -693,6 +754,7 @@ int main(void) {
   BB_RUN(test_validation);
   BB_RUN(test_field_ranges);
   BB_RUN(test_setpoints);
+  BB_RUN(test_stance_setpoints);
   BB_RUN(test_guide_postures);
   BB_RUN(test_setpoint_without_pulley);
   BB_RUN_LONG(test_energy_conservation);
