@@ -34,6 +34,9 @@ typedef struct wmat {
   int ip[BBS_MAXQ + BB_NMOTOR], iv[BBS_MAXQ + BB_NMOTOR];
   double a[BBS_MAXQ + BB_NMOTOR], b[BBS_MAXQ + BB_NMOTOR];
   double hg;                    /* h gamma */
+  /* What every solve of the step shares, per block: hg a and the determinant
+   * 1 + hg b + hg^2 a. */
+  double hga[BBS_MAXQ + BB_NMOTOR], det[BBS_MAXQ + BB_NMOTOR];
 } wmat;
 
 static void wmat_init(wmat *w, const bb_sim_model *m, const bbs_eval *e, double hg) {
@@ -53,12 +56,15 @@ static void wmat_init(wmat *w, const bb_sim_model *m, const bbs_eval *e, double 
     }
   w->n2 = k;
   w->hg = hg;
+  for (k = 0; k < w->n2; k++) {
+    w->hga[k] = hg * w->a[k];
+    w->det[k] = 1.0 + hg * w->b[k] + hg * hg * w->a[k];
+  }
 }
 
-/* y = J u. */
-static void wmat_jmul(const wmat *w, int n, const double *u, double *y) {
-  int i, k;
-  for (i = 0; i < n; i++) y[i] = 0.0;
+/* y = J u on the blocks; y's other entries (the rows of J that are 0) are left as they are. */
+static void wmat_jmul(const wmat *w, const double *u, double *y) {
+  int k;
   for (k = 0; k < w->n2; k++) {
     y[w->ip[k]] = u[w->iv[k]];
     y[w->iv[k]] = -w->a[k] * u[w->ip[k]] - w->b[k] * u[w->iv[k]];
@@ -71,7 +77,7 @@ static void wmat_solve(const wmat *w, double *r) {
   int k;
   for (k = 0; k < w->n2; k++) {
     const int ip = w->ip[k], iv = w->iv[k];
-    const double kv = (r[iv] - hg * w->a[k] * r[ip]) / (1.0 + hg * w->b[k] + hg * hg * w->a[k]);
+    const double kv = (r[iv] - w->hga[k] * r[ip]) / w->det[k];
     r[iv] = kv;
     r[ip] += hg * kv;
   }
@@ -122,6 +128,7 @@ static int step_rosw(const trial *s, int want_err) {
   wmat w;
   int i, st, j, rc;
   wmat_init(&w, s->m, s->e, h * RW_G);
+  for (i = 0; i < n; i++) ju[i] = 0.0; /* J's zero rows, for every stage */
   for (st = 0; st < 4; st++) {
     double c = 0.0;
     for (i = 0; i < n; i++) {
@@ -140,7 +147,7 @@ static int step_rosw(const trial *s, int want_err) {
     } else if ((rc = rhs(s, s->t + c * h, y, &etmp, fy))) {
       return rc;
     }
-    wmat_jmul(&w, n, u, ju);
+    wmat_jmul(&w, u, ju);
     for (i = 0; i < n; i++) k[st][i] = h * (fy[i] + ju[i]);
     wmat_solve(&w, k[st]);
   }
@@ -270,7 +277,10 @@ double bbs_error_norm(const bb_sim_model *m, const bbs_eval *e, const double *at
   double sum = 0.0, worst = 0.0;
   int i, l, j;
   for (i = 0; i < m->nstate; i++) {
-    const double sc = atol[i] + m->rtol * fmax(fabs(x[i]), fabs(x1[i]));
+    /* fmax(|x|, |x1|) for the accepted (finite) state x, written out: a call per state
+     * keeps the loop from being vectorised. */
+    const double ax = fabs(x[i]), ax1 = fabs(x1[i]);
+    const double sc = atol[i] + m->rtol * (ax1 > ax ? ax1 : ax);
     const double r = err[i] / sc;
     sum += r * r;
   }

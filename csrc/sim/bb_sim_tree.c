@@ -182,18 +182,19 @@ void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t
   for (i = 0; i < nbody; i++) {
     const double *v = t->v[i];
     const double rate = t->dof[i] >= 0 ? qd[t->dof[i]] : 0.0;
-    double Iv[3];
-    x_motion(&t->X[i], t->parent[i] < 0 ? a0 : a[t->parent[i]], a[i]);
+    double Iv[3], ai[3]; /* a[i] in a local: read back just after its stores, it would stall */
+    x_motion(&t->X[i], t->parent[i] < 0 ? a0 : a[t->parent[i]], ai);
     /* a += v x (S qdot) */
     if (t->type[i] == J_RZ) {
-      a[i][1] += v[2] * rate;
-      a[i][2] -= v[1] * rate;
+      ai[1] += v[2] * rate;
+      ai[2] -= v[1] * rate;
     } else if (t->type[i] == J_PY) {
-      a[i][1] -= v[0] * rate;
+      ai[1] -= v[0] * rate;
     }
+    memcpy(a[i], ai, sizeof ai);
     /* f = I a + v x* (I v) - f_ext, with v x* g = (-vy gx + vx gy, -w gy, w gx). */
     i_mul(&t->I[i], v, Iv);
-    i_mul(&t->I[i], a[i], f[i]);
+    i_mul(&t->I[i], ai, f[i]);
     f[i][0] += -v[2] * Iv[1] + v[1] * Iv[2] - fext[i][0];
     f[i][1] += -v[0] * Iv[2] - fext[i][1];
     f[i][2] += v[0] * Iv[1] - fext[i][2];
