@@ -17,7 +17,7 @@ static inline int limit_hit(const bb_sim_model *m, int l, int j, double q) {
 }
 
 void bbs_joints(const bb_sim_model *m, int l, const double ql[BB_NJOINT],
-                const double qdl[BB_NJOINT], bbs_eval *e, double *tau) {
+                const double qdl[BB_NJOINT], int jacobian, bbs_eval *e, double *tau) {
   int j;
   for (j = 0; j < BB_NJOINT; j++) {
     const int d = bbs_q(m, l, j);
@@ -26,18 +26,17 @@ void bbs_joints(const bb_sim_model *m, int l, const double ql[BB_NJOINT],
     double tj = e->leg[l].tau_joint[j], damp = m->joint_damping[l][j];
     /* Joint friction (the paper: u-SEA joints only, by default) and optional limits. */
     tj -= m->joint_damping[l][j] * v + m->joint_coulomb[l][j] * tv;
-    damp += m->joint_coulomb[l][j] / vs * (1.0 - tv * tv);
-    if (j == BB_HIP && (m->legs[l].enabled & BB_MASK(BB_GLIL))) damp += m->legs[l].glil.d;
     if (m->limits_enabled) {
-      if (ql[j] > m->limit_hi[l][j]) {
+      if (ql[j] > m->limit_hi[l][j])
         tj -= m->limit_stiffness * (ql[j] - m->limit_hi[l][j]) + m->limit_damping * v;
-        damp += m->limit_damping;
-      } else if (ql[j] < m->limit_lo[l][j]) {
+      else if (ql[j] < m->limit_lo[l][j])
         tj -= m->limit_stiffness * (ql[j] - m->limit_lo[l][j]) + m->limit_damping * v;
-        damp += m->limit_damping;
-      }
     }
     tau[d] = tj;
+    if (!jacobian) continue;
+    damp += m->joint_coulomb[l][j] / vs * (1.0 - tv * tv);
+    if (j == BB_HIP && (m->legs[l].enabled & BB_MASK(BB_GLIL))) damp += m->legs[l].glil.d;
+    if (limit_hit(m, l, j, ql[j])) damp += m->limit_damping;
     e->link_damping[d] = damp;
     e->link_stiffness[d] =
         -e->leg[l].dtau_joint[j][j] + (limit_hit(m, l, j, ql[j]) ? m->limit_stiffness : 0.0);
@@ -85,7 +84,7 @@ static inline double gear_factor(const bb_sim_model *m, int l, int j, double loa
 
 void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
                 const double w1[BB_NJOINT], const double w2[BB_NJOINT],
-                const bbs_command cmd[BB_NJOINT], bbs_eval *e) {
+                const bbs_command cmd[BB_NJOINT], int jacobian, bbs_eval *e) {
   int j;
   for (j = 0; j < BB_NJOINT; j++) {
     const double vs = m->friction_speed, w = thetadot[j];
@@ -111,6 +110,7 @@ void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
     /* Rotor, eq. (2). */
     e->thdd[l][j] = (e->tau_m[l][j] - m->motor_damping[l][j] * w - m->motor_coulomb[l][j] * tw +
                      factor * load) / Im;
+    if (!jacobian) continue;
     /* Its stiff diagonal part, for the Rosenbrock-W step: the control law's partials (none
      * while saturated), back-EMF, friction and the geared elastic load: -d(factor load)/dtheta
      * and -d(factor load)/dthetadot, with factor a function of the power load thetadot. */

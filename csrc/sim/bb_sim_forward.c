@@ -63,11 +63,14 @@ int bbs_mirrored(const bb_sim_model *m, const bbs_inputs *in, const double *x) {
          same(in->a[0], in->a[1], BB_NJOINT) && same(in->adot[0], in->adot[1], BB_NJOINT);
 }
 
-/* Leg 1's share of an evaluation, copied from leg 0's (bbs_evaluate with one leg). */
-static void mirror_eval(const bb_sim_model *m, bbs_eval *e, double *tau) {
+/* Leg 1's share of an evaluation, copied from leg 0's (bbs_evaluate with one leg): all of it
+ * (full), or what the derivative needs. */
+static void mirror_eval(const bb_sim_model *m, int full, bbs_eval *e, double *tau) {
 #define COPY_ROW(field) memcpy(e->field[1], e->field[0], sizeof e->field[0])
   int j;
   COPY_ROW(thdd);
+  for (j = 0; j < BB_NJOINT; j++) tau[bbs_q(m, 1, j)] = tau[bbs_q(m, 0, j)];
+  if (!full) return;
   COPY_ROW(power);
   COPY_ROW(u);
   COPY_ROW(u_command);
@@ -84,14 +87,14 @@ static void mirror_eval(const bb_sim_model *m, bbs_eval *e, double *tau) {
   e->leg[1] = e->leg[0];
   for (j = 0; j < BB_NJOINT; j++) {
     const int d0 = bbs_q(m, 0, j), d1 = bbs_q(m, 1, j);
-    tau[d1] = tau[d0];
     e->link_damping[d1] = e->link_damping[d0];
     e->link_stiffness[d1] = e->link_stiffness[d0];
   }
 }
 
-int bbs_evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
-                 bbs_eval *e, double *dxdt) {
+/* bbs_evaluate (full = 1) and bbs_derivative (0). */
+static int evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
+                    int full, bbs_eval *e, double *dxdt) {
   const int nq = m->nq, nleg = bbs_mirrored(m, in, x) ? 1 : BB_NLEG;
   bbs_tree tr;
   double fext[BBS_NBODY][3], tau[BBS_MAXQ];
@@ -116,11 +119,11 @@ int bbs_evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const do
       sq[j] = tr.X[1 + 3 * l + j].s;
     }
     bbu_leg_eval_cs(&m->legs[l], v.q, cq, sq, v.wind, v.qd, v.thd, &e->leg[l]);
-    bbs_joints(m, l, v.q, v.qd, e, tau);
+    bbs_joints(m, l, v.q, v.qd, full, e, tau);
     bbs_control_leg(m, in, l, t, v.th, v.thd, cmd);
-    bbs_motors(m, l, v.thd, v.w1, v.w2, cmd, e);
+    bbs_motors(m, l, v.thd, v.w1, v.w2, cmd, full, e);
   }
-  if (nleg == 1) mirror_eval(m, e, tau);
+  if (nleg == 1) mirror_eval(m, full, e, tau);
   /* Everything an output sample needs is there: without dxdt, the link dynamics (bias
    * forces, mass matrix and its factorisation) are skipped. */
   if (dxdt == NULL) return BB_OK;
@@ -139,11 +142,21 @@ int bbs_evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const do
   return BB_OK;
 }
 
+int bbs_evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
+                 bbs_eval *e, double *dxdt) {
+  return evaluate(m, in, t, x, 1, e, dxdt);
+}
+
+int bbs_derivative(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
+                   bbs_eval *work, double *dxdt) {
+  return evaluate(m, in, t, x, 0, work, dxdt);
+}
+
 int bb_sim_derivative(const bb_sim_model *m, double t, const double *x, double *dxdt) {
   bbs_eval e;
   if (m == NULL || x == NULL || dxdt == NULL) return BB_ERR_NULL;
   if (!m->ready) return BB_ERR_INVALID;
-  return bbs_evaluate(m, NULL, t, x, &e, dxdt);
+  return bbs_derivative(m, NULL, t, x, &e, dxdt);
 }
 
 /* The leg's motor angles and speeds from the state. */

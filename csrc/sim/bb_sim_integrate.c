@@ -98,9 +98,16 @@ typedef struct trial {
   long *nrhs;
 } trial;
 
+/* The derivative at a step's end, with the whole evaluation e there (the next step's W-matrix
+ * and error norm, the outputs), and at an inner stage, with e scratch space. */
 static int rhs(const trial *s, double t, const double *x, bbs_eval *e, double *f) {
   ++*s->nrhs;
   return bbs_evaluate(s->m, s->in, t, x, e, f);
+}
+
+static int rhs_stage(const trial *s, double t, const double *x, bbs_eval *work, double *f) {
+  ++*s->nrhs;
+  return bbs_derivative(s->m, s->in, t, x, work, f);
 }
 
 /* ROS34PW2 (PETSc TSROSWRA34PW2). */
@@ -144,7 +151,7 @@ static int step_rosw(const trial *s, int want_err) {
     }
     if (st == 0) {
       memcpy(fy, s->f, (size_t)n * sizeof(double));
-    } else if ((rc = rhs(s, s->t + c * h, y, &etmp, fy))) {
+    } else if ((rc = rhs_stage(s, s->t + c * h, y, &etmp, fy))) {
       return rc;
     }
     wmat_jmul(&w, u, ju);
@@ -193,7 +200,7 @@ static int step_dp5(const trial *s) {
       memcpy(s->x1, y, (size_t)n * sizeof(double));
       if ((rc = rhs(s, s->t + h, s->x1, s->e1, s->f1))) return rc;
       memcpy(k[6], s->f1, (size_t)n * sizeof(double));
-    } else if ((rc = rhs(s, s->t + DP_C[st] * h, y, &etmp, k[st]))) {
+    } else if ((rc = rhs_stage(s, s->t + DP_C[st] * h, y, &etmp, k[st]))) {
       return rc;
     }
   }
@@ -212,11 +219,11 @@ static int step_rk4(const trial *s) {
   bbs_eval etmp;
   int i, rc;
   for (i = 0; i < n; i++) y[i] = s->x[i] + 0.5 * h * s->f[i];
-  if ((rc = rhs(s, s->t + 0.5 * h, y, &etmp, k2))) return rc;
+  if ((rc = rhs_stage(s, s->t + 0.5 * h, y, &etmp, k2))) return rc;
   for (i = 0; i < n; i++) y[i] = s->x[i] + 0.5 * h * k2[i];
-  if ((rc = rhs(s, s->t + 0.5 * h, y, &etmp, k3))) return rc;
+  if ((rc = rhs_stage(s, s->t + 0.5 * h, y, &etmp, k3))) return rc;
   for (i = 0; i < n; i++) y[i] = s->x[i] + h * k3[i];
-  if ((rc = rhs(s, s->t + h, y, &etmp, k4))) return rc;
+  if ((rc = rhs_stage(s, s->t + h, y, &etmp, k4))) return rc;
   for (i = 0; i < n; i++) {
     s->x1[i] = s->x[i] + h / 6.0 * (s->f[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     s->err[i] = 0.0;

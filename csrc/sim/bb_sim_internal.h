@@ -173,6 +173,13 @@ int bbs_mirrored(const bb_sim_model *m, const bbs_inputs *in, const double *x);
 int bbs_evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
                  bbs_eval *e, double *dxdt);
 
+/* The state derivative alone at (t, x) into dxdt (bit for bit bbs_evaluate's), for the
+ * integrators' inner stages: work is scratch space, left with only what the derivative needed
+ * (not leg 1's share of a mirrored evaluation, not the W-matrix's stiff parts). Returns as
+ * bbs_evaluate. */
+int bbs_derivative(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
+                   bbs_eval *work, double *dxdt);
+
 /* What the metrics need at a sample, without the dynamics: kinematics, normal contact forces
  * and the control's voltages. */
 typedef struct bbs_obs {
@@ -312,19 +319,19 @@ void bbs_inputs_update(const bb_sim_model *m, bbs_inputs *in, const bb_sim_ctrl 
 
 /* ---- joints and motors (bb_sim_actuator.c) ------------------------------------------------ */
 
-/* The generalized forces on the joints of leg l (structures, friction, limits) into tau, and
- * the joints' stiffness and damping for the integrator into e. ql, qdl: the leg's joint
- * angles and speeds. */
+/* The generalized forces on the joints of leg l (structures, friction, limits) into tau, and,
+ * if jacobian is 1, the joints' stiffness and damping for the integrator into e. ql, qdl: the
+ * leg's joint angles and speeds. */
 void bbs_joints(const bb_sim_model *m, int l, const double ql[BB_NJOINT],
-                const double qdl[BB_NJOINT], bbs_eval *e, double *tau);
+                const double qdl[BB_NJOINT], int jacobian, bbs_eval *e, double *tau);
 
 /* The motors of leg l under the commands cmd: saturated voltage, current, torque, power
  * (eq. (1)), the rotor acceleration (eq. (2) with the gear and the elastic load of the
- * structure, whose winding derivatives are w1 = dw/dtheta and w2 = d2w/dtheta2) and its stiff
- * part into e. thetadot: the leg's motor speeds. */
+ * structure, whose winding derivatives are w1 = dw/dtheta and w2 = d2w/dtheta2) and, if
+ * jacobian is 1, its stiff part (rotor_a, rotor_b) into e. thetadot: the leg's motor speeds. */
 void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
                 const double w1[BB_NJOINT], const double w2[BB_NJOINT],
-                const bbs_command cmd[BB_NJOINT], bbs_eval *e);
+                const bbs_command cmd[BB_NJOINT], int jacobian, bbs_eval *e);
 
 /* ---- integration (bb_sim_integrate.c) ----------------------------------------------------- */
 

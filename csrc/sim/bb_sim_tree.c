@@ -216,9 +216,9 @@ void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t
     backward(t, 1, f, Ic, bias);
     backward(t, 0, f, Ic, bias);
   }
-  /* Mass matrix: entries of unrelated branches (left and right leg) are zero. */
-  for (i = 0; i < m->nq; i++)
-    for (j = 0; j < m->nq; j++) mass[i][j] = 0.0;
+  /* Mass matrix: entries of unrelated branches (left and right leg) are zero (and so are
+   * the rows and columns beyond nq: one fixed-size clear). */
+  memset(mass, 0, sizeof(double[BBS_MAXQ][BBS_MAXQ]));
   for (i = 0; i < nbody; i++) {
     double F[3], G[3];
     const int di = t->dof[i];
@@ -283,10 +283,8 @@ int bbs_link_accelerations(const bb_sim_model *m, const double *x, const bbs_tre
   double bias[BBS_MAXQ], ltdl[BBS_MAXQ][BBS_MAXQ];
   int lambda[BBS_MAXQ], i;
   bbs_tree_dynamics(m, x, t, fext, bias, mass);
-  for (i = 0; i < nq; i++) {
-    qdd[i] = tau[i] - bias[i];
-    memcpy(ltdl[i], mass[i], (size_t)nq * sizeof(double));
-  }
+  for (i = 0; i < nq; i++) qdd[i] = tau[i] - bias[i];
+  memcpy(ltdl, mass, sizeof ltdl);
   /* The parent degree of freedom of each one, from the tree (-1 for a root). */
   for (i = 0; i < BBS_NBODY; i++)
     if (t->dof[i] >= 0) lambda[t->dof[i]] = t->parent[i] >= 0 ? t->dof[t->parent[i]] : -1;
