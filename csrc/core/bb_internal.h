@@ -63,17 +63,10 @@ static inline double bbu_cross(double ax, double ay, double bx, double by) {
 void bbu_sincos(double x, double *s, double *c);
 
 /* The point evaluations of bb_tendon.c with the joint angles given by their cosine and sine,
- * for callers that have them already (the leg in the simulator). */
-struct bb_mono;
-struct bb_mono_out;
-struct bb_biart;
-struct bb_biart_out;
+ * for callers that have them already (the leg in the simulator): bbu_mono_point and
+ * bbu_biart_point, inline, in core/bb_tendon_point.h. */
 struct bb_leg;
 struct bb_leg_out;
-void bbu_mono_eval_cs(const struct bb_mono *s, double c, double sn, double theta,
-                      struct bb_mono_out *out);
-void bbu_biart_eval_cs(const struct bb_biart *s, double c1, double s1, double c2, double s2,
-                       struct bb_biart_out *out);
 /* bb_leg_eval with cos q and sin q of the three joint angles given. */
 void bbu_leg_eval_cs(const struct bb_leg *leg, const double q[3], const double cq[3],
                      const double sq[3], const double theta[3], const double qdot[3],

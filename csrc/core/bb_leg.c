@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "core/bb_internal.h"
+#include "core/bb_tendon_point.h"
 #include "biobiped/biobiped.h"
 
 /* The columns of BB_STRUCTURES (leg.h) as tables indexed by bbtStructure. */
@@ -166,7 +167,7 @@ BB_INLINE void add_bsea(const bb_bsea *b, int s, int j, int mj, const double *q,
 BB_INLINE void add_mono(const bb_mono *m, int s, int j, int mj, const double *cq,
                         const double *sq, double theta, bb_leg_out *o) {
   bb_mono_out r;
-  bbu_mono_eval_cs(m, cq[j], sq[j], theta, &r);
+  bbu_mono_point(m, cq[j], sq[j], theta, &r);
   o->tau_joint[j] += r.tau_joint;
   o->tau_motor[mj] += r.tau_motor;
   o->dtau_joint[j][j] += r.dtau_joint_dq;
@@ -182,7 +183,7 @@ BB_INLINE void add_mono(const bb_mono *m, int s, int j, int mj, const double *cq
 BB_INLINE void add_biart(const bb_biart *b, int s, int j1, int j2, const double *cq,
                          const double *sq, bb_leg_out *o) {
   bb_biart_out r;
-  bbu_biart_eval_cs(b, cq[j1], sq[j1], cq[j2], sq[j2], &r);
+  bbu_biart_point(b, cq[j1], sq[j1], cq[j2], sq[j2], &r);
   o->tau_joint[j1] += r.tau_joint[0];
   o->tau_joint[j2] += r.tau_joint[1];
   o->dtau_joint[j1][j1] += r.stiffness[0][0];

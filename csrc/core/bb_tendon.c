@@ -18,6 +18,7 @@
 
 #include "core/bb_internal.h"
 #include "core/bb_math.h"
+#include "core/bb_tendon_point.h"
 #include "biobiped/biobiped.h"
 
 /* Defined with the kernels below; set-up uses the same arithmetic so that dl(q0) == 0 exactly. */
@@ -170,10 +171,6 @@ BB_INLINE void gather(size_t n, const double *x, ptrdiff_t stride, double *restr
     for (j = 0; j < n; j++) dst[j] = x[(ptrdiff_t)j * stride];
 }
 
-/* v when the tendon is taut (dl > 0), else +0.0 exactly. A function, so that v's operands
- * are loaded unconditionally and the select vectorises. */
-BB_INLINE double taut(double dl, double v) { return dl > 0.0 ? v : 0.0; }
-
 /* One output loop, contiguous or strided. */
 #define BB_STORE(ptr, expr)                                                                  \
   if (ptr) {                                                                                 \
@@ -186,49 +183,6 @@ BB_INLINE double taut(double dl, double v) { return dl > 0.0 ? v : 0.0; }
 
 /* ---- Monoarticular tendon ----------------------------------------------------------------- */
 
-/* What depends on q only, for one angle: the tendon's length, its first two derivatives and
- * the lever-arm vector (8) in the distal frame. */
-typedef struct mono_geom {
-  double L, dL, d2L, px, py;
-} mono_geom;
-
-BB_INLINE void mono_geom_eval(const bb_mono *s, double c, double sn, mono_geom *g) {
-  const double ax = s->attach[0], ay = s->attach[1], px = s->fixed[0], py = s->fixed[1];
-  const double Ax = c * ax - sn * ay, Ay = sn * ax + c * ay;
-  const double lx = px - Ax, ly = py - Ay;
-  const double L2 = lx * lx + ly * ly;
-  const double L = sqrt(L2), inv = 1.0 / L;
-  const double dL = bbu_cross(px, py, Ax, Ay) * inv;
-  /* Lever arm: the component of a normal to the tendon; l in the distal frame is R(-q) l. */
-  const double ldx = c * lx + sn * ly, ldy = -sn * lx + c * ly;
-  const double t = (Ax * lx + Ay * ly) / L2;
-  g->L = L;
-  g->dL = dL;
-  g->d2L = ((px * Ax + py * Ay) - dL * dL) * inv;
-  g->px = ax - t * ldx;
-  g->py = ay - t * ldy;
-}
-
-/* The outputs of a monoarticular tendon (the members of bb_mono_arrays), written once: X(field,
- * expression) in terms of the geometry (L, dL = dL/dq, d2L, the lever vector PX, PY), the
- * elongation DL and sign(theta) SG, with k and rm (r_m) in scope. The point evaluation and
- * every array kernel expand this one list. Force, torques and derivatives are +0.0 exactly
- * when slack (taut). */
-#define MONO_FORMULAS(X, L, dL, d2L, PX, PY, DL, SG)                                         \
-  X(length, L)                                                                               \
-  X(elongation, DL)                                                                          \
-  X(force, taut(DL, k * (DL)))                                                               \
-  X(lever_x, PX)                                                                             \
-  X(lever_y, PY)                                                                             \
-  X(lever_length, sqrt((PX) * (PX) + (PY) * (PY)))                                           \
-  X(moment_arm, -(dL))                                                                       \
-  X(tau_joint, taut(DL, -k * (DL) * (dL)))                                                   \
-  X(tau_motor, taut(DL, -rm * k * (DL)))                                                     \
-  X(dtau_joint_dq, taut(DL, -k * ((dL) * (dL) + (DL) * (d2L))))                              \
-  X(dtau_joint_dtheta, taut(DL, -k * (SG) * rm * (dL)))                                      \
-  X(dtau_motor_dq, taut(DL, -rm * k * (dL)))                                                 \
-  X(dtau_motor_dtheta, taut(DL, -k * rm * rm * (SG)))
-
 static double mono_length(const bb_mono *s, double q) {
   double c, sn;
   mono_geom g;
@@ -240,43 +194,9 @@ static double mono_length(const bb_mono *s, double q) {
 void bb_mono_eval(const bb_mono *s, double q, double theta, bb_mono_out *out) {
   double c, sn;
   bbu_sincos(q, &sn, &c);
-  bbu_mono_eval_cs(s, c, sn, theta, out);
+  bbu_mono_point(s, c, sn, theta, out);
 }
 
-/* The formulas' values into a bb_mono_out (its lever is the vector). */
-#define MONO_POINT(out, g, dl, sg)                                                             \
-  {                                                                                            \
-    MONO_FORMULAS(POINT_, (g).L, (g).dL, (g).d2L, (g).px, (g).py, dl, sg)                      \
-    (out)->length = length;                                                                    \
-    (out)->elongation = elongation;                                                            \
-    (out)->force = force;                                                                      \
-    (out)->lever[0] = lever_x;                                                                 \
-    (out)->lever[1] = lever_y;                                                                 \
-    (out)->lever_length = lever_length;                                                        \
-    (out)->moment_arm = moment_arm;                                                            \
-    (out)->tau_joint = tau_joint;                                                              \
-    (out)->tau_motor = tau_motor;                                                              \
-    (out)->dtau_joint_dq = dtau_joint_dq;                                                      \
-    (out)->dtau_joint_dtheta = dtau_joint_dtheta;                                              \
-    (out)->dtau_motor_dq = dtau_motor_dq;                                                      \
-    (out)->dtau_motor_dtheta = dtau_motor_dtheta;                                              \
-  }
-#define POINT_(field, expr) const double field = expr;
-
-void bbu_mono_eval_cs(const bb_mono *s, double c, double sn, double theta, bb_mono_out *out) {
-  const double k = s->k, rm = s->r_m;
-  mono_geom g;
-  double dl, sg;
-  mono_geom_eval(s, c, sn, &g);
-  dl = g.L - s->length0 + fabs(theta) * rm;
-  sg = bbu_sign(theta);
-  /* The same formulas on both sides of the branch: in each the compiler knows whether the
-   * tendon is taut and folds taut() away, so a slack tendon costs no arithmetic. */
-  if (dl > 0.0)
-    MONO_POINT(out, g, dl, sg)
-  else
-    MONO_POINT(out, g, dl, sg)
-}
 
 /* A block of geometries (structure of arrays). */
 typedef struct mono_blk {
@@ -402,62 +322,6 @@ void bb_mono_eval_grid(const bb_mono *s, size_t nq, const double *q, ptrdiff_t q
 
 /* ---- Biarticular tendon ------------------------------------------------------------------- */
 
-/* Point geometry from the row part (P' = R(-q1) P, D = P' - r12) and the column part
- * (E = R(q2) a), all in the middle segment's frame. */
-typedef struct biart_pt {
-  double L, L1, L2, H11, H12, H22;
-  double p1x, p1y, p2x, p2y; /* lever vectors in the middle frame */
-} biart_pt;
-
-BB_INLINE void biart_pt_eval(const bb_biart *s, double ppx, double ppy, double ex, double ey,
-                                 biart_pt *p) {
-  const double dx = ppx - s->offset[0], dy = ppy - s->offset[1];
-  const double ax = s->offset[0] + ex, ay = s->offset[1] + ey; /* A' = r12 + E */
-  const double lx = dx - ex, ly = dy - ey;                      /* l' = D - E */
-  const double LL = lx * lx + ly * ly;
-  const double L = sqrt(LL), inv = 1.0 / L;
-  const double L1 = bbu_cross(ppx, ppy, ax, ay) * inv;
-  const double L2 = bbu_cross(dx, dy, ex, ey) * inv;
-  const double t1 = (ax * lx + ay * ly) / LL, t2 = (ex * lx + ey * ly) / LL;
-  p->L = L;
-  p->L1 = L1;
-  p->L2 = L2;
-  p->H11 = ((ppx * ax + ppy * ay) - L1 * L1) * inv;
-  p->H12 = ((ppx * ex + ppy * ey) - L1 * L2) * inv;
-  p->H22 = ((dx * ex + dy * ey) - L2 * L2) * inv;
-  p->p1x = ax - t1 * lx;
-  p->p1y = ay - t1 * ly;
-  p->p2x = ex - t2 * lx;
-  p->p2y = ey - t2 * ly;
-}
-
-BB_INLINE void biart_row(const bb_biart *s, double c1, double s1, double *ppx, double *ppy) {
-  *ppx = c1 * s->fixed[0] + s1 * s->fixed[1];
-  *ppy = -s1 * s->fixed[0] + c1 * s->fixed[1];
-}
-
-BB_INLINE void biart_col(const bb_biart *s, double c2, double s2, double *ex, double *ey) {
-  *ex = c2 * s->attach[0] - s2 * s->attach[1];
-  *ey = s2 * s->attach[0] + c2 * s->attach[1];
-}
-
-/* The outputs of a biarticular tendon (the members of bb_biart_arrays), written once: X(field,
- * expression) of the geometry (L, L1 = dL/dq1, L2, the second derivatives H11, H12, H22, the
- * lever vectors P1, P2 in the middle frame) and the elongation DL, with k in scope. */
-#define BIART_FORMULAS(X, L, L1, L2, H11, H12, H22, P1X, P1Y, P2X, P2Y, DL)                  \
-  X(length, L)                                                                               \
-  X(elongation, DL)                                                                          \
-  X(force, taut(DL, k * (DL)))                                                               \
-  X(lever_length1, sqrt((P1X) * (P1X) + (P1Y) * (P1Y)))                                      \
-  X(lever_length2, sqrt((P2X) * (P2X) + (P2Y) * (P2Y)))                                      \
-  X(moment_arm1, -(L1))                                                                      \
-  X(moment_arm2, -(L2))                                                                      \
-  X(tau_joint1, taut(DL, -k * (DL) * (L1)))                                                  \
-  X(tau_joint2, taut(DL, -k * (DL) * (L2)))                                                  \
-  X(stiffness11, taut(DL, -k * ((L1) * (L1) + (DL) * (H11))))                                \
-  X(stiffness12, taut(DL, -k * ((L1) * (L2) + (DL) * (H12))))                                \
-  X(stiffness22, taut(DL, -k * ((L2) * (L2) + (DL) * (H22))))
-
 static double biart_length(const bb_biart *s, double q1, double q2) {
   double c1, s1, c2, s2, ppx, ppy, ex, ey;
   biart_pt p;
@@ -473,50 +337,10 @@ void bb_biart_eval(const bb_biart *s, double q1, double q2, bb_biart_out *out) {
   double c1, s1, c2, s2;
   bbu_sincos(q1, &s1, &c1);
   bbu_sincos(q2, &s2, &c2);
-  bbu_biart_eval_cs(s, c1, s1, c2, s2, out);
+  bbu_biart_point(s, c1, s1, c2, s2, out);
 }
 
 /* The formulas' values into a bb_biart_out (its lever vectors are set apart). */
-#define BIART_POINT(out, p, dl)                                                                \
-  {                                                                                            \
-    BIART_FORMULAS(POINT_, (p).L, (p).L1, (p).L2, (p).H11, (p).H12, (p).H22, (p).p1x, (p).p1y, \
-                   (p).p2x, (p).p2y, dl)                                                       \
-    (out)->length = length;                                                                    \
-    (out)->elongation = elongation;                                                            \
-    (out)->force = force;                                                                      \
-    (out)->lever_length[0] = lever_length1;                                                    \
-    (out)->lever_length[1] = lever_length2;                                                    \
-    (out)->moment_arm[0] = moment_arm1;                                                        \
-    (out)->moment_arm[1] = moment_arm2;                                                        \
-    (out)->tau_joint[0] = tau_joint1;                                                          \
-    (out)->tau_joint[1] = tau_joint2;                                                          \
-    (out)->stiffness[0][0] = stiffness11;                                                      \
-    (out)->stiffness[0][1] = stiffness12;                                                      \
-    (out)->stiffness[1][1] = stiffness22;                                                      \
-  }
-
-void bbu_biart_eval_cs(const bb_biart *s, double c1, double s1, double c2, double s2,
-                       bb_biart_out *out) {
-  const double k = s->k;
-  double ppx, ppy, ex, ey, dl;
-  biart_pt p;
-  biart_row(s, c1, s1, &ppx, &ppy);
-  biart_col(s, c2, s2, &ex, &ey);
-  biart_pt_eval(s, ppx, ppy, ex, ey, &p);
-  dl = p.L - s->length0;
-  /* Both sides of the branch expand the same formulas (see bbu_mono_eval_cs). */
-  if (dl > 0.0)
-    BIART_POINT(out, p, dl)
-  else
-    BIART_POINT(out, p, dl)
-  /* The lever vectors in the joints' own frames (the arrays give only their lengths).
-   * Joint 1's back to the joint-1 frame: rotate by +q1; joint 2's to the distal frame: by -q2. */
-  out->lever[0][0] = c1 * p.p1x - s1 * p.p1y;
-  out->lever[0][1] = s1 * p.p1x + c1 * p.p1y;
-  out->lever[1][0] = c2 * p.p2x + s2 * p.p2y;
-  out->lever[1][1] = -s2 * p.p2x + c2 * p.p2y;
-  out->stiffness[1][0] = out->stiffness[0][1];
-}
 
 /* A block of geometries; the lever vectors are kept as components, their lengths formed only
  * in the output loops that want them. */
