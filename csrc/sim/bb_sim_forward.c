@@ -127,7 +127,7 @@ static int evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const
   /* Everything an output sample needs is there: without dxdt, the link dynamics (bias
    * forces, mass matrix and its factorisation) are skipped. */
   if (dxdt == NULL) return BB_OK;
-  if ((rc = bbs_link_accelerations(m, x, &tr, fext, tau, e->mass, e->qdd)) != BB_OK) return rc;
+  if ((rc = bbs_link_accelerations(m, x, &tr, fext, tau, e->mass_diag, e->qdd)) != BB_OK) return rc;
   for (i = 0; i < nq; i++) {
     dxdt[i] = x[nq + i];
     dxdt[nq + i] = e->qdd[i];

@@ -44,8 +44,8 @@ static void wmat_init(wmat *w, const bb_sim_model *m, const bbs_eval *e, double 
   for (i = 0; i < m->nq; i++, k++) {
     w->ip[k] = i;
     w->iv[k] = m->nq + i;
-    w->a[k] = e->link_stiffness[i] > 0.0 ? e->link_stiffness[i] / e->mass[i][i] : 0.0;
-    w->b[k] = e->link_damping[i] / e->mass[i][i];
+    w->a[k] = e->link_stiffness[i] > 0.0 ? e->link_stiffness[i] / e->mass_diag[i] : 0.0;
+    w->b[k] = e->link_damping[i] / e->mass_diag[i];
   }
   for (l = 0; l < BB_NLEG; l++)
     for (j = 0; j < BB_NJOINT; j++, k++) {

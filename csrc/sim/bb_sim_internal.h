@@ -156,7 +156,7 @@ typedef struct bbs_eval {
    * stiffness of the structures K = -d tau / d q and damping D = -d tau / d qdot (diagonal). */
   double rotor_a[BB_NLEG][BB_NJOINT], rotor_b[BB_NLEG][BB_NJOINT];
   double link_damping[BBS_MAXQ], link_stiffness[BBS_MAXQ];
-  double mass[BBS_MAXQ][BBS_MAXQ];          /* link mass matrix M(q) */
+  double mass_diag[BBS_MAXQ];               /* the link mass matrix's diagonal M_ii(q) */
 } bbs_eval;
 
 /* 1 when leg 1 may be copied from leg 0 at (x, in): the model allows it (mirror_legs, and the
@@ -168,8 +168,8 @@ int bbs_mirrored(const bb_sim_model *m, const bbs_inputs *in, const double *x);
 /* Evaluate the model at (t, x) with the control inputs in (NULL: the built-in control of every
  * motor): fills e and, if dxdt is not NULL, the state derivative. Returns BB_OK or
  * BB_ERR_DIVERGED (a singular mass matrix). With dxdt NULL (an output sample: all
- * bbs_output_row reads) it stops before the link dynamics: e->qdd and e->mass are left unset,
- * and the return is BB_OK. */
+ * bbs_output_row reads) it stops before the link dynamics: e->qdd and e->mass_diag are left
+ * unset, and the return is BB_OK. */
 int bbs_evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
                  bbs_eval *e, double *dxdt);
 
@@ -252,10 +252,11 @@ void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t
                        double fext[BBS_NBODY][3], double *bias, double mass[BBS_MAXQ][BBS_MAXQ]);
 
 /* The link accelerations qdd = M^-1 (tau - bias) with the tree's LTDL factorisation; also
- * writes the mass matrix. Returns BB_OK or BB_ERR_DIVERGED (M not positive definite). */
+ * writes the mass matrix's diagonal. Returns BB_OK or BB_ERR_DIVERGED (M not positive
+ * definite). */
 int bbs_link_accelerations(const bb_sim_model *m, const double *x, const bbs_tree *t,
-                           double fext[BBS_NBODY][3], const double *tau,
-                           double mass[BBS_MAXQ][BBS_MAXQ], double *qdd);
+                           double fext[BBS_NBODY][3], const double *tau, double *mass_diag,
+                           double *qdd);
 
 /* Factorise a tree-structured mass matrix H = L^T D L in place (lambda: parent of each degree
  * of freedom, numbered after it; -1 for roots); returns 0, or -1 if H is not positive
@@ -452,7 +453,7 @@ struct bb_sim_data {
   /* The current instant: time, state, control inputs and what follows from them. */
   double t;
   double x[BBS_MAXS];
-  bbs_eval e;          /* at (t, x, ctrl); e.qdd and e.mass may be unset (bbs_evaluate) */
+  bbs_eval e;          /* at (t, x, ctrl); e.qdd and e.mass_diag may be unset (bbs_evaluate) */
   bb_sim_ctrl ctrl;    /* the inputs the caller writes between steps */
   /* The integrator's front: its last accepted step, from (t0, x0, f0) to (t1, x1, f1, e1),
    * computed with the inputs in. The current time lies in [t0, t1]: when the inputs

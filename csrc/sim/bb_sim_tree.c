@@ -276,18 +276,85 @@ void bbs_ltdl_solve(double l[BBS_MAXQ][BBS_MAXQ], int n, const int *lambda, doub
     for (j = lambda[i]; j >= 0; j = lambda[j]) x[i] -= l[i][j] * x[j];
 }
 
+/* The factorisation and solve of a mirrored tree (bbs_tree_kinematics with nleg = 1): leg 1's
+ * block of H and of the right-hand side equal leg 0's, the trunk (degree of freedom trunk, -1
+ * when fixed) is their only common ancestor, and a leg's entries never read the trunk's
+ * diagonal (only update it). So leg 0's rows are worked as in bbs_ltdl_factor and
+ * bbs_ltdl_solve and copied to leg 1's (which would give the same bits), and the trunk's
+ * entry takes both legs' updates in the order those functions apply them: leg 1's rows first
+ * (foot, shank, thigh), then leg 0's, the same values twice. */
+static int ltdl_factor_mirrored(double h[BBS_MAXQ][BBS_MAXQ], const int *lambda, int leg0,
+                                int leg1, int trunk) {
+  double dtrunk[BB_NJOINT];
+  int k, i, j, r;
+  for (k = leg0 + BB_NJOINT - 1; k >= leg0; k--) {
+    double inv;
+    if (!(h[k][k] > 0.0)) return -1;
+    inv = 1.0 / h[k][k];
+    for (i = lambda[k]; i >= 0; i = lambda[i]) {
+      const double a = h[k][i] * inv;
+      if (i == trunk)
+        dtrunk[leg0 + BB_NJOINT - 1 - k] = a * h[k][trunk];
+      else
+        for (j = i; j >= 0; j = lambda[j]) h[i][j] -= a * h[k][j];
+      h[k][i] = a;
+    }
+    h[k][k] = inv;
+  }
+  for (k = 0; k < BB_NJOINT; k++) {
+    for (j = 0; j <= k; j++) h[leg1 + k][leg1 + j] = h[leg0 + k][leg0 + j];
+    if (trunk >= 0) h[leg1 + k][trunk] = h[leg0 + k][trunk];
+  }
+  if (trunk < 0) return 0;
+  for (i = 0; i < 2; i++)
+    for (r = 0; r < BB_NJOINT; r++) h[trunk][trunk] -= dtrunk[r];
+  if (!(h[trunk][trunk] > 0.0)) return -1;
+  h[trunk][trunk] = 1.0 / h[trunk][trunk];
+  return 0;
+}
+
+static void ltdl_solve_mirrored(double l[BBS_MAXQ][BBS_MAXQ], const int *lambda, int leg0,
+                                int leg1, int trunk, double *x) {
+  double dtrunk[BB_NJOINT];
+  int i, j, r;
+  for (i = leg0 + BB_NJOINT - 1; i >= leg0; i--) /* L^T y = b */
+    for (j = lambda[i]; j >= 0; j = lambda[j]) {
+      if (j == trunk)
+        dtrunk[leg0 + BB_NJOINT - 1 - i] = l[i][j] * x[i];
+      else
+        x[j] -= l[i][j] * x[i];
+    }
+  if (trunk >= 0) {
+    for (i = 0; i < 2; i++)
+      for (r = 0; r < BB_NJOINT; r++) x[trunk] -= dtrunk[r];
+    x[trunk] *= l[trunk][trunk];
+  }
+  for (i = leg0; i < leg0 + BB_NJOINT; i++) x[i] *= l[i][i]; /* D z = y */
+  for (i = leg0; i < leg0 + BB_NJOINT; i++)                  /* L x = z */
+    for (j = lambda[i]; j >= 0; j = lambda[j]) x[i] -= l[i][j] * x[j];
+  memcpy(x + leg1, x + leg0, BB_NJOINT * sizeof(double));
+}
+
 int bbs_link_accelerations(const bb_sim_model *m, const double *x, const bbs_tree *t,
-                           double fext[BBS_NBODY][3], const double *tau,
-                           double mass[BBS_MAXQ][BBS_MAXQ], double *qdd) {
+                           double fext[BBS_NBODY][3], const double *tau, double *mass_diag,
+                           double *qdd) {
   const int nq = m->nq;
   double bias[BBS_MAXQ], ltdl[BBS_MAXQ][BBS_MAXQ];
   int lambda[BBS_MAXQ], i;
-  bbs_tree_dynamics(m, x, t, fext, bias, mass);
-  for (i = 0; i < nq; i++) qdd[i] = tau[i] - bias[i];
-  memcpy(ltdl, mass, sizeof ltdl);
+  bbs_tree_dynamics(m, x, t, fext, bias, ltdl); /* M, factorised in place below */
+  for (i = 0; i < nq; i++) {
+    qdd[i] = tau[i] - bias[i];
+    mass_diag[i] = ltdl[i][i];
+  }
   /* The parent degree of freedom of each one, from the tree (-1 for a root). */
   for (i = 0; i < BBS_NBODY; i++)
     if (t->dof[i] >= 0) lambda[t->dof[i]] = t->parent[i] >= 0 ? t->dof[t->parent[i]] : -1;
+  if (t->nleg == 1) {
+    const int leg0 = bbs_q(m, 0, 0), leg1 = bbs_q(m, 1, 0);
+    if (ltdl_factor_mirrored(ltdl, lambda, leg0, leg1, t->dof[0]) != 0) return BB_ERR_DIVERGED;
+    ltdl_solve_mirrored(ltdl, lambda, leg0, leg1, t->dof[0], qdd);
+    return BB_OK;
+  }
   if (bbs_ltdl_factor(ltdl, nq, lambda) != 0) return BB_ERR_DIVERGED;
   bbs_ltdl_solve(ltdl, nq, lambda, qdd);
   return BB_OK;
