@@ -43,24 +43,13 @@ static int same(const double *a, const double *b, size_t n) {
 }
 
 int bbs_mirrored(const bb_sim_model *m, const bbs_inputs *in, const double *x) {
-  int j, c;
-  if (!m->mirror_legs || !m->legs_identical) return 0;
-  for (j = 0; j < BB_NJOINT; j++)
-    if (!same(&x[bbs_q(m, 0, j)], &x[bbs_q(m, 1, j)], 1) ||
-        !same(&x[bbs_qd(m, 0, j)], &x[bbs_qd(m, 1, j)], 1) ||
-        !same(&x[bbs_th(m, 0, j)], &x[bbs_th(m, 1, j)], 1) ||
-        !same(&x[bbs_thd(m, 0, j)], &x[bbs_thd(m, 1, j)], 1))
-      return 0;
-  for (c = 0; c < 2; c++)
-    if (!same(&x[bbs_slip(m, 0, c)], &x[bbs_slip(m, 1, c)], 1)) return 0;
-  if (in == NULL) return 1;
-  for (j = 0; j < BB_NJOINT; j++)
-    if (in->ctrl.mode[0][j] != in->ctrl.mode[1][j] || in->ctrl.mode[0][j] == BB_CTRL_TRAJECTORY)
-      return 0;
-  return same(in->ctrl.theta[0], in->ctrl.theta[1], BB_NJOINT) &&
-         same(in->ctrl.thetadot[0], in->ctrl.thetadot[1], BB_NJOINT) &&
-         same(in->ctrl.voltage[0], in->ctrl.voltage[1], BB_NJOINT) &&
-         same(in->a[0], in->a[1], BB_NJOINT) && same(in->adot[0], in->adot[1], BB_NJOINT);
+  if (!m->mirror_legs || !m->legs_identical || (in != NULL && !in->legs_alike)) return 0;
+  /* Each leg's joint angles, speeds, motor angles, speeds and deflections are contiguous. */
+  return same(&x[bbs_q(m, 0, 0)], &x[bbs_q(m, 1, 0)], BB_NJOINT) &&
+         same(&x[bbs_qd(m, 0, 0)], &x[bbs_qd(m, 1, 0)], BB_NJOINT) &&
+         same(&x[bbs_th(m, 0, 0)], &x[bbs_th(m, 1, 0)], BB_NJOINT) &&
+         same(&x[bbs_thd(m, 0, 0)], &x[bbs_thd(m, 1, 0)], BB_NJOINT) &&
+         same(&x[bbs_slip(m, 0, 0)], &x[bbs_slip(m, 1, 0)], 2);
 }
 
 /* Leg 1's share of an evaluation, copied from leg 0's (bbs_evaluate with one leg): all of it
@@ -171,11 +160,12 @@ static void leg_motors(const bb_sim_model *m, int l, const double *x, double th[
 
 void bbs_observe(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
                  bbs_obs *o) {
+  const int nleg = bbs_mirrored(m, in, x) ? 1 : BB_NLEG;
   bbs_tree tr;
   int l, j, k;
-  bbs_tree_kinematics(m, x, BB_NLEG, &tr);
+  bbs_tree_kinematics(m, x, nleg, &tr);
   o->hip_height = tr.o[0][1];
-  for (l = 0; l < BB_NLEG; l++) {
+  for (l = 0; l < nleg; l++) {
     double th[BB_NJOINT], thd[BB_NJOINT];
     bbs_command cmd[BB_NJOINT];
     for (k = 2 * l; k < 2 * l + 2; k++) {
@@ -191,6 +181,13 @@ void bbs_observe(const bb_sim_model *m, const bbs_inputs *in, double t, const do
       o->u_command[l][j] = cmd[j].u;
       o->u[l][j] = bbs_saturate(cmd[j].u, m->voltage_limit, &o->saturated[l][j]);
     }
+  }
+  if (nleg == 1) { /* mirrored legs: leg 1's are leg 0's */
+    memcpy(&o->fn[2], &o->fn[0], 2 * sizeof o->fn[0]);
+    memcpy(&o->height[2], &o->height[0], 2 * sizeof o->height[0]);
+    memcpy(o->u_command[1], o->u_command[0], sizeof o->u_command[0]);
+    memcpy(o->u[1], o->u[0], sizeof o->u[0]);
+    memcpy(o->saturated[1], o->saturated[0], sizeof o->saturated[0]);
   }
 }
 

@@ -126,6 +126,7 @@ typedef struct bbs_inputs {
   bb_sim_ctrl ctrl;
   double a[BB_NLEG][BB_NJOINT], adot[BB_NLEG][BB_NJOINT];
   double ta, tb;
+  int legs_alike; /* 1: both legs' inputs are equal bit for bit (bbs_inputs_update) */
 } bbs_inputs;
 
 /* ---- the whole model at one instant (bb_sim_forward.c) ----------------------------------- */
@@ -160,8 +161,8 @@ typedef struct bbs_eval {
 } bbs_eval;
 
 /* 1 when leg 1 may be copied from leg 0 at (x, in): the model allows it (mirror_legs, and the
- * legs are identical), leg 1's state equals leg 0's bit for bit, and so do their inputs (no
- * motor follows a trajectory table, whose columns may differ). Both legs then move alike
+ * legs are identical), leg 1's state equals leg 0's bit for bit, and so do their inputs
+ * (in->legs_alike; NULL, the built-in control, is alike). Both legs then move alike
  * for ever (nothing in the dynamics tells them apart), so the copy is exact. */
 int bbs_mirrored(const bb_sim_model *m, const bbs_inputs *in, const double *x);
 
@@ -314,7 +315,9 @@ void bbs_control_builtin(bb_sim_ctrl *c);
 
 /* New inputs c from time t on, the next write expected at t_next > t: in's interpolated
  * segments start where their reference is at t (a motor that was not interpolated starts at
- * its own angle and speed in the state x) and reach c's points at t_next. */
+ * its own angle and speed in the state x) and reach c's points at t_next. Also sets
+ * in->legs_alike: the same modes (none a trajectory table, whose columns may differ), points,
+ * voltages and segment starts for both legs. */
 void bbs_inputs_update(const bb_sim_model *m, bbs_inputs *in, const bb_sim_ctrl *c, double t,
                        double t_next, const double *x);
 
