@@ -216,9 +216,11 @@ void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t
     backward(t, 1, f, Ic, bias);
     backward(t, 0, f, Ic, bias);
   }
-  /* Mass matrix: entries of unrelated branches (left and right leg) are zero (and so are
-   * the rows and columns beyond nq: one fixed-size clear). */
-  memset(mass, 0, sizeof(double[BBS_MAXQ][BBS_MAXQ]));
+  /* Mass matrix: the entries of unrelated branches (left and right leg) are zero; every
+   * other entry of the nq x nq matrix is written below. */
+  for (i = 0; i < BB_NJOINT; i++)
+    for (j = 0; j < BB_NJOINT; j++)
+      mass[bbs_q(m, 0, i)][bbs_q(m, 1, j)] = mass[bbs_q(m, 1, j)][bbs_q(m, 0, i)] = 0.0;
   for (i = 0; i < nbody; i++) {
     double F[3], G[3];
     const int di = t->dof[i];
