@@ -37,10 +37,12 @@ typedef struct wmat {
   /* What every solve of the step shares, per block: hg a and the determinant
    * 1 + hg b + hg^2 a. */
   double hga[BBS_MAXQ + BB_NMOTOR], det[BBS_MAXQ + BB_NMOTOR];
+  int nzero, zero[MAXS];        /* the states in no block: J's zero rows */
 } wmat;
 
 static void wmat_init(wmat *w, const bb_sim_model *m, const bbs_eval *e, double hg) {
   int i, l, j, k = 0;
+  char in_block[MAXS] = {0};
   for (i = 0; i < m->nq; i++, k++) {
     w->ip[k] = i;
     w->iv[k] = m->nq + i;
@@ -59,27 +61,27 @@ static void wmat_init(wmat *w, const bb_sim_model *m, const bbs_eval *e, double 
   for (k = 0; k < w->n2; k++) {
     w->hga[k] = hg * w->a[k];
     w->det[k] = 1.0 + hg * w->b[k] + hg * hg * w->a[k];
+    in_block[w->ip[k]] = in_block[w->iv[k]] = 1;
   }
+  w->nzero = 0;
+  for (i = 0; i < m->nstate; i++)
+    if (!in_block[i]) w->zero[w->nzero++] = i;
 }
 
-/* y = J u on the blocks; y's other entries (the rows of J that are 0) are left as they are. */
-static void wmat_jmul(const wmat *w, const double *u, double *y) {
-  int k;
-  for (k = 0; k < w->n2; k++) {
-    y[w->ip[k]] = u[w->iv[k]];
-    y[w->iv[k]] = -w->a[k] * u[w->ip[k]] - w->b[k] * u[w->iv[k]];
-  }
-}
-
-/* r = W^-1 r: per block [[1, -hg], [hg a, 1 + hg b]]. */
-static void wmat_solve(const wmat *w, double *r) {
+/* A stage's increment k = W^-1 h (f + J u), block by block: r = h (f + J u) on the block's
+ * two rows, then r = W^-1 r with W's block [[1, -hg], [hg a, 1 + hg b]]; on J's zero rows
+ * k = h (f + 0). */
+static void wmat_stage(const wmat *w, double h, const double *f, const double *u, double *k) {
   const double hg = w->hg;
-  int k;
-  for (k = 0; k < w->n2; k++) {
-    const int ip = w->ip[k], iv = w->iv[k];
-    const double kv = (r[iv] - w->hga[k] * r[ip]) / w->det[k];
-    r[iv] = kv;
-    r[ip] += hg * kv;
+  int i;
+  for (i = 0; i < w->nzero; i++) k[w->zero[i]] = h * (f[w->zero[i]] + 0.0);
+  for (i = 0; i < w->n2; i++) {
+    const int ip = w->ip[i], iv = w->iv[i];
+    const double rp = h * (f[ip] + u[iv]);
+    const double rv = h * (f[iv] + (-w->a[i] * u[ip] - w->b[i] * u[iv]));
+    const double kv = (rv - w->hga[i] * rp) / w->det[i];
+    k[iv] = kv;
+    k[ip] = rp + hg * kv;
   }
 }
 
@@ -130,12 +132,11 @@ static const double RW_BH[4] = {3.7810903145819369e-01, -9.6042292212423178e-02,
 static int step_rosw(const trial *s, int want_err) {
   const int n = s->n;
   const double h = s->h;
-  double k[4][MAXS], y[MAXS], u[MAXS], ju[MAXS], fy[MAXS];
+  double k[4][MAXS], y[MAXS], u[MAXS], fy[MAXS];
   bbs_eval etmp;
   wmat w;
   int i, st, j, rc;
   wmat_init(&w, s->m, s->e, h * RW_G);
-  for (i = 0; i < n; i++) ju[i] = 0.0; /* J's zero rows, for every stage */
   for (st = 0; st < 4; st++) {
     double c = 0.0;
     for (i = 0; i < n; i++) {
@@ -149,14 +150,8 @@ static int step_rosw(const trial *s, int want_err) {
         u[i] += RW_GAM[st][j] * k[j][i];
       }
     }
-    if (st == 0) {
-      memcpy(fy, s->f, (size_t)n * sizeof(double));
-    } else if ((rc = rhs_stage(s, s->t + c * h, y, &etmp, fy))) {
-      return rc;
-    }
-    wmat_jmul(&w, u, ju);
-    for (i = 0; i < n; i++) k[st][i] = h * (fy[i] + ju[i]);
-    wmat_solve(&w, k[st]);
+    if (st > 0 && (rc = rhs_stage(s, s->t + c * h, y, &etmp, fy))) return rc;
+    wmat_stage(&w, h, st == 0 ? s->f : fy, u, k[st]);
   }
   for (i = 0; i < n; i++) {
     double xi = s->x[i], ei = 0.0;
