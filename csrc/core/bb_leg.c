@@ -150,7 +150,7 @@ BB_INLINE void add_bsea(const bb_bsea *b, int s, int j, int mj, const double *q,
                         const double *theta, const double *qdot, const double *thetadot,
                         bb_leg_out *o) {
   bb_bsea_out r;
-  bb_bsea_eval(b, q[j], theta[mj], qdot ? qdot[j] : 0.0, thetadot ? thetadot[mj] : 0.0, &r);
+  bbu_bsea_point(b, q[j], theta[mj], qdot ? qdot[j] : 0.0, thetadot ? thetadot[mj] : 0.0, &r);
   o->tau_joint[j] += r.tau_joint;
   o->tau_motor[mj] += r.tau_motor;
   o->dtau_joint[j][j] += r.dtau_joint_dq;

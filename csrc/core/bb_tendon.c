@@ -131,10 +131,7 @@ int bb_biart_setup(bb_biart *s, char *errbuf, size_t errlen) {
 
 void bb_bsea_eval(const bb_bsea *s, double q, double theta, double qdot, double thetadot,
                   bb_bsea_out *out) {
-  out->tau_joint = s->k * (theta - q) + s->d * (thetadot - qdot);
-  out->tau_motor = out->tau_joint;
-  out->dtau_joint_dq = -s->k;
-  out->dtau_joint_dtheta = s->k;
+  bbu_bsea_point(s, q, theta, qdot, thetadot, out);
 }
 
 void bb_bsea_eval_n(const bb_bsea *s, size_t n, const double *q, ptrdiff_t qs,

@@ -1,5 +1,5 @@
 /*
- * The tendons' point evaluations (bb_tendon.c) as inline functions, with the geometry and the
+ * The structures' point evaluations (bb_tendon.c) as inline functions, with the geometry and the
  * formulas the array kernels share; internal. A caller that reads only some of a point's
  * outputs (the leg, bb_leg.c, for the simulator) inlines them and has only those computed:
  * the same arithmetic, so the same bits, without the unused lever arms and their square
@@ -16,6 +16,17 @@
 /* v when the tendon is taut (dl > 0), else +0.0 exactly. A function, so that v's operands
  * are loaded unconditionally and the select vectorises. */
 BB_INLINE double taut(double dl, double v) { return dl > 0.0 ? v : 0.0; }
+
+/* ---- b-SEA -------------------------------------------------------------------------------- */
+
+/* The b-SEA at joint angle q, motor angle theta and their rates (bb_bsea_eval). */
+BB_INLINE void bbu_bsea_point(const bb_bsea *s, double q, double theta, double qdot,
+                              double thetadot, bb_bsea_out *out) {
+  out->tau_joint = s->k * (theta - q) + s->d * (thetadot - qdot);
+  out->tau_motor = out->tau_joint;
+  out->dtau_joint_dq = -s->k;
+  out->dtau_joint_dtheta = s->k;
+}
 
 /* ---- Monoarticular tendon ----------------------------------------------------------------- */
 
