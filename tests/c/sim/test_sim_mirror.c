@@ -4,6 +4,8 @@
  *    are identical, leg 1 is copied from leg 0; every output and metric is bit for bit that
  *    of evaluating both, in synchronous hopping, and in a run whose inputs part the legs;
  *  - the legs count as identical only when every per-leg field is (each one perturbed);
+ *  - the integrators' inner stages (bbs_derivative, the derivative alone) give bit for bit
+ *    the derivative of the whole evaluation, mirrored or not;
  *  - the Rosenbrock-W matrix's rotor entries are the exact partial derivatives of the rotor's
  *    acceleration with respect to its own angle and speed (finite differences), the gear's
  *    switch at zero power included.
@@ -201,8 +203,53 @@ static void test_rotor_jacobian(void) {
   BB_CHECK(checked >= 12);
 }
 
+/* bbs_derivative against bbs_evaluate's derivative, bit for bit: in a hop of every
+ * experiment (legs mirrored, and not: mirror_legs 0, or leg 1's knee speed nudged), under the
+ * built-in control and under set-points. */
+static void test_derivative_alone(void) {
+  static const double times[3] = {0.41, 1.13, 2.07};
+  int e, k, v, checked = 0;
+  for (e = 0; e <= 4; e++)
+    for (k = 0; k < 3; k++)
+      for (v = 0; v < 3; v++) {
+        bb_sim_model m = model(e);
+        bbs_inputs in;
+        bb_sim_ctrl c;
+        bbs_eval full, work;
+        double x[BB_SIM_MAXSTATE], f[BB_SIM_MAXSTATE], g[BB_SIM_MAXSTATE];
+        char msg[512];
+        int l, j;
+        m.mirror_legs = v != 1;
+        BB_CHECK(setup(&m) == BB_OK);
+        BB_CHECK_MSG(bb_sim_run(&m, NULL, times[k], NULL, NULL, x, NULL, NULL, msg,
+                                sizeof msg) == BB_OK, "%s", msg);
+        if (v == 2) x[bbs_qd(&m, 1, BB_KNEE)] += 1e-3;
+        BB_CHECK(bbs_mirrored(&m, NULL, x) == (v == 0));
+        /* Set-points of the bent posture (the inputs in: a held reference). */
+        memset(&in, 0, sizeof in);
+        bbs_control_builtin(&c);
+        for (l = 0; l < BB_NLEG; l++)
+          for (j = 0; j < BB_NJOINT; j++) {
+            c.mode[l][j] = BB_CTRL_SETPOINT;
+            c.theta[l][j] = m.theta_bent[l][j];
+          }
+        bbs_inputs_update(&m, &in, &c, times[k], times[k] + 1e-3, x);
+        BB_CHECK(bbs_evaluate(&m, NULL, times[k], x, &full, f) == BB_OK);
+        BB_CHECK(bbs_derivative(&m, NULL, times[k], x, &work, g) == BB_OK);
+        BB_CHECK_MSG(memcmp(f, g, (size_t)m.nstate * sizeof(double)) == 0,
+                     "experiment %d at %g s, variant %d: built-in control", e, times[k], v);
+        BB_CHECK(bbs_evaluate(&m, &in, times[k], x, &full, f) == BB_OK);
+        BB_CHECK(bbs_derivative(&m, &in, times[k], x, &work, g) == BB_OK);
+        BB_CHECK_MSG(memcmp(f, g, (size_t)m.nstate * sizeof(double)) == 0,
+                     "experiment %d at %g s, variant %d: set-points", e, times[k], v);
+        checked += 2;
+      }
+  printf("  %d states: bbs_derivative equals bbs_evaluate's derivative bit for bit\n", checked);
+}
+
 int main(void) {
   BB_RUN(test_identical_legs);
+  BB_RUN(test_derivative_alone);
   BB_RUN(test_mirror_is_exact);
   BB_RUN(test_mirror_parts);
   BB_RUN(test_rotor_jacobian);
