@@ -368,20 +368,17 @@ void bbs_control_leg(const bb_sim_model *m, const bbs_inputs *in, int l, double 
   }
 }
 
-static int same(const double *a, const double *b, size_t n) {
-  return memcmp(a, b, n * sizeof(double)) == 0;
-}
-
 /* Whether both legs' inputs are equal bit for bit (bbs_inputs.legs_alike). */
 static int legs_alike(const bbs_inputs *in) {
   int j;
   for (j = 0; j < BB_NJOINT; j++)
     if (in->ctrl.mode[0][j] != in->ctrl.mode[1][j] || in->ctrl.mode[0][j] == BB_CTRL_TRAJECTORY)
       return 0;
-  return same(in->ctrl.theta[0], in->ctrl.theta[1], BB_NJOINT) &&
-         same(in->ctrl.thetadot[0], in->ctrl.thetadot[1], BB_NJOINT) &&
-         same(in->ctrl.voltage[0], in->ctrl.voltage[1], BB_NJOINT) &&
-         same(in->a[0], in->a[1], BB_NJOINT) && same(in->adot[0], in->adot[1], BB_NJOINT);
+  return bbs_same(in->ctrl.theta[0], in->ctrl.theta[1], BB_NJOINT) &&
+         bbs_same(in->ctrl.thetadot[0], in->ctrl.thetadot[1], BB_NJOINT) &&
+         bbs_same(in->ctrl.voltage[0], in->ctrl.voltage[1], BB_NJOINT) &&
+         bbs_same(in->a[0], in->a[1], BB_NJOINT) &&
+         bbs_same(in->adot[0], in->adot[1], BB_NJOINT);
 }
 
 void bbs_inputs_update(const bb_sim_model *m, bbs_inputs *in, const bb_sim_ctrl *c, double t,

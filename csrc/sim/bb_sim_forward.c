@@ -38,18 +38,14 @@ static void gather_leg(const bb_sim_model *m, int l, const double *x, leg_vars *
 
 /* ---- mirrored legs ------------------------------------------------------------------------ */
 
-static int same(const double *a, const double *b, size_t n) {
-  return memcmp(a, b, n * sizeof(double)) == 0;
-}
-
 int bbs_mirrored(const bb_sim_model *m, const bbs_inputs *in, const double *x) {
   if (!m->mirror_legs || !m->legs_identical || (in != NULL && !in->legs_alike)) return 0;
   /* Each leg's joint angles, speeds, motor angles, speeds and deflections are contiguous. */
-  return same(&x[bbs_q(m, 0, 0)], &x[bbs_q(m, 1, 0)], BB_NJOINT) &&
-         same(&x[bbs_qd(m, 0, 0)], &x[bbs_qd(m, 1, 0)], BB_NJOINT) &&
-         same(&x[bbs_th(m, 0, 0)], &x[bbs_th(m, 1, 0)], BB_NJOINT) &&
-         same(&x[bbs_thd(m, 0, 0)], &x[bbs_thd(m, 1, 0)], BB_NJOINT) &&
-         same(&x[bbs_slip(m, 0, 0)], &x[bbs_slip(m, 1, 0)], 2);
+  return bbs_same(&x[bbs_q(m, 0, 0)], &x[bbs_q(m, 1, 0)], BB_NJOINT) &&
+         bbs_same(&x[bbs_qd(m, 0, 0)], &x[bbs_qd(m, 1, 0)], BB_NJOINT) &&
+         bbs_same(&x[bbs_th(m, 0, 0)], &x[bbs_th(m, 1, 0)], BB_NJOINT) &&
+         bbs_same(&x[bbs_thd(m, 0, 0)], &x[bbs_thd(m, 1, 0)], BB_NJOINT) &&
+         bbs_same(&x[bbs_slip(m, 0, 0)], &x[bbs_slip(m, 1, 0)], 2);
 }
 
 /* Leg 1's share of an evaluation, copied from leg 0's (bbs_evaluate with one leg): all of it

@@ -31,6 +31,7 @@
 #define BIOBIPED_SIM_INTERNAL_H
 
 #include <math.h>
+#include <string.h>
 
 #include "biobiped/biobiped.h"
 
@@ -48,6 +49,11 @@ static inline int bbs_slip(const bb_sim_model *m, int l, int c) {
 }
 
 /* ---- small helpers ------------------------------------------------------------------------ */
+
+/* Whether n doubles at a and b are equal bit for bit (the mirrored legs' test). */
+static inline int bbs_same(const double *a, const double *b, size_t n) {
+  return memcmp(a, b, n * sizeof(double)) == 0;
+}
 
 /* The supply limit: u clipped to [-limit, limit]; *at_limit is 1 where |u| >= limit (at the
  * limit or beyond it), the one definition of a saturated motor (the integrator's Jacobian, the
