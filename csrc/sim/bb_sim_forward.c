@@ -38,36 +38,24 @@ static void gather_leg(const bb_sim_model *m, int l, const double *x, leg_vars *
 
 /* ---- mirrored legs ------------------------------------------------------------------------ */
 
-static int same(const double *a, const double *b, size_t n) {
-  return memcmp(a, b, n * sizeof(double)) == 0;
-}
-
 int bbs_mirrored(const bb_sim_model *m, const bbs_inputs *in, const double *x) {
-  int j, c;
-  if (!m->mirror_legs || !m->legs_identical) return 0;
-  for (j = 0; j < BB_NJOINT; j++)
-    if (!same(&x[bbs_q(m, 0, j)], &x[bbs_q(m, 1, j)], 1) ||
-        !same(&x[bbs_qd(m, 0, j)], &x[bbs_qd(m, 1, j)], 1) ||
-        !same(&x[bbs_th(m, 0, j)], &x[bbs_th(m, 1, j)], 1) ||
-        !same(&x[bbs_thd(m, 0, j)], &x[bbs_thd(m, 1, j)], 1))
-      return 0;
-  for (c = 0; c < 2; c++)
-    if (!same(&x[bbs_slip(m, 0, c)], &x[bbs_slip(m, 1, c)], 1)) return 0;
-  if (in == NULL) return 1;
-  for (j = 0; j < BB_NJOINT; j++)
-    if (in->ctrl.mode[0][j] != in->ctrl.mode[1][j] || in->ctrl.mode[0][j] == BB_CTRL_TRAJECTORY)
-      return 0;
-  return same(in->ctrl.theta[0], in->ctrl.theta[1], BB_NJOINT) &&
-         same(in->ctrl.thetadot[0], in->ctrl.thetadot[1], BB_NJOINT) &&
-         same(in->ctrl.voltage[0], in->ctrl.voltage[1], BB_NJOINT) &&
-         same(in->a[0], in->a[1], BB_NJOINT) && same(in->adot[0], in->adot[1], BB_NJOINT);
+  if (!m->mirror_legs || !m->legs_identical || (in != NULL && !in->legs_alike)) return 0;
+  /* Each leg's joint angles, speeds, motor angles, speeds and deflections are contiguous. */
+  return bbs_same(&x[bbs_q(m, 0, 0)], &x[bbs_q(m, 1, 0)], BB_NJOINT) &&
+         bbs_same(&x[bbs_qd(m, 0, 0)], &x[bbs_qd(m, 1, 0)], BB_NJOINT) &&
+         bbs_same(&x[bbs_th(m, 0, 0)], &x[bbs_th(m, 1, 0)], BB_NJOINT) &&
+         bbs_same(&x[bbs_thd(m, 0, 0)], &x[bbs_thd(m, 1, 0)], BB_NJOINT) &&
+         bbs_same(&x[bbs_slip(m, 0, 0)], &x[bbs_slip(m, 1, 0)], 2);
 }
 
-/* Leg 1's share of an evaluation, copied from leg 0's (bbs_evaluate with one leg). */
-static void mirror_eval(const bb_sim_model *m, bbs_eval *e, double *tau) {
+/* Leg 1's share of an evaluation, copied from leg 0's (bbs_evaluate with one leg): all of it
+ * (full), or what the derivative needs. */
+static void mirror_eval(const bb_sim_model *m, int full, bbs_eval *e, double *tau) {
 #define COPY_ROW(field) memcpy(e->field[1], e->field[0], sizeof e->field[0])
   int j;
   COPY_ROW(thdd);
+  for (j = 0; j < BB_NJOINT; j++) tau[bbs_q(m, 1, j)] = tau[bbs_q(m, 0, j)];
+  if (!full) return;
   COPY_ROW(power);
   COPY_ROW(u);
   COPY_ROW(u_command);
@@ -84,14 +72,14 @@ static void mirror_eval(const bb_sim_model *m, bbs_eval *e, double *tau) {
   e->leg[1] = e->leg[0];
   for (j = 0; j < BB_NJOINT; j++) {
     const int d0 = bbs_q(m, 0, j), d1 = bbs_q(m, 1, j);
-    tau[d1] = tau[d0];
     e->link_damping[d1] = e->link_damping[d0];
     e->link_stiffness[d1] = e->link_stiffness[d0];
   }
 }
 
-int bbs_evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
-                 bbs_eval *e, double *dxdt) {
+/* bbs_evaluate (full = 1) and bbs_derivative (0). */
+static int evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
+                    int full, bbs_eval *e, double *dxdt) {
   const int nq = m->nq, nleg = bbs_mirrored(m, in, x) ? 1 : BB_NLEG;
   bbs_tree tr;
   double fext[BBS_NBODY][3], tau[BBS_MAXQ];
@@ -116,15 +104,15 @@ int bbs_evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const do
       sq[j] = tr.X[1 + 3 * l + j].s;
     }
     bbu_leg_eval_cs(&m->legs[l], v.q, cq, sq, v.wind, v.qd, v.thd, &e->leg[l]);
-    bbs_joints(m, l, v.q, v.qd, e, tau);
+    bbs_joints(m, l, v.q, v.qd, full, e, tau);
     bbs_control_leg(m, in, l, t, v.th, v.thd, cmd);
-    bbs_motors(m, l, v.thd, v.w1, v.w2, cmd, e);
+    bbs_motors(m, l, v.thd, v.w1, v.w2, cmd, full, e);
   }
-  if (nleg == 1) mirror_eval(m, e, tau);
+  if (nleg == 1) mirror_eval(m, full, e, tau);
   /* Everything an output sample needs is there: without dxdt, the link dynamics (bias
    * forces, mass matrix and its factorisation) are skipped. */
   if (dxdt == NULL) return BB_OK;
-  if ((rc = bbs_link_accelerations(m, x, &tr, fext, tau, e->mass, e->qdd)) != BB_OK) return rc;
+  if ((rc = bbs_link_accelerations(m, x, &tr, fext, tau, e->mass_diag, e->qdd)) != BB_OK) return rc;
   for (i = 0; i < nq; i++) {
     dxdt[i] = x[nq + i];
     dxdt[nq + i] = e->qdd[i];
@@ -139,11 +127,21 @@ int bbs_evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const do
   return BB_OK;
 }
 
+int bbs_evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
+                 bbs_eval *e, double *dxdt) {
+  return evaluate(m, in, t, x, 1, e, dxdt);
+}
+
+int bbs_derivative(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
+                   bbs_eval *work, double *dxdt) {
+  return evaluate(m, in, t, x, 0, work, dxdt);
+}
+
 int bb_sim_derivative(const bb_sim_model *m, double t, const double *x, double *dxdt) {
   bbs_eval e;
   if (m == NULL || x == NULL || dxdt == NULL) return BB_ERR_NULL;
   if (!m->ready) return BB_ERR_INVALID;
-  return bbs_evaluate(m, NULL, t, x, &e, dxdt);
+  return bbs_derivative(m, NULL, t, x, &e, dxdt);
 }
 
 /* The leg's motor angles and speeds from the state. */
@@ -158,11 +156,12 @@ static void leg_motors(const bb_sim_model *m, int l, const double *x, double th[
 
 void bbs_observe(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
                  bbs_obs *o) {
+  const int nleg = bbs_mirrored(m, in, x) ? 1 : BB_NLEG;
   bbs_tree tr;
   int l, j, k;
-  bbs_tree_kinematics(m, x, BB_NLEG, &tr);
+  bbs_tree_kinematics(m, x, nleg, &tr);
   o->hip_height = tr.o[0][1];
-  for (l = 0; l < BB_NLEG; l++) {
+  for (l = 0; l < nleg; l++) {
     double th[BB_NJOINT], thd[BB_NJOINT];
     bbs_command cmd[BB_NJOINT];
     for (k = 2 * l; k < 2 * l + 2; k++) {
@@ -178,6 +177,13 @@ void bbs_observe(const bb_sim_model *m, const bbs_inputs *in, double t, const do
       o->u_command[l][j] = cmd[j].u;
       o->u[l][j] = bbs_saturate(cmd[j].u, m->voltage_limit, &o->saturated[l][j]);
     }
+  }
+  if (nleg == 1) { /* mirrored legs: leg 1's are leg 0's */
+    memcpy(&o->fn[2], &o->fn[0], 2 * sizeof o->fn[0]);
+    memcpy(&o->height[2], &o->height[0], 2 * sizeof o->height[0]);
+    memcpy(o->u_command[1], o->u_command[0], sizeof o->u_command[0]);
+    memcpy(o->u[1], o->u[0], sizeof o->u[0]);
+    memcpy(o->saturated[1], o->saturated[0], sizeof o->saturated[0]);
   }
 }
 

@@ -34,15 +34,20 @@ typedef struct wmat {
   int ip[BBS_MAXQ + BB_NMOTOR], iv[BBS_MAXQ + BB_NMOTOR];
   double a[BBS_MAXQ + BB_NMOTOR], b[BBS_MAXQ + BB_NMOTOR];
   double hg;                    /* h gamma */
+  /* What every solve of the step shares, per block: hg a and the determinant
+   * 1 + hg b + hg^2 a. */
+  double hga[BBS_MAXQ + BB_NMOTOR], det[BBS_MAXQ + BB_NMOTOR];
+  int nzero, zero[MAXS];        /* the states in no block: J's zero rows */
 } wmat;
 
 static void wmat_init(wmat *w, const bb_sim_model *m, const bbs_eval *e, double hg) {
   int i, l, j, k = 0;
+  char in_block[MAXS] = {0};
   for (i = 0; i < m->nq; i++, k++) {
     w->ip[k] = i;
     w->iv[k] = m->nq + i;
-    w->a[k] = e->link_stiffness[i] > 0.0 ? e->link_stiffness[i] / e->mass[i][i] : 0.0;
-    w->b[k] = e->link_damping[i] / e->mass[i][i];
+    w->a[k] = e->link_stiffness[i] > 0.0 ? e->link_stiffness[i] / e->mass_diag[i] : 0.0;
+    w->b[k] = e->link_damping[i] / e->mass_diag[i];
   }
   for (l = 0; l < BB_NLEG; l++)
     for (j = 0; j < BB_NJOINT; j++, k++) {
@@ -53,27 +58,30 @@ static void wmat_init(wmat *w, const bb_sim_model *m, const bbs_eval *e, double 
     }
   w->n2 = k;
   w->hg = hg;
-}
-
-/* y = J u. */
-static void wmat_jmul(const wmat *w, int n, const double *u, double *y) {
-  int i, k;
-  for (i = 0; i < n; i++) y[i] = 0.0;
   for (k = 0; k < w->n2; k++) {
-    y[w->ip[k]] = u[w->iv[k]];
-    y[w->iv[k]] = -w->a[k] * u[w->ip[k]] - w->b[k] * u[w->iv[k]];
+    w->hga[k] = hg * w->a[k];
+    w->det[k] = 1.0 + hg * w->b[k] + hg * hg * w->a[k];
+    in_block[w->ip[k]] = in_block[w->iv[k]] = 1;
   }
+  w->nzero = 0;
+  for (i = 0; i < m->nstate; i++)
+    if (!in_block[i]) w->zero[w->nzero++] = i;
 }
 
-/* r = W^-1 r: per block [[1, -hg], [hg a, 1 + hg b]]. */
-static void wmat_solve(const wmat *w, double *r) {
+/* A stage's increment k = W^-1 h (f + J u), block by block: r = h (f + J u) on the block's
+ * two rows, then r = W^-1 r with W's block [[1, -hg], [hg a, 1 + hg b]]; on J's zero rows
+ * k = h (f + 0). */
+static void wmat_stage(const wmat *w, double h, const double *f, const double *u, double *k) {
   const double hg = w->hg;
-  int k;
-  for (k = 0; k < w->n2; k++) {
-    const int ip = w->ip[k], iv = w->iv[k];
-    const double kv = (r[iv] - hg * w->a[k] * r[ip]) / (1.0 + hg * w->b[k] + hg * hg * w->a[k]);
-    r[iv] = kv;
-    r[ip] += hg * kv;
+  int i;
+  for (i = 0; i < w->nzero; i++) k[w->zero[i]] = h * (f[w->zero[i]] + 0.0);
+  for (i = 0; i < w->n2; i++) {
+    const int ip = w->ip[i], iv = w->iv[i];
+    const double rp = h * (f[ip] + u[iv]);
+    const double rv = h * (f[iv] + (-w->a[i] * u[ip] - w->b[i] * u[iv]));
+    const double kv = (rv - w->hga[i] * rp) / w->det[i];
+    k[iv] = kv;
+    k[ip] = rp + hg * kv;
   }
 }
 
@@ -92,9 +100,16 @@ typedef struct trial {
   long *nrhs;
 } trial;
 
+/* The derivative at a step's end, with the whole evaluation e there (the next step's W-matrix
+ * and error norm, the outputs), and at an inner stage, with e scratch space. */
 static int rhs(const trial *s, double t, const double *x, bbs_eval *e, double *f) {
   ++*s->nrhs;
   return bbs_evaluate(s->m, s->in, t, x, e, f);
+}
+
+static int rhs_stage(const trial *s, double t, const double *x, bbs_eval *work, double *f) {
+  ++*s->nrhs;
+  return bbs_derivative(s->m, s->in, t, x, work, f);
 }
 
 /* ROS34PW2 (PETSc TSROSWRA34PW2). */
@@ -117,7 +132,7 @@ static const double RW_BH[4] = {3.7810903145819369e-01, -9.6042292212423178e-02,
 static int step_rosw(const trial *s, int want_err) {
   const int n = s->n;
   const double h = s->h;
-  double k[4][MAXS], y[MAXS], u[MAXS], ju[MAXS], fy[MAXS];
+  double k[4][MAXS], y[MAXS], u[MAXS], fy[MAXS];
   bbs_eval etmp;
   wmat w;
   int i, st, j, rc;
@@ -135,14 +150,8 @@ static int step_rosw(const trial *s, int want_err) {
         u[i] += RW_GAM[st][j] * k[j][i];
       }
     }
-    if (st == 0) {
-      memcpy(fy, s->f, (size_t)n * sizeof(double));
-    } else if ((rc = rhs(s, s->t + c * h, y, &etmp, fy))) {
-      return rc;
-    }
-    wmat_jmul(&w, n, u, ju);
-    for (i = 0; i < n; i++) k[st][i] = h * (fy[i] + ju[i]);
-    wmat_solve(&w, k[st]);
+    if (st > 0 && (rc = rhs_stage(s, s->t + c * h, y, &etmp, fy))) return rc;
+    wmat_stage(&w, h, st == 0 ? s->f : fy, u, k[st]);
   }
   for (i = 0; i < n; i++) {
     double xi = s->x[i], ei = 0.0;
@@ -186,7 +195,7 @@ static int step_dp5(const trial *s) {
       memcpy(s->x1, y, (size_t)n * sizeof(double));
       if ((rc = rhs(s, s->t + h, s->x1, s->e1, s->f1))) return rc;
       memcpy(k[6], s->f1, (size_t)n * sizeof(double));
-    } else if ((rc = rhs(s, s->t + DP_C[st] * h, y, &etmp, k[st]))) {
+    } else if ((rc = rhs_stage(s, s->t + DP_C[st] * h, y, &etmp, k[st]))) {
       return rc;
     }
   }
@@ -205,11 +214,11 @@ static int step_rk4(const trial *s) {
   bbs_eval etmp;
   int i, rc;
   for (i = 0; i < n; i++) y[i] = s->x[i] + 0.5 * h * s->f[i];
-  if ((rc = rhs(s, s->t + 0.5 * h, y, &etmp, k2))) return rc;
+  if ((rc = rhs_stage(s, s->t + 0.5 * h, y, &etmp, k2))) return rc;
   for (i = 0; i < n; i++) y[i] = s->x[i] + 0.5 * h * k2[i];
-  if ((rc = rhs(s, s->t + 0.5 * h, y, &etmp, k3))) return rc;
+  if ((rc = rhs_stage(s, s->t + 0.5 * h, y, &etmp, k3))) return rc;
   for (i = 0; i < n; i++) y[i] = s->x[i] + h * k3[i];
-  if ((rc = rhs(s, s->t + h, y, &etmp, k4))) return rc;
+  if ((rc = rhs_stage(s, s->t + h, y, &etmp, k4))) return rc;
   for (i = 0; i < n; i++) {
     s->x1[i] = s->x[i] + h / 6.0 * (s->f[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     s->err[i] = 0.0;
@@ -270,7 +279,10 @@ double bbs_error_norm(const bb_sim_model *m, const bbs_eval *e, const double *at
   double sum = 0.0, worst = 0.0;
   int i, l, j;
   for (i = 0; i < m->nstate; i++) {
-    const double sc = atol[i] + m->rtol * fmax(fabs(x[i]), fabs(x1[i]));
+    /* fmax(|x|, |x1|) for the accepted (finite) state x, written out: a call per state
+     * keeps the loop from being vectorised. */
+    const double ax = fabs(x[i]), ax1 = fabs(x1[i]);
+    const double sc = atol[i] + m->rtol * (ax1 > ax ? ax1 : ax);
     const double r = err[i] / sc;
     sum += r * r;
   }

@@ -31,6 +31,7 @@
 #define BIOBIPED_SIM_INTERNAL_H
 
 #include <math.h>
+#include <string.h>
 
 #include "biobiped/biobiped.h"
 
@@ -48,6 +49,11 @@ static inline int bbs_slip(const bb_sim_model *m, int l, int c) {
 }
 
 /* ---- small helpers ------------------------------------------------------------------------ */
+
+/* Whether n doubles at a and b are equal bit for bit (the mirrored legs' test). */
+static inline int bbs_same(const double *a, const double *b, size_t n) {
+  return memcmp(a, b, n * sizeof(double)) == 0;
+}
 
 /* The supply limit: u clipped to [-limit, limit]; *at_limit is 1 where |u| >= limit (at the
  * limit or beyond it), the one definition of a saturated motor (the integrator's Jacobian, the
@@ -126,6 +132,7 @@ typedef struct bbs_inputs {
   bb_sim_ctrl ctrl;
   double a[BB_NLEG][BB_NJOINT], adot[BB_NLEG][BB_NJOINT];
   double ta, tb;
+  int legs_alike; /* 1: both legs' inputs are equal bit for bit (bbs_inputs_update) */
 } bbs_inputs;
 
 /* ---- the whole model at one instant (bb_sim_forward.c) ----------------------------------- */
@@ -156,22 +163,29 @@ typedef struct bbs_eval {
    * stiffness of the structures K = -d tau / d q and damping D = -d tau / d qdot (diagonal). */
   double rotor_a[BB_NLEG][BB_NJOINT], rotor_b[BB_NLEG][BB_NJOINT];
   double link_damping[BBS_MAXQ], link_stiffness[BBS_MAXQ];
-  double mass[BBS_MAXQ][BBS_MAXQ];          /* link mass matrix M(q) */
+  double mass_diag[BBS_MAXQ];               /* the link mass matrix's diagonal M_ii(q) */
 } bbs_eval;
 
 /* 1 when leg 1 may be copied from leg 0 at (x, in): the model allows it (mirror_legs, and the
- * legs are identical), leg 1's state equals leg 0's bit for bit, and so do their inputs (no
- * motor follows a trajectory table, whose columns may differ). Both legs then move alike
+ * legs are identical), leg 1's state equals leg 0's bit for bit, and so do their inputs
+ * (in->legs_alike; NULL, the built-in control, is alike). Both legs then move alike
  * for ever (nothing in the dynamics tells them apart), so the copy is exact. */
 int bbs_mirrored(const bb_sim_model *m, const bbs_inputs *in, const double *x);
 
 /* Evaluate the model at (t, x) with the control inputs in (NULL: the built-in control of every
  * motor): fills e and, if dxdt is not NULL, the state derivative. Returns BB_OK or
  * BB_ERR_DIVERGED (a singular mass matrix). With dxdt NULL (an output sample: all
- * bbs_output_row reads) it stops before the link dynamics: e->qdd and e->mass are left unset,
- * and the return is BB_OK. */
+ * bbs_output_row reads) it stops before the link dynamics: e->qdd and e->mass_diag are left
+ * unset, and the return is BB_OK. */
 int bbs_evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
                  bbs_eval *e, double *dxdt);
+
+/* The state derivative alone at (t, x) into dxdt (bit for bit bbs_evaluate's), for the
+ * integrators' inner stages: work is scratch space, left with only what the derivative needed
+ * (not leg 1's share of a mirrored evaluation, not the W-matrix's stiff parts). Returns as
+ * bbs_evaluate. */
+int bbs_derivative(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
+                   bbs_eval *work, double *dxdt);
 
 /* What the metrics need at a sample, without the dynamics: kinematics, normal contact forces
  * and the control's voltages. */
@@ -245,10 +259,11 @@ void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t
                        double fext[BBS_NBODY][3], double *bias, double mass[BBS_MAXQ][BBS_MAXQ]);
 
 /* The link accelerations qdd = M^-1 (tau - bias) with the tree's LTDL factorisation; also
- * writes the mass matrix. Returns BB_OK or BB_ERR_DIVERGED (M not positive definite). */
+ * writes the mass matrix's diagonal. Returns BB_OK or BB_ERR_DIVERGED (M not positive
+ * definite). */
 int bbs_link_accelerations(const bb_sim_model *m, const double *x, const bbs_tree *t,
-                           double fext[BBS_NBODY][3], const double *tau,
-                           double mass[BBS_MAXQ][BBS_MAXQ], double *qdd);
+                           double fext[BBS_NBODY][3], const double *tau, double *mass_diag,
+                           double *qdd);
 
 /* Factorise a tree-structured mass matrix H = L^T D L in place (lambda: parent of each degree
  * of freedom, numbered after it; -1 for roots); returns 0, or -1 if H is not positive
@@ -306,25 +321,27 @@ void bbs_control_builtin(bb_sim_ctrl *c);
 
 /* New inputs c from time t on, the next write expected at t_next > t: in's interpolated
  * segments start where their reference is at t (a motor that was not interpolated starts at
- * its own angle and speed in the state x) and reach c's points at t_next. */
+ * its own angle and speed in the state x) and reach c's points at t_next. Also sets
+ * in->legs_alike: the same modes (none a trajectory table, whose columns may differ), points,
+ * voltages and segment starts for both legs. */
 void bbs_inputs_update(const bb_sim_model *m, bbs_inputs *in, const bb_sim_ctrl *c, double t,
                        double t_next, const double *x);
 
 /* ---- joints and motors (bb_sim_actuator.c) ------------------------------------------------ */
 
-/* The generalized forces on the joints of leg l (structures, friction, limits) into tau, and
- * the joints' stiffness and damping for the integrator into e. ql, qdl: the leg's joint
- * angles and speeds. */
+/* The generalized forces on the joints of leg l (structures, friction, limits) into tau, and,
+ * if jacobian is 1, the joints' stiffness and damping for the integrator into e. ql, qdl: the
+ * leg's joint angles and speeds. */
 void bbs_joints(const bb_sim_model *m, int l, const double ql[BB_NJOINT],
-                const double qdl[BB_NJOINT], bbs_eval *e, double *tau);
+                const double qdl[BB_NJOINT], int jacobian, bbs_eval *e, double *tau);
 
 /* The motors of leg l under the commands cmd: saturated voltage, current, torque, power
  * (eq. (1)), the rotor acceleration (eq. (2) with the gear and the elastic load of the
- * structure, whose winding derivatives are w1 = dw/dtheta and w2 = d2w/dtheta2) and its stiff
- * part into e. thetadot: the leg's motor speeds. */
+ * structure, whose winding derivatives are w1 = dw/dtheta and w2 = d2w/dtheta2) and, if
+ * jacobian is 1, its stiff part (rotor_a, rotor_b) into e. thetadot: the leg's motor speeds. */
 void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
                 const double w1[BB_NJOINT], const double w2[BB_NJOINT],
-                const bbs_command cmd[BB_NJOINT], bbs_eval *e);
+                const bbs_command cmd[BB_NJOINT], int jacobian, bbs_eval *e);
 
 /* ---- integration (bb_sim_integrate.c) ----------------------------------------------------- */
 
@@ -445,7 +462,7 @@ struct bb_sim_data {
   /* The current instant: time, state, control inputs and what follows from them. */
   double t;
   double x[BBS_MAXS];
-  bbs_eval e;          /* at (t, x, ctrl); e.qdd and e.mass may be unset (bbs_evaluate) */
+  bbs_eval e;          /* at (t, x, ctrl); e.qdd and e.mass_diag may be unset (bbs_evaluate) */
   bb_sim_ctrl ctrl;    /* the inputs the caller writes between steps */
   /* The integrator's front: its last accepted step, from (t0, x0, f0) to (t1, x1, f1, e1),
    * computed with the inputs in. The current time lies in [t0, t1]: when the inputs
