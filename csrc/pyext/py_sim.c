@@ -215,6 +215,17 @@ static int progress_shim(void *vctx, double t, double t_end) {
   return stop;
 }
 
+/* With the GIL, after a run or a step that was not interrupted: the callback once more at the
+ * time reached, so that it sees every run end, however short (its return value no longer
+ * matters). -1 with its exception set if it raises. */
+static int progress_final(const progress_ctx *c, double t, double t_end) {
+  PyObject *r;
+  if (c->callback == NULL || c->interrupted) return 0;
+  if ((r = PyObject_CallFunction(c->callback, "dd", t, t_end)) == NULL) return -1;
+  Py_DECREF(r);
+  return 0;
+}
+
 static int set_double_item(PyObject *d, const char *k, double v) {
   return bbpy_set_item(d, k, PyFloat_FromDouble(v));
 }
@@ -434,8 +445,9 @@ static PyObject *sim_run(PyObject *self, PyObject *args, PyObject *kwds) {
                   progress_shim, &pc, msg, sizeof msg);
   Py_END_ALLOW_THREADS;
   /* KeyboardInterrupt or the progress callback's exception: raised as it is. */
-  result = pc.interrupted && PyErr_Occurred() ? NULL
-                                              : run_result(&m, data, nwritten, rc, msg, &me, x_end);
+  result = (pc.interrupted && PyErr_Occurred()) || progress_final(&pc, me.t_end, duration) < 0
+               ? NULL
+               : run_result(&m, data, nwritten, rc, msg, &me, x_end);
   Py_DECREF(data);
   return result;
 }
@@ -834,6 +846,7 @@ static PyObject *simobj_advance(BBSimObject *self, PyObject *args) {
   self->busy = 0;
   bb_sim_set_progress(self->d, NULL, NULL);
   if (pc.interrupted && PyErr_Occurred()) return NULL;
+  if (progress_final(&pc, bb_sim_data_time(self->d), target) < 0) return NULL;
   return Py_BuildValue("(iss)", rc, bb_result_name(rc), bb_sim_data_error(self->d));
 }
 

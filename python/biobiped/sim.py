@@ -411,7 +411,8 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
     state (the stretched posture at rest, see ``biobiped.sim.initial_state``). ``progress``:
     None shows a progress bar on stderr for runs longer than a second when stderr is a
     terminal; True or False forces it; a callable ``progress(t, t_end)`` is called about ten
-    times a second and stops the run by returning True. The C run releases the GIL;
+    times a second, stops the run by returning True, and is called once more when the run
+    ends (at the time reached; however short the run). The C run releases the GIL;
     Ctrl-C stops it and raises KeyboardInterrupt.
 
     Control (every motor on the built-in PD control of the paper's raised cosine unless):

@@ -138,6 +138,11 @@ def test_progress_callback_and_interruption():
     assert ei.value.code == "BB_ERR_INTERRUPTED" and calls
     assert ei.value.result.metrics["t_end"] < 600.0
 
+    # A run shorter than the 0.1 s between calls still reports its end, once.
+    calls.clear()
+    bb.simulate(bb.experiment(3), 0.05, rate=0, progress=lambda t, t_end: calls.append((t, t_end)))
+    assert calls == [(0.05, 0.05)]
+
     def boom(t, t_end):
         raise RuntimeError("from the callback")
 

@@ -13,9 +13,9 @@ import numpy as np
 
 import biobiped as bb
 
-# s: short runs (12-14 hops), each about 40 ms of computing: long enough that the run with
-# the progress callback outlasts the extension's 0.1 s of wall time between its calls
-DURATION = 6.0
+# s: short runs (5-7 hops); the run with the progress callback calls it at least once, at
+# its end, however fast it is
+DURATION = 3.0
 RATE = 500.0     # Hz of time series
 ROUNDS = 3
 
