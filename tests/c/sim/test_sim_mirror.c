@@ -149,55 +149,59 @@ static void test_mirror_parts(void) {
 /* The W-matrix's rotor entries: a = -d thetadd / d theta and b = -d thetadd / d thetadot of
  * the rotor's own angle and speed, against central differences, at states of a hop whose
  * motor speeds are set so that the gear's power lies in its switching band (and outside). */
+/* -d thetadd[l][j] / d x[i] at (t, x) by central differences of step h. */
+static double minus_fd(const bb_sim_model *m, double t, double *x, int i, double h, int l, int j) {
+  double f[BB_SIM_MAXSTATE], xi = x[i];
+  bbs_eval ep, em;
+  x[i] = xi + h;
+  bbs_evaluate(m, NULL, t, x, &ep, f);
+  x[i] = xi - h;
+  bbs_evaluate(m, NULL, t, x, &em, f);
+  x[i] = xi;
+  return -(ep.thdd[l][j] - em.thdd[l][j]) / (2 * h);
+}
+
 static void test_rotor_jacobian(void) {
   static const double powers[3] = {0.0, 0.03, 5.0}; /* W: the middle of the band, in, out */
   static const double times[3] = {0.83, 1.37, 2.11};
   bb_sim_model m = model(3);
-  double x[BB_SIM_MAXSTATE], f[BB_SIM_MAXSTATE];
+  double xk[BB_SIM_MAXSTATE], x[BB_SIM_MAXSTATE], f[BB_SIM_MAXSTATE];
   char msg[512];
   int l = 0, j, p, k, checked = 0;
   double worst = 0.0;
   /* A supply that never saturates the PD law at the speeds set below. */
   m.voltage_limit = 1e4;
   BB_CHECK(setup(&m) == BB_OK);
-  for (k = 0; k < 3; k++)
-  for (j = 0; j < BB_NJOINT; j++)
-    for (p = 0; p < 3; p++) {
-      const int ith = bbs_th(&m, l, j), ithd = bbs_thd(&m, l, j);
-      const double hth = 1e-7, hw = 1e-7;
-      bbs_eval e, ep, em;
-      double load, da, db, a_fd, b_fd;
-      BB_CHECK_MSG(bb_sim_run(&m, NULL, times[k], NULL, NULL, x, NULL, NULL, msg, sizeof msg) ==
-                       BB_OK, "%s", msg);
-      bbs_evaluate(&m, NULL, 1.37, x, &e, f);
-      /* The elastic load on the rotor (motor_load in bb_sim_actuator.c, outside the winding
-       * band) and the speed that makes the gear's power load * speed the one wanted. */
-      load = e.leg[l].tau_struct_motor[bb_motor_structure(j)] *
-             (j == BB_HIP ? -1.0 : x[ith] >= 0.0 ? 1.0 : -1.0);
-      if (fabs(load) < 1e-3 || fabs(x[ith]) < 2 * m.winding_band) continue;
-      x[ithd] = powers[p] / load;
-      bbs_evaluate(&m, NULL, 1.37, x, &e, f);
-      BB_CHECK(!e.saturated[l][j]);
-      x[ith] += hth;
-      bbs_evaluate(&m, NULL, 1.37, x, &ep, f);
-      x[ith] -= 2 * hth;
-      bbs_evaluate(&m, NULL, 1.37, x, &em, f);
-      x[ith] += hth;
-      a_fd = -(ep.thdd[l][j] - em.thdd[l][j]) / (2 * hth);
-      x[ithd] += hw;
-      bbs_evaluate(&m, NULL, 1.37, x, &ep, f);
-      x[ithd] -= 2 * hw;
-      bbs_evaluate(&m, NULL, 1.37, x, &em, f);
-      x[ithd] += hw;
-      b_fd = -(ep.thdd[l][j] - em.thdd[l][j]) / (2 * hw);
-      da = fabs(e.rotor_a[l][j] - fmax(a_fd, 0.0)) / (1.0 + fabs(a_fd));
-      db = fabs(e.rotor_b[l][j] - b_fd) / (1.0 + fabs(b_fd));
-      BB_CHECK_MSG(da < 1e-5 && db < 1e-5,
-                   "motor %d at %g W: a %.8g vs FD %.8g, b %.8g vs FD %.8g", j, powers[p],
-                   e.rotor_a[l][j], a_fd, e.rotor_b[l][j], b_fd);
-      worst = fmax(worst, fmax(da, db));
-      checked++;
-    }
+  for (k = 0; k < 3; k++) {
+    const double t = times[k];
+    BB_CHECK_MSG(bb_sim_run(&m, NULL, t, NULL, NULL, xk, NULL, NULL, msg, sizeof msg) == BB_OK,
+                 "%s", msg);
+    for (j = 0; j < BB_NJOINT; j++)
+      for (p = 0; p < 3; p++) {
+        const int ith = bbs_th(&m, l, j), ithd = bbs_thd(&m, l, j);
+        bbs_eval e;
+        double load, da, db, a_fd, b_fd;
+        memcpy(x, xk, sizeof x);
+        bbs_evaluate(&m, NULL, t, x, &e, f);
+        /* The elastic load on the rotor (motor_load in bb_sim_actuator.c, outside the winding
+         * band) and the speed that makes the gear's power load * speed the one wanted. */
+        load = e.leg[l].tau_struct_motor[bb_motor_structure(j)] *
+               (j == BB_HIP ? -1.0 : x[ith] >= 0.0 ? 1.0 : -1.0);
+        if (fabs(load) < 1e-3 || fabs(x[ith]) < 2 * m.winding_band) continue;
+        x[ithd] = powers[p] / load;
+        bbs_evaluate(&m, NULL, t, x, &e, f);
+        BB_CHECK(!e.saturated[l][j]);
+        a_fd = minus_fd(&m, t, x, ith, 1e-7, l, j);
+        b_fd = minus_fd(&m, t, x, ithd, 1e-7, l, j);
+        da = fabs(e.rotor_a[l][j] - fmax(a_fd, 0.0)) / (1.0 + fabs(a_fd));
+        db = fabs(e.rotor_b[l][j] - b_fd) / (1.0 + fabs(b_fd));
+        BB_CHECK_MSG(da < 1e-5 && db < 1e-5,
+                     "motor %d at %g W: a %.8g vs FD %.8g, b %.8g vs FD %.8g", j, powers[p],
+                     e.rotor_a[l][j], a_fd, e.rotor_b[l][j], b_fd);
+        worst = fmax(worst, fmax(da, db));
+        checked++;
+      }
+  }
   printf("  %d rotor entries against finite differences: largest relative difference %.1e\n",
          checked, worst);
   BB_CHECK(checked >= 12);
