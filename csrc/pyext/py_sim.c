@@ -17,6 +17,7 @@
  *       set_stop, observe, result, builtin_reference, time, state, max_duration. One thread
  *       at a time per object (a second call during a step is refused).
  */
+#include <stdarg.h>
 #include <string.h>
 #include <time.h>
 
@@ -190,29 +191,41 @@ static double wall_now(void) {
 
 /* Called from the run without the GIL: take it about every 0.1 s of wall time to look for
  * Ctrl-C and to report progress. */
-static int progress_shim(void *vctx, double t, double t_end) {
-  progress_ctx *c = (progress_ctx *)vctx;
-  PyGILState_STATE g;
-  const double now = wall_now();
+/* From a thread without the GIL: take it, look for Ctrl-C, then call callback (NULL: none)
+ * with the arguments Py_BuildValue makes of fmt. Returns 1 to stop the C loop: on a signal or
+ * an exception (which stays set, and *interrupted is set), or, with obey, on a true return
+ * value. Shared by the progress shims of one run and of a batch. */
+static int poll_python(PyObject *callback, int *interrupted, int obey, const char *fmt, ...) {
+  PyGILState_STATE g = PyGILState_Ensure();
   int stop = 0;
-  if (now < c->next_wall) return 0;
-  c->next_wall = now + 0.1;
-  g = PyGILState_Ensure();
   if (PyErr_CheckSignals() < 0) {
-    stop = 1;
-    c->interrupted = 1;
-  } else if (c->callback) {
-    PyObject *r = PyObject_CallFunction(c->callback, "dd", t, t_end);
+    stop = *interrupted = 1;
+  } else if (callback) {
+    PyObject *args, *r = NULL;
+    va_list ap;
+    va_start(ap, fmt);
+    args = Py_VaBuildValue(fmt, ap);
+    va_end(ap);
+    if (args != NULL) r = PyObject_CallObject(callback, args);
+    Py_XDECREF(args);
     if (r == NULL) {
-      stop = 1;
-      c->interrupted = 1;
+      stop = *interrupted = 1;
     } else {
-      stop = PyObject_IsTrue(r) == 1; /* a true return value stops the run */
+      stop = obey && PyObject_IsTrue(r) == 1;
       Py_DECREF(r);
     }
   }
   PyGILState_Release(g);
   return stop;
+}
+
+static int progress_shim(void *vctx, double t, double t_end) {
+  progress_ctx *c = (progress_ctx *)vctx;
+  const double now = wall_now();
+  if (now < c->next_wall) return 0;
+  c->next_wall = now + 0.1;
+  /* a true return value stops the run */
+  return poll_python(c->callback, &c->interrupted, 1, "(dd)", t, t_end);
 }
 
 /* With the GIL, after a run or a step that was not interrupted: the callback once more at the
@@ -465,26 +478,10 @@ typedef struct batch_ctx {
  * Ctrl-C and to report progress. */
 static int batch_shim(void *vctx, int done, int n) {
   batch_ctx *c = (batch_ctx *)vctx;
-  PyGILState_STATE g;
   const double now = wall_now();
-  int stop = 0;
   if (now < c->next_wall && done < n) return 0;
   c->next_wall = now + 0.1;
-  g = PyGILState_Ensure();
-  if (PyErr_CheckSignals() < 0) {
-    stop = 1;
-    c->interrupted = 1;
-  } else if (c->callback) {
-    PyObject *r = PyObject_CallFunction(c->callback, "ii", done, n);
-    if (r == NULL) {
-      stop = 1;
-      c->interrupted = 1;
-    } else {
-      Py_DECREF(r);
-    }
-  }
-  PyGILState_Release(g);
-  return stop;
+  return poll_python(c->callback, &c->interrupted, 0, "(ii)", done, n);
 }
 
 /* The exception now set, taken out as a value (for a batch slot). */
