@@ -11,6 +11,8 @@ sweep's box (GAS stiffness 1e3..3.2e4 N/m x heel attachment -0.06..-0.02 m) and 
 - the reference: adaptive ROS34PW2 at rtol 1e-7, and rtol 1e-6 beside it;
 - the default: adaptive at rtol 1e-4;
 - adaptive at rtol 3e-4 and 1e-3;
+- adaptive at rtol 1e-4 with the speeds' absolute tolerance (``atol_rate``, default 10 /s)
+  raised to 100 and 1000 /s;
 - the fixed step (``integrator = 1``) at h = 1 ms and 0.5 ms;
 
 A design is *regular* when its energy at rtol 1e-6 lies within 0.5 % of the reference's;
@@ -45,6 +47,8 @@ SETTINGS = {"reference: adaptive, rtol 1e-7": {"integrator": 0, "rtol": 1e-7},
             "default: adaptive, rtol 1e-4": {},
             "adaptive, rtol 3e-4": {"integrator": 0, "rtol": 3e-4},
             "adaptive, rtol 1e-3": {"integrator": 0, "rtol": 1e-3},
+            "rtol 1e-4, atol_rate 100 /s": {"integrator": 0, "atol_rate": 100.0},
+            "rtol 1e-4, atol_rate 1000 /s": {"integrator": 0, "atol_rate": 1000.0},
             "fixed step, h = 1 ms": {"integrator": 1, "h_fixed": 1e-3},
             "fixed step, h = 0.5 ms": {"integrator": 1, "h_fixed": 5e-4}}
 

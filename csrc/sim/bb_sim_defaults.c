@@ -171,6 +171,7 @@ static void default_numerics(bb_sim_model *m) {
    * energy is 7 % above its converged value; docs/simulator.md, "Numerics"). */
   m->rtol = 1e-4;
   m->atol = 1e-6;
+  m->atol_rate = 10.0;
   m->h_fixed = 1e-3; /* converged for ROS34PW2 (tests/c/sim/test_sim.c); RK4 needs about 1e-4 s */
   m->h_max = 5e-3;
   m->h_min = 1e-10;

@@ -262,10 +262,11 @@ double bbs_integrator_exponent(const bb_sim_model *m) {
 /* ---- error and step size ----------------------------------------------------------------- */
 
 /* Per-state absolute tolerances: atol for angles and lengths (positions, motor angles and
- * tangential deflections: 1 um is 0.02 N of friction force), scaled for the speeds. */
+ * tangential deflections: 1 um is 0.02 N of friction force), atol_rate atol for the speeds. */
 void bbs_tolerances(const bb_sim_model *m, double *atol) {
   int i;
-  for (i = 0; i < m->nstate; i++) atol[i] = bbs_is_speed(m, i) ? 10.0 * m->atol : m->atol;
+  for (i = 0; i < m->nstate; i++)
+    atol[i] = bbs_is_speed(m, i) ? m->atol_rate * m->atol : m->atol;
 }
 
 /* Weighted RMS norm of the error estimate over the states, and the largest error of the

@@ -376,6 +376,7 @@ static int check_ranges(const bb_sim_model *m, char *errbuf, size_t errlen) {
       {"ground_tangent_stiffness", R_POS, 1e-3, 1e9},
       {"ground_tangent_damping", R_POS, 1e-3, 1e7},
       {"rtol", R_POS, 1e-14, 1},               {"atol", R_POS, 1e-15, 1},
+      {"atol_rate", R_POS, 1e-3, 1e6},
       {"h_fixed", R_POS, 1e-9, 1},             {"h_max", R_POS, 1e-9, 1},
       {"h_min", R_NONNEG, 0, 1},               {"metrics_rate", R_POS, 1e-3, 1e7},
       {"metrics_skip", R_NONNEG, 0, 1e6},      {"max_speed", R_POS, 1e-3, 1e7},

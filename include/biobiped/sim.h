@@ -173,6 +173,8 @@ typedef enum bbtIntegrator {
   BB_I(integrator, "0: adaptive ROS34PW2, 1: ROS34PW2 fixed step, 2: adaptive DP5, 3: RK4")    \
   BB_S(rtol, "1", "relative tolerance of the adaptive integrators")                            \
   BB_S(atol, "1", "absolute tolerance, scaled per state (rad, m, J ...; docs/simulator.md)")   \
+  BB_S(atol_rate, "1/s", "the speeds' absolute tolerance is atol_rate atol (rad/s, m/s): the "   \
+       "rate at which a speed error weighs as much as an angle error")                        \
   BB_S(h_fixed, "s", "step of the fixed-step integrators")                                     \
   BB_S(h_max, "s", "largest step of the adaptive integrators")                                 \
   BB_S(h_min, "s", "smallest step: below it the run stops with BB_ERR_STEPSIZE")               \
