@@ -14,6 +14,7 @@
  * of the step's end points and derivatives (third order, free: the end derivative is the
  * next step's first stage).
  */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -100,11 +101,22 @@ typedef struct trial {
   long *nrhs;
 } trial;
 
-/* The derivative at a step's end, with the whole evaluation e there (the next step's W-matrix
- * and error norm, the outputs), and at an inner stage, with e scratch space. */
-static int rhs(const trial *s, double t, const double *x, bbs_eval *e, double *f) {
+/* The step's end x1: its subnormal entries (below DBL_MIN, 2.2e-308, in any unit) set to zero,
+ * then the derivative f1 there with the whole evaluation e1 (the next step's W-matrix and
+ * error norm, the outputs). A decaying state reaches the subnormals in finite time: an airborne
+ * contact's tangential spring relaxes at 400 /s, and run 3's heel, in the air from 2.7 s on,
+ * held a deflection of 5e-324 m from 4.5 s to the end. Every operation on a subnormal costs
+ * about a hundred cycles (microcode assists): run 3 ran 1.4 times slower for it. The library
+ * may not switch the FPU to flush-to-zero (that is the caller's thread state), so the state is
+ * flushed here (tests/c/sim/test_sim_step.c). Measured on run 3: every metric and output
+ * channel stays bit for bit what it was; only the heels' final deflections differ, by
+ * 5e-324 m. */
+static int rhs_end(const trial *s, double t) {
+  int i;
+  for (i = 0; i < s->n; i++)
+    if (fabs(s->x1[i]) < DBL_MIN) s->x1[i] = 0.0;
   ++*s->nrhs;
-  return bbs_evaluate(s->m, s->in, t, x, e, f);
+  return bbs_evaluate(s->m, s->in, t, s->x1, s->e1, s->f1);
 }
 
 static int rhs_stage(const trial *s, double t, const double *x, bbs_eval *work, double *f) {
@@ -162,7 +174,7 @@ static int step_rosw(const trial *s, int want_err) {
     s->x1[i] = xi;
     s->err[i] = want_err ? ei : 0.0;
   }
-  return rhs(s, s->t + h, s->x1, s->e1, s->f1);
+  return rhs_end(s, s->t + h);
 }
 
 /* Dormand-Prince 5(4), FSAL. */
@@ -193,7 +205,7 @@ static int step_dp5(const trial *s) {
     }
     if (st == 6) {
       memcpy(s->x1, y, (size_t)n * sizeof(double));
-      if ((rc = rhs(s, s->t + h, s->x1, s->e1, s->f1))) return rc;
+      if ((rc = rhs_end(s, s->t + h))) return rc;
       memcpy(k[6], s->f1, (size_t)n * sizeof(double));
     } else if ((rc = rhs_stage(s, s->t + DP_C[st] * h, y, &etmp, k[st]))) {
       return rc;
@@ -223,7 +235,7 @@ static int step_rk4(const trial *s) {
     s->x1[i] = s->x[i] + h / 6.0 * (s->f[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     s->err[i] = 0.0;
   }
-  return rhs(s, s->t + h, s->x1, s->e1, s->f1);
+  return rhs_end(s, s->t + h);
 }
 
 int bbs_integrator_step(const bb_sim_model *m, const bbs_inputs *in, double t, double h,

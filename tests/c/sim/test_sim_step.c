@@ -6,8 +6,11 @@
  *    the output samples only, as in one call); without the end known, the last step is
  *    interpolated to the end instead of cut there;
  *  - a data block copied with memcpy continues like the original;
- *  - the duration limit (issue 10, defect 6) and interruption.
+ *  - the duration limit (issue 10, defect 6) and interruption;
+ *  - no state is ever subnormal (a relaxing contact spring reached 5e-324 m, and every
+ *    operation on it cost a microcode assist).
  */
+#include <float.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -206,11 +209,36 @@ static void test_interrupt_and_continue(void) {
   bb_sim_data_free(d);
 }
 
+/* Run 3's heels touch the ground at 2.7 s only, then stay in the air: their tangential springs
+ * relax at 400 /s, so their deflections pass below DBL_MIN at about 4.5 s. The integrator sets the
+ * step's end to zero there: no instant's state is subnormal, and the deflections end at 0. */
+static void test_no_subnormal_state(void) {
+  bb_sim_model m = model(3);
+  bb_sim_data *d;
+  char msg[512];
+  int k, i, zero = 0, subnormal = 0;
+  BB_CHECK((d = bb_sim_data_create(&m, msg, sizeof msg)) != NULL);
+  BB_CHECK(bb_sim_set_stop(d, 10.0) == BB_OK);
+  for (k = 0; k < 200; k++) {
+    const double *x;
+    BB_CHECK_MSG(bb_sim_step(&m, d, 0.05) == BB_OK, "%s", bb_sim_data_error(d));
+    x = bb_sim_data_state(d);
+    for (i = 0; i < m.nstate; i++) subnormal += x[i] != 0.0 && fabs(x[i]) < DBL_MIN;
+    if (k >= 100) zero += x[bbs_slip(&m, 0, 0)] == 0.0 && x[bbs_slip(&m, 1, 0)] == 0.0;
+  }
+  printf("  run 3, 200 instants: %d subnormal entries; after 5 s both heels' deflections are 0 "
+         "at %d of 100\n", subnormal, zero);
+  BB_CHECK(subnormal == 0);
+  BB_CHECK(zero == 100);
+  bb_sim_data_free(d);
+}
+
 int main(void) {
   BB_RUN(test_data_api);
   BB_RUN(test_duration_limit);
   BB_RUN(test_step_equals_run);
   BB_RUN(test_copy_and_resume);
   BB_RUN(test_interrupt_and_continue);
+  BB_RUN(test_no_subnormal_state);
   return tst_summary("test_sim_step");
 }
