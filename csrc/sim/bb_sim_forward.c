@@ -187,19 +187,25 @@ void bbs_observe(const bb_sim_model *m, const bbs_inputs *in, double t, const do
   }
 }
 
-void bbs_power(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
+void bbs_power(const bb_sim_model *m, const bbs_inputs *in, double t, const double *mot,
                double power[BB_NLEG][BB_NJOINT]) {
-  const int nleg = bbs_mirrored(m, in, x) ? 1 : BB_NLEG;
+  /* The power reads the motors' states, the inputs and the legs' models only, so equal motor
+   * states of identical legs under alike inputs give equal powers (bbs_mirrored on the
+   * motors). */
+  const double *th = mot, *thd = mot + BB_NLEG * BB_NJOINT;
+  const int nleg = m->mirror_legs && m->legs_identical && (in == NULL || in->legs_alike) &&
+                           bbs_same(th, th + BB_NJOINT, BB_NJOINT) &&
+                           bbs_same(thd, thd + BB_NJOINT, BB_NJOINT)
+                       ? 1
+                       : BB_NLEG;
   int l, j, sat;
-  if (nleg == 1) memset(power[1], 0, sizeof power[1]);
   for (l = 0; l < nleg; l++) {
-    double th[BB_NJOINT], thd[BB_NJOINT];
     bbs_command cmd[BB_NJOINT];
-    leg_motors(m, l, x, th, thd);
-    bbs_control_leg(m, in, l, t, th, thd, cmd);
+    bbs_control_leg(m, in, l, t, th + BB_NJOINT * l, thd + BB_NJOINT * l, cmd);
     for (j = 0; j < BB_NJOINT; j++) {
       const double u = bbs_saturate(cmd[j].u, m->voltage_limit, &sat);
-      power[l][j] = u * (u - m->motor_kv[l][j] * thd[j]) / m->motor_resistance[l][j];
+      power[l][j] = u * (u - m->motor_kv[l][j] * thd[BB_NJOINT * l + j]) /
+                    m->motor_resistance[l][j];
     }
   }
   if (nleg == 1) memcpy(power[1], power[0], sizeof power[0]);

@@ -201,9 +201,11 @@ typedef struct bbs_obs {
 void bbs_observe(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
                  bbs_obs *o);
 
-/* The electrical power u i [W] of every motor at (t, x), with the voltage saturated: all the
- * consumed energy's quadrature needs (the hot loop of a run). */
-void bbs_power(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
+/* The electrical power u i [W] of every motor at time t, with the voltage saturated: all the
+ * consumed energy's quadrature needs (the hot loop of a run). It depends on the motors'
+ * states alone: mot is the state's motor block, the six motor angles and then the six motor
+ * speeds (x + bbs_th(m, 0, 0)). */
+void bbs_power(const bb_sim_model *m, const bbs_inputs *in, double t, const double *mot,
                double power[BB_NLEG][BB_NJOINT]);
 
 /* ---- the planar rigid-body tree (bb_sim_tree.c) ------------------------------------------ */

@@ -113,13 +113,15 @@ static void energy_quadrature(const bb_sim_model *m, const bbs_inputs *in, doubl
                               const double *x1, const double *f1, double e1[BB_NLEG][BB_NJOINT],
                               double e2[BB_NLEG][BB_NJOINT]) {
   static const double node[2] = {0.5 - 0.28867513459481287, 0.5 + 0.28867513459481287};
-  double xs[BBS_MAXS];
+  /* The power depends on the motors' states alone: interpolate those. */
+  const int mo = bbs_th(m, 0, 0), nmo = 2 * BB_NLEG * BB_NJOINT;
+  double mot[2 * BB_NLEG * BB_NJOINT];
   int g, l, j;
   for (g = 0; g < 2; g++) {
     const double sg = sa + (sb - sa) * node[g];
     double power[BB_NLEG][BB_NJOINT];
-    bbs_hermite(m->nstate, h, sg, x0, f0, x1, f1, xs);
-    bbs_power(m, in, t0 + sg * h, xs, power);
+    bbs_hermite(nmo, h, sg, x0 + mo, f0 + mo, x1 + mo, f1 + mo, mot);
+    bbs_power(m, in, t0 + sg * h, mot, power);
     for (l = 0; l < BB_NLEG; l++)
       for (j = 0; j < BB_NJOINT; j++)
         if (power[l][j] > 0.0) {
