@@ -111,13 +111,22 @@ typedef struct trial {
  * flushed here (tests/c/sim/test_sim_step.c). Measured on run 3: every metric and output
  * channel stays bit for bit what it was; only the heels' final deflections differ, by
  * 5e-324 m. */
-static int rhs_end(const trial *s, double t) {
+static int rhs_end(const trial *s, double t, int defer) {
   int i;
   for (i = 0; i < s->n; i++)
     if (fabs(s->x1[i]) < DBL_MIN) s->x1[i] = 0.0;
+  if (defer) return BB_OK; /* bbs_integrator_end, once the step is accepted */
   ++*s->nrhs;
   return bbs_evaluate(s->m, s->in, t, s->x1, s->e1, s->f1);
 }
+
+int bbs_integrator_end(const bb_sim_model *m, const bbs_inputs *in, double t1, const double *x1,
+                       double *f1, bbs_eval *e1, long *nrhs) {
+  ++*nrhs;
+  return bbs_evaluate(m, in, t1, x1, e1, f1);
+}
+
+int bbs_integrator_defers_end(const bb_sim_model *m) { return m->integrator == BB_INT_ROSW; }
 
 static int rhs_stage(const trial *s, double t, const double *x, bbs_eval *work, double *f) {
   ++*s->nrhs;
@@ -140,7 +149,8 @@ static const double RW_B[4] = {2.4212380706095346e-01, -1.2232505839045147e+00,
 static const double RW_BH[4] = {3.7810903145819369e-01, -9.6042292212423178e-02, 0.5,
                                 2.1793326075422950e-01};
 
-/* One ROS34PW2 step of size s->h from (t, x): x1, err; f1/e1 at the end. */
+/* One ROS34PW2 step of size s->h from (t, x): x1, err; f1/e1 at the end, unless the adaptive
+ * method (want_err) leaves them to bbs_integrator_end. */
 static int step_rosw(const trial *s, int want_err) {
   const int n = s->n;
   const double h = s->h;
@@ -174,7 +184,7 @@ static int step_rosw(const trial *s, int want_err) {
     s->x1[i] = xi;
     s->err[i] = want_err ? ei : 0.0;
   }
-  return rhs_end(s, s->t + h);
+  return rhs_end(s, s->t + h, want_err);
 }
 
 /* Dormand-Prince 5(4), FSAL. */
@@ -205,7 +215,7 @@ static int step_dp5(const trial *s) {
     }
     if (st == 6) {
       memcpy(s->x1, y, (size_t)n * sizeof(double));
-      if ((rc = rhs_end(s, s->t + h))) return rc;
+      if ((rc = rhs_end(s, s->t + h, 0))) return rc;
       memcpy(k[6], s->f1, (size_t)n * sizeof(double));
     } else if ((rc = rhs_stage(s, s->t + DP_C[st] * h, y, &etmp, k[st]))) {
       return rc;
@@ -235,7 +245,7 @@ static int step_rk4(const trial *s) {
     s->x1[i] = s->x[i] + h / 6.0 * (s->f[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     s->err[i] = 0.0;
   }
-  return rhs_end(s, s->t + h);
+  return rhs_end(s, s->t + h, 0);
 }
 
 int bbs_integrator_step(const bb_sim_model *m, const bbs_inputs *in, double t, double h,

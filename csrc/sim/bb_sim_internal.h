@@ -350,10 +350,20 @@ void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
 /* One step of size h of the model's integrator from (t, x), whose derivative f and evaluation
  * e are given: the end state x1, its derivative f1 and evaluation e1, and the embedded error
  * estimate err (0 for the fixed-step methods). Adds its right-hand sides to *nrhs. Returns
- * BB_OK or BB_ERR_DIVERGED (a singular mass matrix at a stage). */
+ * BB_OK or BB_ERR_DIVERGED (a singular mass matrix at a stage). When bbs_integrator_defers_end
+ * is true, f1 and e1 are left to bbs_integrator_end, so that a step the error control rejects
+ * costs no evaluation at its end. */
 int bbs_integrator_step(const bb_sim_model *m, const bbs_inputs *in, double t, double h,
                         const double *x, const double *f, const bbs_eval *e, double *x1,
                         double *f1, bbs_eval *e1, double *err, long *nrhs);
+
+/* Whether the model's integrator leaves the evaluation at a step's end to bbs_integrator_end
+ * (the adaptive ROS34PW2, whose error estimate does not need it). */
+int bbs_integrator_defers_end(const bb_sim_model *m);
+
+/* The derivative f1 and the whole evaluation e1 at a step's end (t1, x1). */
+int bbs_integrator_end(const bb_sim_model *m, const bbs_inputs *in, double t1, const double *x1,
+                       double *f1, bbs_eval *e1, long *nrhs);
 
 /* Whether the model's integrator adapts its step, and its error exponent 1 / (order + 1) of
  * the embedded estimate. */

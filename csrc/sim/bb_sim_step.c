@@ -322,6 +322,11 @@ static int take_step(const bb_sim_model *m, bb_sim_data *d, double target) {
   if (rc == BB_OK) rc = bbs_diverged(m, d->t1 + hstep, xn, NULL, 0) ? BB_ERR_DIVERGED : BB_OK;
   if (bbs_integrator_adaptive(m)) {
     errn = rc == BB_OK ? bbs_error_norm(m, &d->e1, d->atol, d->x1, xn, err) : 1e10;
+    /* The end's evaluation, when the integrator left it (a failure there rejects the step as
+     * a failure at a stage would). */
+    if (errn <= 1.0 && bbs_integrator_defers_end(m) &&
+        bbs_integrator_end(m, &d->in, d->t1 + hstep, xn, fn, &en, &d->nrhs) != BB_OK)
+      errn = 1e10;
     if (!(errn <= 1.0)) return reject(m, d, hstep, errn, err);
   } else if (rc != BB_OK) {
     if (rc == BB_ERR_DIVERGED) rc = bbs_diverged(m, d->t1 + hstep, xn, d->msg, BBS_MSGLEN);
