@@ -355,8 +355,23 @@ void bbs_step_after_accept(const bb_sim_model *m, bbs_stepsize *s, double hstep,
   }
 }
 
+/* Whether every state of the range [a, b) has |x| <= limit (false for a NaN). */
+static int within(const double *x, int a, int b, double limit) {
+  int i, ok = 1;
+  for (i = a; i < b; i++) ok &= fabs(x[i]) <= limit;
+  return ok;
+}
+
 int bbs_diverged(const bb_sim_model *m, double t, const double *x, char *errbuf, size_t errlen) {
+  const int nq = m->nq, th = bbs_th(m, 0, 0), thd = bbs_thd(m, 0, 0), slip = bbs_slip(m, 0, 0);
   int i;
+  /* The state's blocks (bbs_is_speed): positions, speeds, motor angles, motor speeds,
+   * deflections; the search below runs only to name the culprit. */
+  if (within(x, 0, nq, DBL_MAX) && within(x, nq, 2 * nq, m->max_speed) &&
+      within(x, th, th + 6, DBL_MAX) && within(x, thd, thd + 6, m->max_speed) &&
+      within(x, slip, m->nstate, DBL_MAX) &&
+      (m->trunk_mode != BB_TRUNK_VERTICAL || (x[0] >= -1.0 && x[0] <= 100.0)))
+    return BB_OK;
   for (i = 0; i < m->nstate; i++) {
     const int speed = bbs_is_speed(m, i);
     if (!bbu_finite(x[i]) || (speed && fabs(x[i]) > m->max_speed)) {
