@@ -49,8 +49,11 @@ ext = Extension(
     # CFLAGS carry -fwrapv, which blocks vectorising the grid loops (1.6x slower): undo it.
     # The Makefile's warnings, as errors: Python's and numpy's headers are system headers here
     # (-isystem), so only our own code is held to them.
+    # -fno-semantic-interposition: calls within the extension bind to its own functions, which
+    # GCC may then inline as in the Makefile's static library (1.6 % fewer instructions).
     extra_compile_args=["-O3", "-fno-wrapv", "-fno-math-errno", "-fno-trapping-math",
-                        "-ffp-contract=off", "-pthread", *WARN, "-Werror",
+                        "-ffp-contract=off", "-fno-semantic-interposition", "-pthread", *WARN,
+                        "-Werror",
                         "-isystem", sysconfig.get_paths()["include"],
                         "-isystem", numpy.get_include()],
     # POSIX threads for the batch runner (csrc/sim/bb_sim_batch.c), as in the Makefile.
