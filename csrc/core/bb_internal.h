@@ -71,6 +71,11 @@ struct bb_leg_out;
 void bbu_leg_eval_cs(const struct bb_leg *leg, const double q[3], const double cq[3],
                      const double sq[3], const double theta[3], const double qdot[3],
                      const double thetadot[3], struct bb_leg_out *out);
+/* The same without the Jacobians: dtau_joint, dtau_motor and stiffness_sum are left 0, every
+ * other output is bit for bit bbu_leg_eval_cs's (the simulator's inner stages). */
+void bbu_leg_eval_forces(const struct bb_leg *leg, const double q[3], const double cq[3],
+                         const double sq[3], const double theta[3], const double qdot[3],
+                         const double thetadot[3], struct bb_leg_out *out);
 
 /* The structure that motor j drives (BB_GLIL, BB_VAS, BB_SOL; the same as the public
  * bb_motor_structure) and the name of joint j ("hip", "knee", "ankle"), for j in 0..2; -1 and

@@ -148,51 +148,54 @@ int bb_leg_setup(bb_leg *leg, char *errbuf, size_t errlen) {
 /* Add the b-SEA s across joint j, driven by motor mj. */
 BB_INLINE void add_bsea(const bb_bsea *b, int s, int j, int mj, const double *q,
                         const double *theta, const double *qdot, const double *thetadot,
-                        bb_leg_out *o) {
+                        int deriv, bb_leg_out *o) {
   bb_bsea_out r;
   bbu_bsea_point(b, q[j], theta[mj], qdot ? qdot[j] : 0.0, thetadot ? thetadot[mj] : 0.0, &r);
   o->tau_joint[j] += r.tau_joint;
   o->tau_motor[mj] += r.tau_motor;
+  o->tau_struct[s][0] = r.tau_joint;
+  o->tau_struct_motor[s] = r.tau_motor;
+  if (!deriv) return;
   o->dtau_joint[j][j] += r.dtau_joint_dq;
   o->dtau_joint[j][BB_NJOINT + mj] += r.dtau_joint_dtheta;
   o->dtau_motor[mj][j] += r.dtau_joint_dq;
   o->dtau_motor[mj][BB_NJOINT + mj] += r.dtau_joint_dtheta;
-  o->tau_struct[s][0] = r.tau_joint;
-  o->tau_struct_motor[s] = r.tau_motor;
 }
 
 /* Add the monoarticular tendon s across joint j, at motor angle theta of motor mj (a passive
  * tendon: theta = 0 and mj = j; its motor outputs are exactly zero, so adding them to joint
  * j's motor entries changes no bit of the sums). */
 BB_INLINE void add_mono(const bb_mono *m, int s, int j, int mj, const double *cq,
-                        const double *sq, double theta, bb_leg_out *o) {
+                        const double *sq, double theta, int deriv, bb_leg_out *o) {
   bb_mono_out r;
   bbu_mono_point(m, cq[j], sq[j], theta, &r);
   o->tau_joint[j] += r.tau_joint;
   o->tau_motor[mj] += r.tau_motor;
+  o->tau_struct[s][0] = r.tau_joint;
+  o->tau_struct_motor[s] = r.tau_motor;
+  o->force_struct[s] = r.force;
+  if (!deriv) return;
   o->dtau_joint[j][j] += r.dtau_joint_dq;
   o->dtau_joint[j][BB_NJOINT + mj] += r.dtau_joint_dtheta;
   o->dtau_motor[mj][j] += r.dtau_motor_dq;
   o->dtau_motor[mj][BB_NJOINT + mj] += r.dtau_motor_dtheta;
-  o->tau_struct[s][0] = r.tau_joint;
-  o->tau_struct_motor[s] = r.tau_motor;
-  o->force_struct[s] = r.force;
 }
 
 /* Add the biarticular tendon s across joints j1 and j2. */
 BB_INLINE void add_biart(const bb_biart *b, int s, int j1, int j2, const double *cq,
-                         const double *sq, bb_leg_out *o) {
+                         const double *sq, int deriv, bb_leg_out *o) {
   bb_biart_out r;
   bbu_biart_point(b, cq[j1], sq[j1], cq[j2], sq[j2], &r);
   o->tau_joint[j1] += r.tau_joint[0];
   o->tau_joint[j2] += r.tau_joint[1];
+  o->tau_struct[s][0] = r.tau_joint[0];
+  o->tau_struct[s][1] = r.tau_joint[1];
+  o->force_struct[s] = r.force;
+  if (!deriv) return;
   o->dtau_joint[j1][j1] += r.stiffness[0][0];
   o->dtau_joint[j1][j2] += r.stiffness[0][1];
   o->dtau_joint[j2][j1] += r.stiffness[1][0];
   o->dtau_joint[j2][j2] += r.stiffness[1][1];
-  o->tau_struct[s][0] = r.tau_joint[0];
-  o->tau_struct[s][1] = r.tau_joint[1];
-  o->force_struct[s] = r.force;
 }
 
 void bb_leg_eval(const bb_leg *leg, const double q[BB_NJOINT], const double theta[BB_NJOINT],
@@ -204,19 +207,23 @@ void bb_leg_eval(const bb_leg *leg, const double q[BB_NJOINT], const double thet
   bbu_leg_eval_cs(leg, q, cq, sq, theta, qdot, thetadot, o);
 }
 
-void bbu_leg_eval_cs(const bb_leg *leg, const double q[BB_NJOINT], const double cq[BB_NJOINT],
-                     const double sq[BB_NJOINT], const double theta[BB_NJOINT],
-                     const double qdot[BB_NJOINT], const double thetadot[BB_NJOINT],
-                     bb_leg_out *o) {
+/* Every enabled structure's share added up, with their Jacobians when deriv is 1 (a constant
+ * in each caller below, so the compiler drops the unused arithmetic of the other). */
+BB_INLINE void leg_eval(const bb_leg *leg, const double q[BB_NJOINT], const double cq[BB_NJOINT],
+                        const double sq[BB_NJOINT], const double theta[BB_NJOINT],
+                        const double qdot[BB_NJOINT], const double thetadot[BB_NJOINT],
+                        int deriv, bb_leg_out *o) {
   const unsigned en = leg->enabled;
   int i, j;
   memset(o, 0, sizeof(*o));
   /* One call per row of BB_STRUCTURES, in table order, each with its joints and motor as
    * constants and its member by name: the table unrolled at compile time. */
-#define ADD_BB_KIND_BSEA(m, S, j1, j2, motor) add_bsea(m, S, j1, motor, q, theta, qdot, thetadot, o)
-#define ADD_BB_KIND_USEA(m, S, j1, j2, motor) add_mono(m, S, j1, motor, cq, sq, theta[motor], o)
-#define ADD_BB_KIND_PASSIVE(m, S, j1, j2, motor) add_mono(m, S, j1, j1, cq, sq, 0.0, o)
-#define ADD_BB_KIND_BIART(m, S, j1, j2, motor) add_biart(m, S, j1, j2, cq, sq, o)
+#define ADD_BB_KIND_BSEA(m, S, j1, j2, motor)                                                  \
+  add_bsea(m, S, j1, motor, q, theta, qdot, thetadot, deriv, o)
+#define ADD_BB_KIND_USEA(m, S, j1, j2, motor)                                                  \
+  add_mono(m, S, j1, motor, cq, sq, theta[motor], deriv, o)
+#define ADD_BB_KIND_PASSIVE(m, S, j1, j2, motor) add_mono(m, S, j1, j1, cq, sq, 0.0, deriv, o)
+#define ADD_BB_KIND_BIART(m, S, j1, j2, motor) add_biart(m, S, j1, j2, cq, sq, deriv, o)
 #define ADD_(E, n, kind, type, j1, j2, motor, desc)                                            \
   if (en & BB_MASK(BB_##E)) ADD_##kind(&leg->n, BB_##E, j1, j2, motor);
   BB_STRUCTURES(ADD_)
@@ -225,11 +232,26 @@ void bbu_leg_eval_cs(const bb_leg *leg, const double q[BB_NJOINT], const double 
 #undef ADD_BB_KIND_USEA
 #undef ADD_BB_KIND_PASSIVE
 #undef ADD_BB_KIND_BIART
+  if (!deriv) return;
   for (i = 0; i < BB_NJOINT; i++) {
     double sum = 0.0;
     for (j = 0; j < 2 * BB_NJOINT; j++) sum += o->dtau_joint[i][j];
     o->stiffness_sum[i] = sum;
   }
+}
+
+void bbu_leg_eval_cs(const bb_leg *leg, const double q[BB_NJOINT], const double cq[BB_NJOINT],
+                     const double sq[BB_NJOINT], const double theta[BB_NJOINT],
+                     const double qdot[BB_NJOINT], const double thetadot[BB_NJOINT],
+                     bb_leg_out *o) {
+  leg_eval(leg, q, cq, sq, theta, qdot, thetadot, 1, o);
+}
+
+void bbu_leg_eval_forces(const bb_leg *leg, const double q[BB_NJOINT],
+                         const double cq[BB_NJOINT], const double sq[BB_NJOINT],
+                         const double theta[BB_NJOINT], const double qdot[BB_NJOINT],
+                         const double thetadot[BB_NJOINT], bb_leg_out *o) {
+  leg_eval(leg, q, cq, sq, theta, qdot, thetadot, 0, o);
 }
 
 int bb_leg_setpoint(const bb_leg *leg, int joint, const double q[BB_NJOINT], double tau_target,

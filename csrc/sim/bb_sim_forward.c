@@ -103,7 +103,11 @@ static int evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const
       cq[j] = tr.X[1 + 3 * l + j].c; /* the joint transforms hold cos q and sin q */
       sq[j] = tr.X[1 + 3 * l + j].s;
     }
-    bbu_leg_eval_cs(&m->legs[l], v.q, cq, sq, v.wind, v.qd, v.thd, &e->leg[l]);
+    /* The structures' Jacobians only for the W-matrix (full). */
+    if (full)
+      bbu_leg_eval_cs(&m->legs[l], v.q, cq, sq, v.wind, v.qd, v.thd, &e->leg[l]);
+    else
+      bbu_leg_eval_forces(&m->legs[l], v.q, cq, sq, v.wind, v.qd, v.thd, &e->leg[l]);
     bbs_joints(m, l, v.q, v.qd, full, e, tau);
     bbs_control_leg(m, in, l, t, v.th, v.thd, cmd);
     bbs_motors(m, l, v.thd, v.w1, v.w2, cmd, full, e);

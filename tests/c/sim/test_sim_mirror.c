@@ -5,14 +5,17 @@
  *    of evaluating both, in synchronous hopping, and in a run whose inputs part the legs;
  *  - the legs count as identical only when every per-leg field is (each one perturbed);
  *  - the integrators' inner stages (bbs_derivative, the derivative alone) give bit for bit
- *    the derivative of the whole evaluation, mirrored or not;
+ *    the derivative of the whole evaluation, mirrored or not; the leg's evaluation without
+ *    Jacobians (bbu_leg_eval_forces) gives bit for bit the forces and torques of the one with;
  *  - the Rosenbrock-W matrix's rotor entries are the exact partial derivatives of the rotor's
  *    acceleration with respect to its own angle and speed (finite differences), the gear's
  *    switch at zero power included.
  */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "core/bb_internal.h"
 #include "sim/bb_sim_internal.h"
 #include "bb_test.h"
 
@@ -251,9 +254,57 @@ static void test_derivative_alone(void) {
   printf("  %d states: bbs_derivative equals bbs_evaluate's derivative bit for bit\n", checked);
 }
 
+/* bbu_leg_eval_forces against bbu_leg_eval_cs: every force and torque bit for bit, the
+ * Jacobians 0, for every structure on its own and all together, slack and taut, at 2000 random
+ * joint and motor angles (the simulator's stages use it). */
+static void test_leg_forces_alone(void) {
+  bb_sim_model m = model(3);
+  unsigned seed = 12345u;
+  int k, s, taut = 0, slack = 0;
+  BB_CHECK(setup(&m) == BB_OK);
+  for (k = 0; k < 2000; k++) {
+    bb_leg leg = m.legs[0];
+    bb_leg_out a, b;
+    double q[BB_NJOINT], cq[BB_NJOINT], sq[BB_NJOINT], th[BB_NJOINT], qd[BB_NJOINT],
+        thd[BB_NJOINT];
+    int j;
+    if (k % 4 != 3) leg.enabled &= BB_MASK((k / 4) % BB_NSTRUCT); /* one structure, or all */
+    for (j = 0; j < BB_NJOINT; j++) {
+      seed = seed * 1103515245u + 12345u;
+      q[j] = -2.0 + 4.0 * (double)(seed >> 8) / 16777216.0;
+      seed = seed * 1103515245u + 12345u;
+      th[j] = -1.5 + 3.0 * (double)(seed >> 8) / 16777216.0;
+      qd[j] = 0.3 * q[j];
+      thd[j] = -0.7 * th[j];
+      cq[j] = cos(q[j]);
+      sq[j] = sin(q[j]);
+    }
+    bbu_leg_eval_cs(&leg, q, cq, sq, th, qd, thd, &a);
+    bbu_leg_eval_forces(&leg, q, cq, sq, th, qd, thd, &b);
+    BB_CHECK(memcmp(a.tau_joint, b.tau_joint, sizeof a.tau_joint) == 0);
+    BB_CHECK(memcmp(a.tau_motor, b.tau_motor, sizeof a.tau_motor) == 0);
+    BB_CHECK(memcmp(a.tau_struct, b.tau_struct, sizeof a.tau_struct) == 0);
+    BB_CHECK(memcmp(a.tau_struct_motor, b.tau_struct_motor, sizeof a.tau_struct_motor) == 0);
+    BB_CHECK(memcmp(a.force_struct, b.force_struct, sizeof a.force_struct) == 0);
+    for (j = 0; j < BB_NJOINT; j++) {
+      for (s = 0; s < 2 * BB_NJOINT; s++)
+        BB_CHECK(b.dtau_joint[j][s] == 0.0 && b.dtau_motor[j][s] == 0.0);
+      BB_CHECK(b.stiffness_sum[j] == 0.0);
+    }
+    for (s = 0; s < BB_NSTRUCT; s++) {
+      taut += a.force_struct[s] > 0.0;
+      slack += (leg.enabled & BB_MASK(s)) && a.force_struct[s] == 0.0 && s != BB_GLIL;
+    }
+  }
+  printf("  2000 leg states (%d taut and %d slack tendons): the same forces and torques\n", taut,
+         slack);
+  BB_CHECK(taut > 1000 && slack > 500);
+}
+
 int main(void) {
   BB_RUN(test_identical_legs);
   BB_RUN(test_derivative_alone);
+  BB_RUN(test_leg_forces_alone);
   BB_RUN(test_mirror_is_exact);
   BB_RUN(test_mirror_parts);
   BB_RUN(test_rotor_jacobian);
