@@ -83,6 +83,38 @@ static void test_field_ranges(void) {
   }
 }
 
+/* The per-state absolute tolerances: atol for positions, motor angles and deflections,
+ * atol_rate atol for the speeds; and a looser speed tolerance lets run 4 take fewer steps. */
+static void test_tolerances(void) {
+  bb_sim_model m = model(4);
+  double atol[BB_SIM_MAXSTATE];
+  bb_sim_metrics a, b;
+  char msg[512];
+  int i, speeds = 0;
+  m.atol = 2e-7;
+  m.atol_rate = 37.0;
+  setup_ok(&m);
+  bbs_tolerances(&m, atol);
+  for (i = 0; i < m.nstate; i++) {
+    char name[64];
+    const int speed = bbs_is_speed(&m, i);
+    BB_CHECK(bb_sim_state_name(&m, i, name, sizeof name) == BB_OK);
+    /* The speeds are the link and motor speeds: qdot... and thetadot... */
+    BB_CHECK_MSG(speed == (strstr(name, "dot") != NULL), "%s", name);
+    BB_CHECK_MSG(atol[i] == (speed ? 37.0 * 2e-7 : 2e-7), "%s: %g", name, atol[i]);
+    speeds += speed;
+  }
+  BB_CHECK(speeds == m.nq + 6);
+  m = model(4);
+  setup_ok(&m);
+  BB_CHECK(bb_sim_run(&m, NULL, 2.0, NULL, &a, NULL, NULL, NULL, msg, sizeof msg) == BB_OK);
+  m.atol_rate = 1000.0;
+  setup_ok(&m);
+  BB_CHECK(bb_sim_run(&m, NULL, 2.0, NULL, &b, NULL, NULL, NULL, msg, sizeof msg) == BB_OK);
+  printf("  run 4, 2 s: %ld steps at atol_rate 10 /s, %ld at 1000 /s\n", a.nsteps, b.nsteps);
+  BB_CHECK(5 * b.nsteps < 4 * a.nsteps);
+}
+
 static void test_validation(void) {
   bb_sim_model m = model(3);
   char msg[512];
@@ -753,6 +785,7 @@ int main(void) {
   BB_RUN(test_fields_and_channels);
   BB_RUN(test_validation);
   BB_RUN(test_field_ranges);
+  BB_RUN(test_tolerances);
   BB_RUN(test_setpoints);
   BB_RUN(test_stance_setpoints);
   BB_RUN(test_guide_postures);
