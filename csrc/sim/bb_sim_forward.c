@@ -38,8 +38,14 @@ static void gather_leg(const bb_sim_model *m, int l, const double *x, leg_vars *
 
 /* ---- mirrored legs ------------------------------------------------------------------------ */
 
+/* Whether the legs may be mirrored at all: the option on, the legs the same model and their
+ * inputs alike (NULL: the built-in control). */
+static int may_mirror(const bb_sim_model *m, const bbs_inputs *in) {
+  return m->mirror_legs && m->legs_identical && (in == NULL || in->legs_alike);
+}
+
 int bbs_mirrored(const bb_sim_model *m, const bbs_inputs *in, const double *x) {
-  if (!m->mirror_legs || !m->legs_identical || (in != NULL && !in->legs_alike)) return 0;
+  if (!may_mirror(m, in)) return 0;
   /* Each leg's joint angles, speeds, motor angles, speeds and deflections are contiguous. */
   return bbs_same(&x[bbs_q(m, 0, 0)], &x[bbs_q(m, 1, 0)], BB_NJOINT) &&
          bbs_same(&x[bbs_qd(m, 0, 0)], &x[bbs_qd(m, 1, 0)], BB_NJOINT) &&
@@ -197,8 +203,7 @@ void bbs_power(const bb_sim_model *m, const bbs_inputs *in, double t, const doub
    * states of identical legs under alike inputs give equal powers (bbs_mirrored on the
    * motors). */
   const double *th = mot, *thd = mot + BB_NLEG * BB_NJOINT;
-  const int nleg = m->mirror_legs && m->legs_identical && (in == NULL || in->legs_alike) &&
-                           bbs_same(th, th + BB_NJOINT, BB_NJOINT) &&
+  const int nleg = may_mirror(m, in) && bbs_same(th, th + BB_NJOINT, BB_NJOINT) &&
                            bbs_same(thd, thd + BB_NJOINT, BB_NJOINT)
                        ? 1
                        : BB_NLEG;

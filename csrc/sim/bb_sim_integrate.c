@@ -364,11 +364,12 @@ static int within(const double *x, int a, int b, double limit) {
 
 int bbs_diverged(const bb_sim_model *m, double t, const double *x, char *errbuf, size_t errlen) {
   const int nq = m->nq, th = bbs_th(m, 0, 0), thd = bbs_thd(m, 0, 0), slip = bbs_slip(m, 0, 0);
+  const int nmotor = BB_NLEG * BB_NJOINT;
   int i;
   /* The state's blocks (bbs_is_speed): positions, speeds, motor angles, motor speeds,
    * deflections; the search below runs only to name the culprit. */
   if (within(x, 0, nq, DBL_MAX) && within(x, nq, 2 * nq, m->max_speed) &&
-      within(x, th, th + 6, DBL_MAX) && within(x, thd, thd + 6, m->max_speed) &&
+      within(x, th, th + nmotor, DBL_MAX) && within(x, thd, thd + nmotor, m->max_speed) &&
       within(x, slip, m->nstate, DBL_MAX) &&
       (m->trunk_mode != BB_TRUNK_VERTICAL || (x[0] >= -1.0 && x[0] <= 100.0)))
     return BB_OK;
