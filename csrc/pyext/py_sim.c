@@ -189,8 +189,6 @@ static double wall_now(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* Called from the run without the GIL: take it about every 0.1 s of wall time to look for
- * Ctrl-C and to report progress. */
 /* From a thread without the GIL: take it, look for Ctrl-C, then call callback (NULL: none)
  * with the arguments Py_BuildValue makes of fmt. Returns 1 to stop the C loop: on a signal or
  * an exception (which stays set, and *interrupted is set), or, with obey, on a true return
@@ -219,6 +217,8 @@ static int poll_python(PyObject *callback, int *interrupted, int obey, const cha
   return stop;
 }
 
+/* Called from the run without the GIL: take it about every 0.1 s of wall time to look for
+ * Ctrl-C and to report progress. */
 static int progress_shim(void *vctx, double t, double t_end) {
   progress_ctx *c = (progress_ctx *)vctx;
   const double now = wall_now();

@@ -34,12 +34,14 @@ void bbs_joints(const bb_sim_model *m, int l, const double ql[BB_NJOINT],
     }
     tau[d] = tj;
     if (!jacobian) continue;
-    damp += m->joint_coulomb[l][j] / vs * (1.0 - tv * tv);
-    if (j == BB_HIP && (m->legs[l].enabled & BB_MASK(BB_GLIL))) damp += m->legs[l].glil.d;
-    if (limit_hit(m, l, j, ql[j])) damp += m->limit_damping;
-    e->link_damping[d] = damp;
-    e->link_stiffness[d] =
-        -e->leg[l].dtau_joint[j][j] + (limit_hit(m, l, j, ql[j]) ? m->limit_stiffness : 0.0);
+    {
+      const int hit = limit_hit(m, l, j, ql[j]);
+      damp += m->joint_coulomb[l][j] / vs * (1.0 - tv * tv);
+      if (j == BB_HIP && (m->legs[l].enabled & BB_MASK(BB_GLIL))) damp += m->legs[l].glil.d;
+      if (hit) damp += m->limit_damping;
+      e->link_damping[d] = damp;
+      e->link_stiffness[d] = -e->leg[l].dtau_joint[j][j] + (hit ? m->limit_stiffness : 0.0);
+    }
   }
 }
 

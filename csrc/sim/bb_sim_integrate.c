@@ -101,25 +101,6 @@ typedef struct trial {
   long *nrhs;
 } trial;
 
-/* The step's end x1: its subnormal entries (below DBL_MIN, 2.2e-308, in any unit) set to zero,
- * then the derivative f1 there with the whole evaluation e1 (the next step's W-matrix and
- * error norm, the outputs). A decaying state reaches the subnormals in finite time: an airborne
- * contact's tangential spring relaxes at 400 /s, and run 3's heel, in the air from 2.7 s on,
- * held a deflection of 5e-324 m from 4.5 s to the end. Every operation on a subnormal costs
- * about a hundred cycles (microcode assists): run 3 ran 1.4 times slower for it. The library
- * may not switch the FPU to flush-to-zero (that is the caller's thread state), so the state is
- * flushed here (tests/c/sim/test_sim_step.c). Measured on run 3: every metric and output
- * channel stays bit for bit what it was; only the heels' final deflections differ, by
- * 5e-324 m. */
-static int rhs_end(const trial *s, double t, int defer) {
-  int i;
-  for (i = 0; i < s->n; i++)
-    if (fabs(s->x1[i]) < DBL_MIN) s->x1[i] = 0.0;
-  if (defer) return BB_OK; /* bbs_integrator_end, once the step is accepted */
-  ++*s->nrhs;
-  return bbs_evaluate(s->m, s->in, t, s->x1, s->e1, s->f1);
-}
-
 int bbs_integrator_end(const bb_sim_model *m, const bbs_inputs *in, double t1, const double *x1,
                        double *f1, bbs_eval *e1, long *nrhs) {
   ++*nrhs;
@@ -127,6 +108,24 @@ int bbs_integrator_end(const bb_sim_model *m, const bbs_inputs *in, double t1, c
 }
 
 int bbs_integrator_defers_end(const bb_sim_model *m) { return m->integrator == BB_INT_ROSW; }
+
+/* The step's end x1: its subnormal entries (below DBL_MIN, 2.2e-308, in any unit) set to zero,
+ * then the derivative f1 there with the whole evaluation e1 (the next step's W-matrix and
+ * error norm, the outputs), unless the integrator defers that to its caller. A decaying
+ * state reaches the subnormals in finite time: an airborne contact's tangential spring
+ * relaxes at 400 /s, and run 3's heel, in the air from 2.7 s on, held a deflection of
+ * 5e-324 m from 4.5 s to the end. Every operation on a subnormal costs about a hundred cycles
+ * (microcode assists): run 3 ran 1.4 times slower for it. The library may not switch the FPU
+ * to flush-to-zero (that is the caller's thread state), so the state is flushed here
+ * (tests/c/sim/test_sim_step.c). Measured on run 3: every metric and output channel stays bit
+ * for bit what it was; only the heels' final deflections differ, by 5e-324 m. */
+static int rhs_end(const trial *s, double t) {
+  int i;
+  for (i = 0; i < s->n; i++)
+    if (fabs(s->x1[i]) < DBL_MIN) s->x1[i] = 0.0;
+  if (bbs_integrator_defers_end(s->m)) return BB_OK; /* the caller's, once it accepts */
+  return bbs_integrator_end(s->m, s->in, t, s->x1, s->f1, s->e1, s->nrhs);
+}
 
 static int rhs_stage(const trial *s, double t, const double *x, bbs_eval *work, double *f) {
   ++*s->nrhs;
@@ -150,7 +149,7 @@ static const double RW_BH[4] = {3.7810903145819369e-01, -9.6042292212423178e-02,
                                 2.1793326075422950e-01};
 
 /* One ROS34PW2 step of size s->h from (t, x): x1, err; f1/e1 at the end, unless the adaptive
- * method (want_err) leaves them to bbs_integrator_end. */
+ * method leaves them to bbs_integrator_end (bbs_integrator_defers_end). */
 static int step_rosw(const trial *s, int want_err) {
   const int n = s->n;
   const double h = s->h;
@@ -184,7 +183,7 @@ static int step_rosw(const trial *s, int want_err) {
     s->x1[i] = xi;
     s->err[i] = want_err ? ei : 0.0;
   }
-  return rhs_end(s, s->t + h, want_err);
+  return rhs_end(s, s->t + h);
 }
 
 /* Dormand-Prince 5(4), FSAL. */
@@ -215,7 +214,7 @@ static int step_dp5(const trial *s) {
     }
     if (st == 6) {
       memcpy(s->x1, y, (size_t)n * sizeof(double));
-      if ((rc = rhs_end(s, s->t + h, 0))) return rc;
+      if ((rc = rhs_end(s, s->t + h))) return rc;
       memcpy(k[6], s->f1, (size_t)n * sizeof(double));
     } else if ((rc = rhs_stage(s, s->t + DP_C[st] * h, y, &etmp, k[st]))) {
       return rc;
@@ -245,7 +244,7 @@ static int step_rk4(const trial *s) {
     s->x1[i] = s->x[i] + h / 6.0 * (s->f[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     s->err[i] = 0.0;
   }
-  return rhs_end(s, s->t + h, 0);
+  return rhs_end(s, s->t + h);
 }
 
 int bbs_integrator_step(const bb_sim_model *m, const bbs_inputs *in, double t, double h,
