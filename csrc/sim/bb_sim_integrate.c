@@ -29,61 +29,69 @@
 /* The frozen Jacobian approximation J of one step: every second-order coordinate (a joint or
  * a rotor) with position index ip and speed index iv contributes the 2 x 2 block
  * [[0, 1], [-a, -b]] (a, b >= 0: the stiffness and damping of its own equation, divided by its
- * own inertia); everything else is 0. W = I - h gamma J is then solved block by block. */
+ * own inertia); everything else is 0. W = I - h gamma J is then solved block by block. The
+ * state's layout (bbs_q ... bbs_slip) puts the blocks in two contiguous runs: the nq links
+ * (block k at ip = k, speed index ip + nq), then the BB_NMOTOR rotors (block k at ip = nq + k,
+ * speed index ip + BB_NMOTOR); the tangential deflections after them are J's zero rows. */
 typedef struct wmat {
-  int n2;                       /* second-order coordinates */
-  int ip[BBS_MAXQ + BB_NMOTOR], iv[BBS_MAXQ + BB_NMOTOR];
+  int nq, n;                    /* the links; the states */
+  int th, dthd, slip;           /* the rotors' first angle, its speed's offset; the first
+                                   deflection (bbs_th, bbs_thd, bbs_slip) */
   double a[BBS_MAXQ + BB_NMOTOR], b[BBS_MAXQ + BB_NMOTOR];
   double hg;                    /* h gamma */
   /* What every solve of the step shares, per block: hg a and the determinant
    * 1 + hg b + hg^2 a. */
   double hga[BBS_MAXQ + BB_NMOTOR], det[BBS_MAXQ + BB_NMOTOR];
-  int nzero, zero[MAXS];        /* the states in no block: J's zero rows */
 } wmat;
 
 static void wmat_init(wmat *w, const bb_sim_model *m, const bbs_eval *e, double hg) {
   int i, l, j, k = 0;
-  char in_block[MAXS] = {0};
   for (i = 0; i < m->nq; i++, k++) {
-    w->ip[k] = i;
-    w->iv[k] = m->nq + i;
     w->a[k] = e->link_stiffness[i] > 0.0 ? e->link_stiffness[i] / e->mass_diag[i] : 0.0;
     w->b[k] = e->link_damping[i] / e->mass_diag[i];
   }
   for (l = 0; l < BB_NLEG; l++)
     for (j = 0; j < BB_NJOINT; j++, k++) {
-      w->ip[k] = bbs_th(m, l, j);
-      w->iv[k] = bbs_thd(m, l, j);
       w->a[k] = e->rotor_a[l][j];
       w->b[k] = e->rotor_b[l][j];
     }
-  w->n2 = k;
+  w->nq = m->nq;
+  w->n = m->nstate;
+  w->th = bbs_th(m, 0, 0);
+  w->dthd = bbs_thd(m, 0, 0) - w->th;
+  w->slip = bbs_slip(m, 0, 0);
   w->hg = hg;
-  for (k = 0; k < w->n2; k++) {
+  for (k = 0; k < m->nq + BB_NMOTOR; k++) {
     w->hga[k] = hg * w->a[k];
     w->det[k] = 1.0 + hg * w->b[k] + hg * hg * w->a[k];
-    in_block[w->ip[k]] = in_block[w->iv[k]] = 1;
   }
-  w->nzero = 0;
-  for (i = 0; i < m->nstate; i++)
-    if (!in_block[i]) w->zero[w->nzero++] = i;
 }
 
-/* A stage's increment k = W^-1 h (f + J u), block by block: r = h (f + J u) on the block's
- * two rows, then r = W^-1 r with W's block [[1, -hg], [hg a, 1 + hg b]]; on J's zero rows
- * k = h (f + 0). */
-static void wmat_stage(const wmat *w, double h, const double *f, const double *u, double *k) {
+/* The blocks [k0, k1) of one run (speed index ip + dv, block k at ip = k + dp) of a stage's
+ * solve. */
+static inline void wmat_run(const wmat *w, int k0, int k1, int dp, int dv, double h,
+                            const double *f, const double *u, double *k) {
   const double hg = w->hg;
   int i;
-  for (i = 0; i < w->nzero; i++) k[w->zero[i]] = h * (f[w->zero[i]] + 0.0);
-  for (i = 0; i < w->n2; i++) {
-    const int ip = w->ip[i], iv = w->iv[i];
+  for (i = k0; i < k1; i++) {
+    const int ip = i + dp, iv = ip + dv;
     const double rp = h * (f[ip] + u[iv]);
     const double rv = h * (f[iv] + (-w->a[i] * u[ip] - w->b[i] * u[iv]));
     const double kv = (rv - w->hga[i] * rp) / w->det[i];
     k[iv] = kv;
     k[ip] = rp + hg * kv;
   }
+}
+
+/* A stage's increment k = W^-1 h (f + J u), block by block: r = h (f + J u) on the block's
+ * two rows, then r = W^-1 r with W's block [[1, -hg], [hg a, 1 + hg b]]; on J's zero rows
+ * k = h (f + 0). */
+static void wmat_stage(const wmat *w, double h, const double *f, const double *u, double *k) {
+  const int nq = w->nq;
+  int i;
+  wmat_run(w, 0, nq, 0, nq, h, f, u, k);
+  wmat_run(w, nq, nq + BB_NMOTOR, w->th - nq, w->dthd, h, f, u, k);
+  for (i = w->slip; i < w->n; i++) k[i] = h * (f[i] + 0.0);
 }
 
 /* ---- steppers ---------------------------------------------------------------------------- */
@@ -165,11 +173,11 @@ static int step_rosw(const trial *s, int want_err) {
       u[i] = 0.0;
     }
     for (j = 0; j < st; j++) {
-      c += RW_A[st][j];
-      for (i = 0; i < n; i++) {
-        y[i] += RW_A[st][j] * k[j][i];
-        u[i] += RW_GAM[st][j] * k[j][i];
-      }
+      const double a = RW_A[st][j], g = RW_GAM[st][j];
+      c += a;
+      if (a != 0.0) /* the last stage's y is x + k[2] */
+        for (i = 0; i < n; i++) y[i] += a * k[j][i];
+      for (i = 0; i < n; i++) u[i] += g * k[j][i];
     }
     if (st > 0 && (rc = rhs_stage(s, s->t + c * h, y, &etmp, fy))) return rc;
     wmat_stage(&w, h, st == 0 ? s->f : fy, u, k[st]);
