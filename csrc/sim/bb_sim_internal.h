@@ -223,7 +223,7 @@ typedef struct bbs_inertia {
 
 /* The tree of a model at one configuration: bodies 0 (trunk), 1 + 3 l + s (leg l, segment s). */
 typedef struct bbs_tree {
-  int parent[BBS_NBODY], type[BBS_NBODY], dof[BBS_NBODY];
+  int trunk_dof;                           /* the trunk's degree of freedom (0), -1 if fixed */
   bbs_plnr X[BBS_NBODY];                   /* parent -> body */
   bbs_inertia I[BBS_NBODY];
   double cphi[BBS_NBODY], sphi[BBS_NBODY]; /* cosine and sine of the world orientation */
