@@ -295,55 +295,62 @@ void bbs_ltdl_solve(double l[BBS_MAXQ][BBS_MAXQ], int n, const int *lambda, doub
  * bbs_ltdl_solve and copied to leg 1's (which would give the same bits), and the trunk's
  * entry takes both legs' updates in the order those functions apply them: leg 1's rows first
  * (foot, shank, thigh), then leg 0's, the same values twice. */
-static int ltdl_factor_mirrored(double h[BBS_MAXQ][BBS_MAXQ], const int *lambda, int leg0,
-                                int leg1, int trunk) {
+static int ltdl_factor_mirrored(double h[BBS_MAXQ][BBS_MAXQ], int leg0, int leg1, int trunk) {
   double dtrunk[BB_NJOINT];
-  int k, i, j, r;
-  for (k = leg0 + BB_NJOINT - 1; k >= leg0; k--) {
+  int kk, ii, j, r;
+  /* Leg 0 is a chain: the ancestors of joint leg0 + kk are the joints above it, nearest
+   * first, then the trunk. */
+  for (kk = BB_NJOINT - 1; kk >= 0; kk--) {
+    const int k = leg0 + kk;
     double inv;
     if (!(h[k][k] > 0.0)) return -1;
     inv = 1.0 / h[k][k];
-    for (i = lambda[k]; i >= 0; i = lambda[i]) {
+    for (ii = kk - 1; ii >= 0; ii--) {
+      const int i = leg0 + ii;
       const double a = h[k][i] * inv;
-      if (i == trunk)
-        dtrunk[leg0 + BB_NJOINT - 1 - k] = a * h[k][trunk];
-      else
-        for (j = i; j >= 0; j = lambda[j]) h[i][j] -= a * h[k][j];
+      for (j = i; j >= leg0; j--) h[i][j] -= a * h[k][j];
+      if (trunk >= 0) h[i][trunk] -= a * h[k][trunk];
       h[k][i] = a;
+    }
+    if (trunk >= 0) {
+      const double a = h[k][trunk] * inv;
+      dtrunk[BB_NJOINT - 1 - kk] = a * h[k][trunk];
+      h[k][trunk] = a;
     }
     h[k][k] = inv;
   }
-  for (k = 0; k < BB_NJOINT; k++) {
-    for (j = 0; j <= k; j++) h[leg1 + k][leg1 + j] = h[leg0 + k][leg0 + j];
-    if (trunk >= 0) h[leg1 + k][trunk] = h[leg0 + k][trunk];
+  for (kk = 0; kk < BB_NJOINT; kk++) {
+    for (j = 0; j <= kk; j++) h[leg1 + kk][leg1 + j] = h[leg0 + kk][leg0 + j];
+    if (trunk >= 0) h[leg1 + kk][trunk] = h[leg0 + kk][trunk];
   }
   if (trunk < 0) return 0;
-  for (i = 0; i < 2; i++)
+  for (ii = 0; ii < 2; ii++)
     for (r = 0; r < BB_NJOINT; r++) h[trunk][trunk] -= dtrunk[r];
   if (!(h[trunk][trunk] > 0.0)) return -1;
   h[trunk][trunk] = 1.0 / h[trunk][trunk];
   return 0;
 }
 
-static void ltdl_solve_mirrored(double l[BBS_MAXQ][BBS_MAXQ], const int *lambda, int leg0,
-                                int leg1, int trunk, double *x) {
+static void ltdl_solve_mirrored(double l[BBS_MAXQ][BBS_MAXQ], int leg0, int leg1, int trunk,
+                                double *x) {
   double dtrunk[BB_NJOINT];
-  int i, j, r;
-  for (i = leg0 + BB_NJOINT - 1; i >= leg0; i--) /* L^T y = b */
-    for (j = lambda[i]; j >= 0; j = lambda[j]) {
-      if (j == trunk)
-        dtrunk[leg0 + BB_NJOINT - 1 - i] = l[i][j] * x[i];
-      else
-        x[j] -= l[i][j] * x[i];
-    }
+  int ii, jj, r;
+  for (ii = BB_NJOINT - 1; ii >= 0; ii--) { /* L^T y = b */
+    const int i = leg0 + ii;
+    for (jj = ii - 1; jj >= 0; jj--) x[leg0 + jj] -= l[i][leg0 + jj] * x[i];
+    if (trunk >= 0) dtrunk[BB_NJOINT - 1 - ii] = l[i][trunk] * x[i];
+  }
   if (trunk >= 0) {
-    for (i = 0; i < 2; i++)
+    for (ii = 0; ii < 2; ii++)
       for (r = 0; r < BB_NJOINT; r++) x[trunk] -= dtrunk[r];
     x[trunk] *= l[trunk][trunk];
   }
-  for (i = leg0; i < leg0 + BB_NJOINT; i++) x[i] *= l[i][i]; /* D z = y */
-  for (i = leg0; i < leg0 + BB_NJOINT; i++)                  /* L x = z */
-    for (j = lambda[i]; j >= 0; j = lambda[j]) x[i] -= l[i][j] * x[j];
+  for (ii = 0; ii < BB_NJOINT; ii++) x[leg0 + ii] *= l[leg0 + ii][leg0 + ii]; /* D z = y */
+  for (ii = 0; ii < BB_NJOINT; ii++) {                                        /* L x = z */
+    const int i = leg0 + ii;
+    for (jj = ii - 1; jj >= 0; jj--) x[i] -= l[i][leg0 + jj] * x[leg0 + jj];
+    if (trunk >= 0) x[i] -= l[i][trunk] * x[trunk];
+  }
   memcpy(x + leg1, x + leg0, BB_NJOINT * sizeof(double));
 }
 
@@ -358,16 +365,16 @@ int bbs_link_accelerations(const bb_sim_model *m, const double *x, const bbs_tre
     qdd[i] = tau[i] - bias[i];
     mass_diag[i] = ltdl[i][i];
   }
+  if (t->nleg == 1) {
+    const int leg0 = bbs_q(m, 0, 0), leg1 = bbs_q(m, 1, 0);
+    if (ltdl_factor_mirrored(ltdl, leg0, leg1, t->trunk_dof) != 0) return BB_ERR_DIVERGED;
+    ltdl_solve_mirrored(ltdl, leg0, leg1, t->trunk_dof, qdd);
+    return BB_OK;
+  }
   /* The parent degree of freedom of each one (-1 for a root): the trunk's, or the joint above. */
   if (t->trunk_dof >= 0) lambda[t->trunk_dof] = -1;
   for (i = 0; i < BB_NLEG * BB_NSEG; i++)
     lambda[bbs_q(m, 0, 0) + i] = i % BB_NSEG == 0 ? t->trunk_dof : bbs_q(m, 0, 0) + i - 1;
-  if (t->nleg == 1) {
-    const int leg0 = bbs_q(m, 0, 0), leg1 = bbs_q(m, 1, 0);
-    if (ltdl_factor_mirrored(ltdl, lambda, leg0, leg1, t->trunk_dof) != 0) return BB_ERR_DIVERGED;
-    ltdl_solve_mirrored(ltdl, lambda, leg0, leg1, t->trunk_dof, qdd);
-    return BB_OK;
-  }
   if (bbs_ltdl_factor(ltdl, nq, lambda) != 0) return BB_ERR_DIVERGED;
   bbs_ltdl_solve(ltdl, nq, lambda, qdd);
   return BB_OK;
