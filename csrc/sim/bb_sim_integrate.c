@@ -160,36 +160,42 @@ static const double RW_BH[4] = {3.7810903145819369e-01, -9.6042292212423178e-02,
  * method leaves them to bbs_integrator_end (bbs_integrator_defers_end). */
 static int step_rosw(const trial *s, int want_err) {
   const int n = s->n;
-  const double h = s->h;
-  double k[4][MAXS], y[MAXS], u[MAXS], fy[MAXS];
+  const double h = s->h, *x = s->x;
+  /* The stages' times and the error weights b - bhat, as the general loops computed them. */
+  const double c1 = 0.0 + RW_A[1][0], c2 = 0.0 + RW_A[2][0] + RW_A[2][1];
+  const double e0 = RW_B[0] - RW_BH[0], e1 = RW_B[1] - RW_BH[1], e2 = RW_B[2] - RW_BH[2],
+               e3 = RW_B[3] - RW_BH[3];
+  double k0[MAXS], k1[MAXS], k2[MAXS], k3[MAXS], y[MAXS], u[MAXS], fy[MAXS];
   bbs_eval etmp;
   wmat w;
-  int i, st, j, rc;
+  int i, rc;
   wmat_init(&w, s->m, s->e, h * RW_G);
-  for (st = 0; st < 4; st++) {
-    double c = 0.0;
-    for (i = 0; i < n; i++) {
-      y[i] = s->x[i];
-      u[i] = 0.0;
-    }
-    for (j = 0; j < st; j++) {
-      const double a = RW_A[st][j], g = RW_GAM[st][j];
-      c += a;
-      if (a != 0.0) /* the last stage's y is x + k[2] */
-        for (i = 0; i < n; i++) y[i] += a * k[j][i];
-      for (i = 0; i < n; i++) u[i] += g * k[j][i];
-    }
-    if (st > 0 && (rc = rhs_stage(s, s->t + c * h, y, &etmp, fy))) return rc;
-    wmat_stage(&w, h, st == 0 ? s->f : fy, u, k[st]);
-  }
+  /* Each stage's argument y = x + sum_j a_ij k_j and u = sum_j gamma_ij k_j in one pass, the
+   * terms in the order of j (the last stage's y is x + k2: its a_30 = a_31 = 0); then
+   * k_i = W^-1 h (f(y) + J u). */
+  for (i = 0; i < n; i++) u[i] = 0.0;
+  wmat_stage(&w, h, s->f, u, k0);
   for (i = 0; i < n; i++) {
-    double xi = s->x[i], ei = 0.0;
-    for (st = 0; st < 4; st++) {
-      xi += RW_B[st] * k[st][i];
-      ei += (RW_B[st] - RW_BH[st]) * k[st][i];
-    }
-    s->x1[i] = xi;
-    s->err[i] = want_err ? ei : 0.0;
+    y[i] = x[i] + RW_A[1][0] * k0[i];
+    u[i] = 0.0 + RW_GAM[1][0] * k0[i];
+  }
+  if ((rc = rhs_stage(s, s->t + c1 * h, y, &etmp, fy))) return rc;
+  wmat_stage(&w, h, fy, u, k1);
+  for (i = 0; i < n; i++) {
+    y[i] = x[i] + RW_A[2][0] * k0[i] + RW_A[2][1] * k1[i];
+    u[i] = 0.0 + RW_GAM[2][0] * k0[i] + RW_GAM[2][1] * k1[i];
+  }
+  if ((rc = rhs_stage(s, s->t + c2 * h, y, &etmp, fy))) return rc;
+  wmat_stage(&w, h, fy, u, k2);
+  for (i = 0; i < n; i++) {
+    y[i] = x[i] + RW_A[3][2] * k2[i];
+    u[i] = 0.0 + RW_GAM[3][0] * k0[i] + RW_GAM[3][1] * k1[i] + RW_GAM[3][2] * k2[i];
+  }
+  if ((rc = rhs_stage(s, s->t + 1.0 * h, y, &etmp, fy))) return rc;
+  wmat_stage(&w, h, fy, u, k3);
+  for (i = 0; i < n; i++) {
+    s->x1[i] = x[i] + RW_B[0] * k0[i] + RW_B[1] * k1[i] + RW_B[2] * k2[i] + RW_B[3] * k3[i];
+    s->err[i] = want_err ? 0.0 + e0 * k0[i] + e1 * k1[i] + e2 * k2[i] + e3 * k3[i] : 0.0;
   }
   return rhs_end(s, s->t + h);
 }
