@@ -165,7 +165,7 @@ static int step_rosw(const trial *s, int want_err) {
   const double c1 = 0.0 + RW_A[1][0], c2 = 0.0 + RW_A[2][0] + RW_A[2][1];
   const double e0 = RW_B[0] - RW_BH[0], e1 = RW_B[1] - RW_BH[1], e2 = RW_B[2] - RW_BH[2],
                e3 = RW_B[3] - RW_BH[3];
-  double k0[MAXS], k1[MAXS], k2[MAXS], k3[MAXS], y[MAXS], u[MAXS], fy[MAXS];
+  double k0[MAXS], k1[MAXS], k2[MAXS], k3[MAXS], y[MAXS], u[MAXS] = {0}, fy[MAXS];
   bbs_eval etmp;
   wmat w;
   int i, rc;
@@ -173,8 +173,7 @@ static int step_rosw(const trial *s, int want_err) {
   /* Each stage's argument y = x + sum_j a_ij k_j and u = sum_j gamma_ij k_j in one pass, the
    * terms in the order of j (the last stage's y is x + k2: its a_30 = a_31 = 0); then
    * k_i = W^-1 h (f(y) + J u). */
-  for (i = 0; i < n; i++) u[i] = 0.0;
-  wmat_stage(&w, h, s->f, u, k0);
+  wmat_stage(&w, h, s->f, u, k0); /* u = 0 */
   for (i = 0; i < n; i++) {
     y[i] = x[i] + RW_A[1][0] * k0[i];
     u[i] = 0.0 + RW_GAM[1][0] * k0[i];
