@@ -58,7 +58,6 @@ void bbs_contacts(const bb_sim_model *m, const bbs_tree *t, const double *x, int
     memcpy(e->contact_pos[2], e->contact_pos[0], 2 * sizeof e->contact_pos[0]);
     memcpy(e->contact_force[2], e->contact_force[0], 2 * sizeof e->contact_force[0]);
     e->slipd[2] = e->slipd[0];
-    e->slipd[3] = e->slipd[1];
-    memcpy(fext[6], fext[3], sizeof fext[3]);
+    e->slipd[3] = e->slipd[1]; /* (the dynamics of a mirrored tree read leg 0's fext only) */
   }
 }

@@ -233,8 +233,9 @@ typedef struct bbs_tree {
 } bbs_tree;
 
 /* Kinematics: transforms, world poses and velocities of every body. nleg = 1 (mirrored legs,
- * bbs_mirrored): leg 0's are computed and copied to leg 1, and bbs_tree_dynamics copies its
- * results likewise (bit for bit what both legs computed would give). */
+ * bbs_mirrored): leg 0's only, leg 1's bodies are left unset (every reader of such a tree reads
+ * leg 0's), and bbs_tree_dynamics copies leg 0's results to leg 1 (bit for bit what both legs
+ * computed would give). */
 void bbs_tree_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_tree *t);
 
 /* World position and velocity (vel may be NULL) of point p (body coordinates) of body b. */

@@ -69,17 +69,6 @@ static inline bbs_inertia body_inertia(double m, double cx, double cy, double ic
 static inline int body(int l, int b) { return 1 + BB_NSEG * l + b; }
 static inline int parent_body(int i) { return (i - 1) % BB_NSEG == 0 ? 0 : i - 1; }
 
-/* Body i of leg 1 as a copy of its twin in leg 0 (i - BB_NSEG). */
-static void mirror_body(bbs_tree *t, int i) {
-  const int i0 = i - BB_NSEG;
-  t->X[i] = t->X[i0];
-  t->I[i] = t->I[i0];
-  t->cphi[i] = t->cphi[i0];
-  t->sphi[i] = t->sphi[i0];
-  memcpy(t->o[i], t->o[i0], sizeof t->o[i]);
-  memcpy(t->v[i], t->v[i0], sizeof t->v[i]);
-}
-
 void bbs_tree_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_tree *t) {
   const double *q = x, *qd = x + m->nq;
   int l, b;
@@ -127,8 +116,6 @@ void bbs_tree_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_t
       memcpy(t->v[i], vj, sizeof vj);
     }
   }
-  if (nleg == 1)
-    for (b = 1 + BB_NSEG; b < BBS_NBODY; b++) mirror_body(t, b);
 }
 
 void bbs_contact_points(const bb_sim_model *m, const double *x, double pos[BBS_NCONTACT][2]) {
@@ -212,16 +199,13 @@ void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t
         backward(t, i, parent_body(i), bbs_q(m, l, b), f, Ic, bias);
       }
   } else {
-    /* Leg 0's foot and shank, whose finished forces and composite inertias leg 1 copies; then
-     * the thighs into the trunk, leg 1's first as above. */
-    for (b = BB_NSEG - 1; b > 0; b--) backward(t, body(0, b), body(0, b - 1), bbs_q(m, 0, b), f, Ic, bias);
-    for (b = 0; b < BB_NSEG; b++) {
-      i = body(1, b);
-      memcpy(f[i], f[i - BB_NSEG], sizeof f[i]);
-      Ic[i] = Ic[i - BB_NSEG];
-      if (b > 0) bias[bbs_q(m, 1, b)] = bias[bbs_q(m, 0, b)];
-    }
-    backward(t, body(1, 0), 0, bbs_q(m, 1, 0), f, Ic, bias);
+    /* Leg 0's foot and shank, whose bias forces leg 1 copies; then the thighs into the trunk,
+     * leg 1's first as above, leg 0's thigh standing in for it (its finished force and
+     * composite inertia are what leg 1's would be). */
+    for (b = BB_NSEG - 1; b > 0; b--)
+      backward(t, body(0, b), body(0, b - 1), bbs_q(m, 0, b), f, Ic, bias);
+    for (b = 1; b < BB_NSEG; b++) bias[bbs_q(m, 1, b)] = bias[bbs_q(m, 0, b)];
+    backward(t, body(0, 0), 0, bbs_q(m, 1, 0), f, Ic, bias);
     backward(t, body(0, 0), 0, bbs_q(m, 0, 0), f, Ic, bias);
   }
   if (trunk >= 0) bias[trunk] = f[0][2]; /* S^T f of the prismatic joint along y */
