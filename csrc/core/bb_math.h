@@ -6,7 +6,7 @@
  * vectorise: Cody-Waite reduction by pi/2 in four parts (three of 33 bits, exact products for
  * |x| <= 1e5), then the fdlibm kernels on [-pi/4, pi/4]. It agrees with glibc to within two
  * units in the last place (tests/c/core/test_math.c measures it); larger or non-finite arguments
- * fall back to libm.
+ * fall back to libm. bbu_tanh: the hyperbolic tangent, also within two units (below).
  */
 #ifndef BIOBIPED_MATH_H
 #define BIOBIPED_MATH_H
@@ -80,6 +80,37 @@ BB_INLINE void bbu_sincos_fast(double x, double *s, double *c) {
   } else {
     *s = sin(x);
     *c = cos(x);
+  }
+}
+
+/* The hyperbolic tangent within 2 units in the last place of glibc's (tests/c/core/test_math.c
+ * measures it), for the simulator's smoothed friction and gear, several times per evaluation:
+ * Moshier's rational approximation (Cephes tanh.c) for |x| <= 0.625, (e^2|x| - 1) / (e^2|x| + 1)
+ * above, 1 beyond 20 (tanh 20 = 1 - 8e-18), x itself below 1e-9. It costs an exp or a division where glibc's costs an
+ * expm1 and a division: 3 % of a hop's instructions (December 2026). NaN gives NaN. */
+#define BBM_TANH_P0 -9.64399179425052238628e-01
+#define BBM_TANH_P1 -9.92877231001918586564e+01
+#define BBM_TANH_P2 -1.61468768441708447952e+03
+#define BBM_TANH_Q0 1.12811678491632931402e+02
+#define BBM_TANH_Q1 2.23548839060100448583e+03
+#define BBM_TANH_Q2 4.84406305325125486048e+03
+BB_INLINE double bbu_tanh(double x) {
+  const double ax = fabs(x);
+  if (ax > 0.625) {
+    double r;
+    if (ax > 20.0) return x > 0.0 ? 1.0 : -1.0;
+    {
+      const double s = exp(2.0 * ax);
+      r = (s - 1.0) / (s + 1.0);
+    }
+    return x > 0.0 ? r : -r;
+  }
+  if (ax < 1e-9) return x; /* tanh x = x (1 - x^2 / 3 ...): x rounds it, -0 stays -0 */
+  {
+    const double z = x * x;
+    const double p = (BBM_TANH_P0 * z + BBM_TANH_P1) * z + BBM_TANH_P2;
+    const double q = ((z + BBM_TANH_Q0) * z + BBM_TANH_Q1) * z + BBM_TANH_Q2;
+    return x + x * z * p / q;
   }
 }
 

@@ -10,6 +10,7 @@
  * g the gear (docs/simulator.md).
  */
 #include "core/bb_internal.h"
+#include "core/bb_math.h"
 #include "sim/bb_sim_internal.h"
 
 static inline int limit_hit(const bb_sim_model *m, int l, int j, double q) {
@@ -22,7 +23,7 @@ void bbs_joints(const bb_sim_model *m, int l, const double ql[BB_NJOINT],
   for (j = 0; j < BB_NJOINT; j++) {
     const int d = bbs_q(m, l, j);
     const double v = qdl[j], vs = m->friction_speed;
-    const double tv = m->joint_coulomb[l][j] > 0.0 ? tanh(v / vs) : 0.0;
+    const double tv = m->joint_coulomb[l][j] > 0.0 ? bbu_tanh(v / vs) : 0.0;
     double tj = e->leg[l].tau_joint[j], damp = m->joint_damping[l][j];
     /* Joint friction (the paper: u-SEA joints only, by default) and optional limits. */
     tj -= m->joint_damping[l][j] * v + m->joint_coulomb[l][j] * tv;
@@ -78,7 +79,7 @@ static inline double gear_factor(const bb_sim_model *m, int l, int j, double loa
     return m->motor_efficiency[l][j];
   }
   {
-    const double mu = m->motor_efficiency[l][j], th = tanh(load * w / GEAR_BAND);
+    const double mu = m->motor_efficiency[l][j], th = bbu_tanh(load * w / GEAR_BAND);
     *dfactor_dp = 0.5 * (mu - 1.0 / mu) * (1.0 - th * th) / GEAR_BAND;
     return 0.5 * (mu + 1.0 / mu) + 0.5 * (mu - 1.0 / mu) * th;
   }
@@ -92,7 +93,7 @@ void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
     const double vs = m->friction_speed, w = thetadot[j];
     const double R = m->motor_resistance[l][j], kt = m->motor_kt[l][j];
     const double Im = m->motor_inertia[l][j];
-    const double tw = m->motor_coulomb[l][j] > 0.0 ? tanh(w / vs) : 0.0;
+    const double tw = m->motor_coulomb[l][j] > 0.0 ? bbu_tanh(w / vs) : 0.0;
     double u, load, dload, factor, dfactor, a_el, b_el;
     int sat;
     /* The control's demand, saturated at the supply; eq. (1). */

@@ -1,5 +1,6 @@
 /*
- * Tests of csrc/bb_math.c: the vectorised sine and cosine against libm.
+ * Tests of csrc/core/bb_math.h: the vectorised sine and cosine and the hyperbolic tangent
+ * against libm.
  */
 #include <float.h>
 #include <string.h>
@@ -59,8 +60,37 @@ static void test_sincos_special(void) {
   }
 }
 
+static void test_tanh(void) {
+  enum { N = 400000 };
+  tst_rng r = {22};
+  double worst = 0.0, worst_x = 0.0;
+  int i;
+  for (i = 0; i < N; i++) {
+    /* Uniform over [-25, 25], and log-uniform magnitudes from 1e-12 to 30 of either sign:
+     * both sides of the switch at 0.625 and of the clamp at 20. */
+    const double x = i % 2 ? tst_uniform(&r, -25.0, 25.0)
+                           : (i % 4 ? 1.0 : -1.0) * pow(10.0, tst_uniform(&r, -12.0, 1.5));
+    const double want = tanh(x), got = bbu_tanh(x), e = ulps(got, want);
+    BB_CHECK_MSG(e <= 2.0, "x = %.17g: %.17g (libm %.17g)", x, got, want);
+    BB_CHECK(bbu_tanh(-x) == -got); /* odd, exactly */
+    if (e > worst) {
+      worst = e;
+      worst_x = x;
+    }
+  }
+  printf("  %d arguments: largest difference from libm %.2f ulp (at x = %.6g)\n", N, worst,
+         worst_x);
+  BB_CHECK(bbu_tanh(0.0) == 0.0 && !signbit(bbu_tanh(0.0)) && signbit(bbu_tanh(-0.0)));
+  BB_CHECK(bbu_tanh(1e-300) == 1e-300 && bbu_tanh(0.625) == tanh(0.625));
+  BB_CHECK(bbu_tanh(INFINITY) == 1.0 && bbu_tanh(-INFINITY) == -1.0 && isnan(bbu_tanh(NAN)));
+  /* Monotone across the switch and the clamp (no step down at either). */
+  BB_CHECK(bbu_tanh(nextafter(0.625, 1.0)) >= bbu_tanh(0.625));
+  BB_CHECK(bbu_tanh(nextafter(20.0, 21.0)) >= bbu_tanh(20.0));
+}
+
 int main(void) {
   BB_RUN(test_sincos_accuracy);
   BB_RUN(test_sincos_special);
+  BB_RUN(test_tanh);
   return tst_summary("test_math");
 }
