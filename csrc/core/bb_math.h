@@ -85,9 +85,10 @@ BB_INLINE void bbu_sincos_fast(double x, double *s, double *c) {
 
 /* The hyperbolic tangent within 2 units in the last place of glibc's (tests/c/core/test_math.c
  * measures it), for the simulator's smoothed friction and gear, several times per evaluation:
- * Moshier's rational approximation (Cephes tanh.c) for |x| <= 0.625, (e^2|x| - 1) / (e^2|x| + 1)
- * above, 1 beyond 20 (tanh 20 = 1 - 8e-18), x itself below 1e-9. It costs an exp or a division where glibc's costs an
- * expm1 and a division: 3 % of a hop's instructions (December 2026). NaN gives NaN. */
+ * Moshier's rational approximation (Cephes tanh.c) for |x| <= 0.625,
+ * (e^2|x| - 1) / (e^2|x| + 1) above, 1 beyond 20 (tanh 20 = 1 - 8e-18), x itself below 1e-9.
+ * It costs an exp or a division where glibc's costs an expm1 and a division: 3 % of a hop's
+ * instructions (December 2026). NaN gives NaN. */
 #define BBM_TANH_P0 -9.64399179425052238628e-01
 #define BBM_TANH_P1 -9.92877231001918586564e+01
 #define BBM_TANH_P2 -1.61468768441708447952e+03

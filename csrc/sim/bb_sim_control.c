@@ -24,6 +24,7 @@
 #include <string.h>
 
 #include "core/bb_internal.h"
+#include "core/bb_math.h"
 #include "sim/bb_sim_internal.h"
 
 #define PI 3.14159265358979323846
@@ -37,7 +38,7 @@ void bbs_builtin_reference(const bb_sim_model *m, int l, double t, double theta[
   if (m->trajectory_skew == 0.5) {
     /* A raised cosine between the two set-points: stretched at phase 0, bent at phase 1/2. */
     w = 2.0 * PI / m->period;
-    bbu_sincos(w * t + 2.0 * PI * m->phase[l], &s, &c);
+    bbu_sincos_fast(w * t + 2.0 * PI * m->phase[l], &s, &c); /* bbu_sincos, inline */
   } else {
     bbs_skewed_phase(m->trajectory_skew, m->period, t / m->period + m->phase[l], &c, &s, &w);
   }
