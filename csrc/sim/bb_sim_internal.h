@@ -210,10 +210,12 @@ void bbs_power(const bb_sim_model *m, const bbs_inputs *in, double t, const doub
 
 /* ---- the planar rigid-body tree (bb_sim_tree.c) ------------------------------------------ */
 
-/* A planar coordinate transform: the child frame sits at (x, y) in the parent frame, rotated
- * by the angle whose cosine and sine are c, s (spatial_v2's plnr). */
+/* A planar coordinate transform: the child frame sits at (0, y) in the parent frame, rotated
+ * by the angle whose cosine and sine are c, s (spatial_v2's plnr with x = 0: every joint of the
+ * tree lies on its parent's y axis, the hip at the trunk's origin, the knee and the ankle a
+ * segment's length below the joint above). */
 typedef struct bbs_plnr {
-  double c, s, x, y;
+  double c, s, y;
 } bbs_plnr;
 
 /* Body inertia in its own frame: mass, first moment h = m c, inertia about the origin. */

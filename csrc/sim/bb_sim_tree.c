@@ -25,13 +25,13 @@
 static inline void x_motion(const bbs_plnr *X, const double *v, double *out) {
   const double w = v[0];
   out[0] = w;
-  out[1] = (X->s * X->x - X->c * X->y) * w + X->c * v[1] + X->s * v[2];
-  out[2] = (X->c * X->x + X->s * X->y) * w - X->s * v[1] + X->c * v[2];
+  out[1] = -(X->c * X->y) * w + X->c * v[1] + X->s * v[2];
+  out[2] = (X->s * X->y) * w - X->s * v[1] + X->c * v[2];
 }
 
 /* X^T f: a force vector from child to parent coordinates, added to out. */
 static inline void xt_force_add(const bbs_plnr *X, const double *f, double *out) {
-  out[0] += f[0] + (X->s * X->x - X->c * X->y) * f[1] + (X->c * X->x + X->s * X->y) * f[2];
+  out[0] += f[0] + -(X->c * X->y) * f[1] + (X->s * X->y) * f[2];
   out[1] += X->c * f[1] - X->s * f[2];
   out[2] += X->s * f[1] + X->c * f[2];
 }
@@ -45,12 +45,12 @@ static inline void i_mul(const bbs_inertia *I, const double *v, double *out) {
 
 /* X^T I X: a child's (composite) bbs_inertia in parent coordinates, added to out. */
 static inline void xt_inertia_add(const bbs_plnr *X, const bbs_inertia *I, bbs_inertia *out) {
-  /* A point c of the child is R c + r in the parent. */
+  /* A point c of the child is R c + (0, y) in the parent. */
   const double hx = X->c * I->hx - X->s * I->hy, hy = X->s * I->hx + X->c * I->hy;
   out->m += I->m;
-  out->hx += hx + I->m * X->x;
+  out->hx += hx;
   out->hy += hy + I->m * X->y;
-  out->io += I->io + 2.0 * (X->x * hx + X->y * hy) + I->m * (X->x * X->x + X->y * X->y);
+  out->io += I->io + 2.0 * (X->y * hy) + I->m * (X->y * X->y);
 }
 
 static inline bbs_inertia body_inertia(double m, double cx, double cy, double ic) {
@@ -77,7 +77,6 @@ void bbs_tree_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_t
   t->I[0] = body_inertia(m->trunk_mass, m->trunk_com[0], m->trunk_com[1], m->trunk_inertia);
   t->X[0].c = 1.0;
   t->X[0].s = 0.0;
-  t->X[0].x = 0.0;
   if (m->trunk_mode == BB_TRUNK_VERTICAL) {
     t->trunk_dof = 0;
     t->X[0].y = q[0];
@@ -103,7 +102,6 @@ void bbs_tree_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_t
       bbu_sincos_fast(q[d], &s, &c);
       t->X[i].c = c;
       t->X[i].s = s;
-      t->X[i].x = 0.0;
       t->X[i].y = ry;
       t->I[i] = body_inertia(m->seg_mass[l][b], m->seg_com_x[l][b], m->seg_com_y[l][b],
                              m->seg_inertia[l][b]);
