@@ -259,7 +259,9 @@ void bbs_contact_points(const bb_sim_model *m, const double *x, double pos[BBS_N
 
 /* Bias forces (gravity, velocity products, the external forces fext on the bodies in body
  * coordinates) by Newton-Euler with zero joint accelerations, and the mass matrix by the
- * composite-rigid-body algorithm; both indexed by degree of freedom. */
+ * composite-rigid-body algorithm; both indexed by degree of freedom. Of a mirrored tree
+ * (nleg = 1) the mass matrix holds leg 0's block, the trunk's row and column and leg 1's
+ * diagonal only: what bbs_link_accelerations reads. */
 void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t,
                        double fext[BBS_NBODY][3], double *bias, double mass[BBS_MAXQ][BBS_MAXQ]);
 

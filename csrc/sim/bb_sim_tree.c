@@ -160,15 +160,14 @@ static inline void backward(const bbs_tree *t, int i, int p, int d, double f[BBS
   xt_inertia_add(&t->X[i], &Ic[i], &Ic[p]);
 }
 
-/* Leg 1's rows of the mass matrix (its own block and its coupling to the trunk) from leg
- * 0's. */
-static void mirror_mass(const bb_sim_model *m, const bbs_tree *t, double mass[BBS_MAXQ][BBS_MAXQ]) {
-  const int trunk = t->trunk_dof;
-  int a, b;
+/* Leg 1's diagonal of the mass matrix from leg 0's: all of leg 1's block a mirrored
+ * evaluation reads (bbs_link_accelerations' mass_diag; the mirrored factorisation works leg 0's
+ * rows only). */
+static void mirror_mass(const bb_sim_model *m, double mass[BBS_MAXQ][BBS_MAXQ]) {
+  int a;
   for (a = 0; a < BB_NJOINT; a++) {
     const int a0 = bbs_q(m, 0, a), a1 = bbs_q(m, 1, a);
-    for (b = 0; b < BB_NJOINT; b++) mass[a1][bbs_q(m, 1, b)] = mass[a0][bbs_q(m, 0, b)];
-    if (trunk >= 0) mass[a1][trunk] = mass[trunk][a1] = mass[a0][trunk];
+    mass[a1][a1] = mass[a0][a0];
   }
 }
 
@@ -208,10 +207,12 @@ void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t
   }
   if (trunk >= 0) bias[trunk] = f[0][2]; /* S^T f of the prismatic joint along y */
   /* Mass matrix: the entries of unrelated branches (left and right leg) are zero; every
-   * other entry of the nq x nq matrix is written below. */
-  for (i = 0; i < BB_NJOINT; i++)
-    for (j = 0; j < BB_NJOINT; j++)
-      mass[bbs_q(m, 0, i)][bbs_q(m, 1, j)] = mass[bbs_q(m, 1, j)][bbs_q(m, 0, i)] = 0.0;
+   * other entry of the nq x nq matrix is written below (of a mirrored tree's: leg 0's block,
+   * the trunk's row and column, leg 1's diagonal). */
+  if (nleg == BB_NLEG)
+    for (i = 0; i < BB_NJOINT; i++)
+      for (j = 0; j < BB_NJOINT; j++)
+        mass[bbs_q(m, 0, i)][bbs_q(m, 1, j)] = mass[bbs_q(m, 1, j)][bbs_q(m, 0, i)] = 0.0;
   if (trunk >= 0) mass[trunk][trunk] = Ic[0].m; /* S^T Ic S of the prismatic joint */
   for (l = 0; l < nleg; l++)
     for (b = 0; b < BB_NSEG; b++) {
@@ -236,7 +237,7 @@ void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t
         }
       }
     }
-  if (nleg == 1) mirror_mass(m, t, mass);
+  if (nleg == 1) mirror_mass(m, mass);
 }
 
 /* ---- the mass matrix's tree-structured factorisation ------------------------------------- */
@@ -274,10 +275,11 @@ void bbs_ltdl_solve(double l[BBS_MAXQ][BBS_MAXQ], int n, const int *lambda, doub
  * block of H and of the right-hand side equal leg 0's, the trunk (degree of freedom trunk, -1
  * when fixed) is their only common ancestor, and a leg's entries never read the trunk's
  * diagonal (only update it). So leg 0's rows are worked as in bbs_ltdl_factor and
- * bbs_ltdl_solve and copied to leg 1's (which would give the same bits), and the trunk's
- * entry takes both legs' updates in the order those functions apply them: leg 1's rows first
- * (foot, shank, thigh), then leg 0's, the same values twice. */
-static int ltdl_factor_mirrored(double h[BBS_MAXQ][BBS_MAXQ], int leg0, int leg1, int trunk) {
+ * bbs_ltdl_solve (leg 1's rows of H are not read, and leg 1's factor is not kept), leg 1's
+ * solution is leg 0's (which would give the same bits), and the trunk's entry takes both legs'
+ * updates in the order those functions apply them: leg 1's rows first (foot, shank, thigh),
+ * then leg 0's, the same values twice. */
+static int ltdl_factor_mirrored(double h[BBS_MAXQ][BBS_MAXQ], int leg0, int trunk) {
   double dtrunk[BB_NJOINT];
   int kk, ii, j, r;
   /* Leg 0 is a chain: the ancestors of joint leg0 + kk are the joints above it, nearest
@@ -300,10 +302,6 @@ static int ltdl_factor_mirrored(double h[BBS_MAXQ][BBS_MAXQ], int leg0, int leg1
       h[k][trunk] = a;
     }
     h[k][k] = inv;
-  }
-  for (kk = 0; kk < BB_NJOINT; kk++) {
-    for (j = 0; j <= kk; j++) h[leg1 + kk][leg1 + j] = h[leg0 + kk][leg0 + j];
-    if (trunk >= 0) h[leg1 + kk][trunk] = h[leg0 + kk][trunk];
   }
   if (trunk < 0) return 0;
   for (ii = 0; ii < 2; ii++)
@@ -349,7 +347,7 @@ int bbs_link_accelerations(const bb_sim_model *m, const double *x, const bbs_tre
   }
   if (t->nleg == 1) {
     const int leg0 = bbs_q(m, 0, 0), leg1 = bbs_q(m, 1, 0);
-    if (ltdl_factor_mirrored(ltdl, leg0, leg1, t->trunk_dof) != 0) return BB_ERR_DIVERGED;
+    if (ltdl_factor_mirrored(ltdl, leg0, t->trunk_dof) != 0) return BB_ERR_DIVERGED;
     ltdl_solve_mirrored(ltdl, leg0, leg1, t->trunk_dof, qdd);
     return BB_OK;
   }
