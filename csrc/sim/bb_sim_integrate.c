@@ -70,7 +70,8 @@ static void wmat_init(wmat *w, const bb_sim_model *m, const bbs_eval *e, double 
 /* The blocks [k0, k1) of one run (speed index ip + dv, block k at ip = k + dp) of a stage's
  * solve. */
 static inline void wmat_run(const wmat *w, int k0, int k1, int dp, int dv, double h,
-                            const double *f, const double *u, double *k) {
+                            const double *restrict f, const double *restrict u,
+                            double *restrict k) {
   const double hg = w->hg;
   int i;
   for (i = k0; i < k1; i++) {
