@@ -80,8 +80,10 @@ def _check_chunk(chunk, n):
 
 # ---- batches of runs -------------------------------------------------------------------------
 
-def _run_items(configs, duration, rate, threads, callback=None):
-    """Run configs in C threads; one SimResult or SimulationError per config."""
+def _run_items(configs, duration, rate, threads, callback=None, owned=False):
+    """Run configs in C threads; one SimResult or SimulationError per config. owned: the
+    configs are the caller's private copies, which the results may keep instead of copying
+    them again (a sweep's, built per run by _apply)."""
     items, slots = [], [None] * len(configs)
     for i, c in enumerate(configs):
         try:
@@ -96,7 +98,7 @@ def _run_items(configs, duration, rate, threads, callback=None):
     per_run = wall * min(threads, max(1, len(run))) / max(1, len(run))
     for i, out in zip(run, outs):
         slots[i] = _config_error(out) if isinstance(out, BaseException) else \
-            _result(configs[i], duration, per_run, out)
+            _result(configs[i], duration, per_run, out, copy_config=not owned)
     return slots
 
 
@@ -260,7 +262,7 @@ def _sweep_chunk(config, names, points, metrics, duration, threads=1):
             errors[i] = f"BB_ERR_INVALID: {e}"
             configs.append(None)
     run = [i for i in range(k) if configs[i] is not None]
-    res = _run_items([configs[i] for i in run], duration, 0.0, threads) if run else []
+    res = _run_items([configs[i] for i in run], duration, 0.0, threads, owned=True) if run else []
     values = np.full((k, len(metrics)), np.nan)
     failed = np.zeros(k, bool)
     messages = [""] * k

@@ -483,11 +483,13 @@ def _duration_rate(duration, rate):
     return duration, rate
 
 
-def _result(config, duration, wall, out):
+def _result(config, duration, wall, out, copy_config=True):
     """The SimResult of one C run's dict (``_core.sim_run``'s), or the SimulationError that
-    carries it when the run failed."""
+    carries it when the run failed. copy_config=False: the result keeps config itself (the
+    caller's private copy)."""
     t, series = _split(out["data"])
-    res = SimResult(t=t, series=series, metrics=out["metrics"], config=config.copy(),
+    res = SimResult(t=t, series=series, metrics=out["metrics"],
+                    config=config.copy() if copy_config else config,
                     duration=duration, wall_time=wall,
                     setpoints={k: out[k] for k in ("theta_stretched", "theta_bent",
                                                    "clamped_stretched", "clamped_bent")},
