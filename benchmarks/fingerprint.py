@@ -8,8 +8,8 @@ trajectory and the alternate gait, and hashes every metric but the right-hand-si
 every output channel at 500 Hz. One line per case: its name, the hash (12 hex digits) and the
 accepted steps. ``--compare`` exits 1 and names the cases whose hash differs from a file that
 ``--save`` wrote. Used for the exact shortcuts of docs/simulator.md, "Cost of a step": a
-rewrite of the arithmetic that keeps every hash is bit for bit the same simulator. It takes
-about a minute.
+rewrite of the arithmetic that keeps every hash is bit for bit the same simulator. It takes a
+few seconds.
 """
 from __future__ import annotations
 
