@@ -6,7 +6,8 @@
  * vectorise: Cody-Waite reduction by pi/2 in four parts (three of 33 bits, exact products for
  * |x| <= 1e5), then the fdlibm kernels on [-pi/4, pi/4]. It agrees with glibc to within two
  * units in the last place (tests/c/core/test_math.c measures it); larger or non-finite arguments
- * fall back to libm. bbu_tanh: the hyperbolic tangent, also within two units (below).
+ * fall back to libm. bbu_tanh: the hyperbolic tangent, within 1.5 units of the exact value
+ * (below).
  */
 #ifndef BIOBIPED_MATH_H
 #define BIOBIPED_MATH_H
@@ -83,12 +84,13 @@ BB_INLINE void bbu_sincos_fast(double x, double *s, double *c) {
   }
 }
 
-/* The hyperbolic tangent within 2 units in the last place of glibc's (tests/c/core/test_math.c
- * measures it), for the simulator's smoothed friction and gear, several times per evaluation:
- * Moshier's rational approximation (Cephes tanh.c) for |x| <= 0.625,
- * (e^2|x| - 1) / (e^2|x| + 1) above, 1 beyond 20 (tanh 20 = 1 - 8e-18), x itself below 1e-9.
- * It costs an exp or a division where glibc's costs an expm1 and a division: 3 % of a hop's
- * instructions (December 2026). NaN gives NaN. */
+/* The hyperbolic tangent within 1.5 units in the last place of the exact value
+ * (tests/c/core/test_math.c measures it against long double's tanhl), for the simulator's
+ * smoothed friction and gear, several times per evaluation: Moshier's rational approximation
+ * (Cephes tanh.c) for |x| <= 0.625, and like Cephes 1 - 2 / (e^2|x| + 1) above, 1 beyond 20
+ * (tanh 20 = 1 - 8e-18), x itself below 1e-9. It costs an exp or a division where glibc's
+ * costs an expm1 and a division: 3 % of a hop's instructions (December 2026). NaN gives NaN,
+ * -0 gives -0. */
 #define BBM_TANH_P0 -9.64399179425052238628e-01
 #define BBM_TANH_P1 -9.92877231001918586564e+01
 #define BBM_TANH_P2 -1.61468768441708447952e+03
@@ -100,10 +102,7 @@ BB_INLINE double bbu_tanh(double x) {
   if (ax > 0.625) {
     double r;
     if (ax > 20.0) return x > 0.0 ? 1.0 : -1.0;
-    {
-      const double s = exp(2.0 * ax);
-      r = (s - 1.0) / (s + 1.0);
-    }
+    r = 1.0 - 2.0 / (exp(2.0 * ax) + 1.0);
     return x > 0.0 ? r : -r;
   }
   if (ax < 1e-9) return x; /* tanh x = x (1 - x^2 / 3 ...): x rounds it, -0 stays -0 */

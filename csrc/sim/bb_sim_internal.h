@@ -231,13 +231,13 @@ typedef struct bbs_tree {
   double cphi[BBS_NBODY], sphi[BBS_NBODY]; /* cosine and sine of the world orientation */
   double o[BBS_NBODY][2];                  /* world origin */
   double v[BBS_NBODY][3];                  /* velocity, body coordinates */
-  int nleg;                                /* 1: leg 1's bodies are copies of leg 0's */
+  int nleg;                                /* 1: mirrored, leg 1's bodies left unset */
 } bbs_tree;
 
 /* Kinematics: transforms, world poses and velocities of every body. nleg = 1 (mirrored legs,
  * bbs_mirrored): leg 0's only, leg 1's bodies are left unset (every reader of such a tree reads
- * leg 0's), and bbs_tree_dynamics copies leg 0's results to leg 1 (bit for bit what both legs
- * computed would give). */
+ * leg 0's), and bbs_tree_dynamics gives leg 1 leg 0's bias forces and mass-matrix diagonal (bit
+ * for bit what both legs computed would give). */
 void bbs_tree_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_tree *t);
 
 /* World position and velocity (vel may be NULL) of point p (body coordinates) of body b. */
@@ -260,8 +260,8 @@ void bbs_contact_points(const bb_sim_model *m, const double *x, double pos[BBS_N
 /* Bias forces (gravity, velocity products, the external forces fext on the bodies in body
  * coordinates) by Newton-Euler with zero joint accelerations, and the mass matrix by the
  * composite-rigid-body algorithm; both indexed by degree of freedom. Of a mirrored tree
- * (nleg = 1) the mass matrix holds leg 0's block, the trunk's row and column and leg 1's
- * diagonal only: what bbs_link_accelerations reads. */
+ * (nleg = 1) the mass matrix holds leg 0's block, the trunk's diagonal and its coupling to leg 0,
+ * and leg 1's diagonal only: what bbs_link_accelerations reads. */
 void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t,
                        double fext[BBS_NBODY][3], double *bias, double mass[BBS_MAXQ][BBS_MAXQ]);
 

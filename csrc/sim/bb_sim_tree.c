@@ -13,7 +13,8 @@
  * rather than driven by tables of parents and joint types: the same arithmetic in the same
  * order without the tables' loads and branches (6 % fewer instructions per hop, bit for bit
  * the same results, December 2026). A planar floating trunk would be a chain x -> y ->
- * rotation in front of the legs: two more trunk bodies in the passes.
+ * rotation in front of the legs: two more trunk bodies in the passes, and a prismatic joint
+ * along x, whose transform needs the x offset that bbs_plnr no longer carries.
  */
 #include <string.h>
 
@@ -126,9 +127,10 @@ void bbs_contact_points(const bb_sim_model *m, const double *x, double pos[BBS_N
   }
 }
 
-/* The Newton-Euler forward pass of body i (parent p): its acceleration a[i] with zero joint
- * accelerations, and its force f[i] = I a + v x* (I v) - f_ext. rate: its joint's speed;
- * revolute: whether the joint is revolute (else prismatic along y, or fixed with rate 0). */
+/* The Newton-Euler forward pass of body i, whose parent's acceleration is ap: its
+ * acceleration a[i] with zero joint accelerations, and its force
+ * f[i] = I a + v x* (I v) - f_ext. rate: its joint's speed; revolute: whether the joint is
+ * revolute (else prismatic along y, or fixed with rate 0). */
 static inline void forward(const bbs_tree *t, int i, const double *ap, double rate,
                            int revolute, double a[BBS_NBODY][3], double f[BBS_NBODY][3],
                            double fext[BBS_NBODY][3]) {
@@ -208,7 +210,7 @@ void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t
   if (trunk >= 0) bias[trunk] = f[0][2]; /* S^T f of the prismatic joint along y */
   /* Mass matrix: the entries of unrelated branches (left and right leg) are zero; every
    * other entry of the nq x nq matrix is written below (of a mirrored tree's: leg 0's block,
-   * the trunk's row and column, leg 1's diagonal). */
+   * the trunk's diagonal and its coupling to leg 0, leg 1's diagonal). */
   if (nleg == BB_NLEG)
     for (i = 0; i < BB_NJOINT; i++)
       for (j = 0; j < BB_NJOINT; j++)

@@ -60,28 +60,46 @@ static void test_sincos_special(void) {
   }
 }
 
+/* Distance of got from the exact value want (long double) in units in the last place of want
+ * rounded to double. */
+static double ulps_exact(double got, long double want) {
+  const double w = (double)want, u = fabs(nextafter(w, INFINITY) - w);
+  return (double)(fabsl((long double)got - want) / (long double)u);
+}
+
 static void test_tanh(void) {
   enum { N = 400000 };
   tst_rng r = {22};
-  double worst = 0.0, worst_x = 0.0;
+  double worst = 0.0, worst_x = 0.0, worst_libm = 0.0;
   int i;
   for (i = 0; i < N; i++) {
     /* Uniform over [-25, 25], and log-uniform magnitudes from 1e-12 to 30 of either sign:
      * both sides of the switch at 0.625 and of the clamp at 20. */
     const double x = i % 2 ? tst_uniform(&r, -25.0, 25.0)
                            : (i % 4 ? 1.0 : -1.0) * pow(10.0, tst_uniform(&r, -12.0, 1.5));
-    const double want = tanh(x), got = bbu_tanh(x), e = ulps(got, want);
-    BB_CHECK_MSG(e <= 2.0, "x = %.17g: %.17g (libm %.17g)", x, got, want);
+    const double got = bbu_tanh(x);
+    double e;
+    /* The reference: long double's tanhl where it is wider than double (x86-64: 64 bits of
+     * mantissa), else libm's tanh with a bound that allows for its own error. */
+    if (LDBL_MANT_DIG > DBL_MANT_DIG) {
+      e = ulps_exact(got, tanhl((long double)x));
+      BB_CHECK_MSG(e <= 1.5, "x = %.17g: %.17g (tanhl %.21Lg)", x, got, tanhl((long double)x));
+    } else {
+      e = ulps(got, tanh(x));
+      BB_CHECK_MSG(e <= 3.0, "x = %.17g: %.17g (libm %.17g)", x, got, tanh(x));
+    }
     BB_CHECK(bbu_tanh(-x) == -got); /* odd, exactly */
     if (e > worst) {
       worst = e;
       worst_x = x;
     }
+    e = ulps(got, tanh(x));
+    if (e > worst_libm) worst_libm = e;
   }
-  printf("  %d arguments: largest difference from libm %.2f ulp (at x = %.6g)\n", N, worst,
-         worst_x);
+  printf("  %d arguments: largest error %.2f ulp (at x = %.6g), %.2f ulp from libm's tanh\n", N,
+         worst, worst_x, worst_libm);
   BB_CHECK(bbu_tanh(0.0) == 0.0 && !signbit(bbu_tanh(0.0)) && signbit(bbu_tanh(-0.0)));
-  BB_CHECK(bbu_tanh(1e-300) == 1e-300 && bbu_tanh(0.625) == tanh(0.625));
+  BB_CHECK(bbu_tanh(1e-300) == 1e-300);
   BB_CHECK(bbu_tanh(INFINITY) == 1.0 && bbu_tanh(-INFINITY) == -1.0 && isnan(bbu_tanh(NAN)));
   /* Monotone across the switch and the clamp (no step down at either). */
   BB_CHECK(bbu_tanh(nextafter(0.625, 1.0)) >= bbu_tanh(0.625));
