@@ -586,8 +586,9 @@ static double rel(double a, double b) { return fabs(a - b) / fmax(fabs(b), 1e-9)
  * zero power (smoothed over 0.1 W) makes the hop sensitive: at the former default rtol 1e-3
  * halving it moved a joint's energy by up to 3.6 % and run 4's clearance by 8 %; at the
  * default 1e-4, halving moves run 4's hip by 0.8 %; its fixed step must be 0.25 ms or less
- * (docs/simulator.md, "Numerics"), so there the bounds are 2 % (halving) and 3 % (adaptive
- * against fixed), and the duty factor 2 %. */
+ * (docs/simulator.md, "Numerics"), so there the bounds are 2 % (halving) and 3.5 % (adaptive
+ * against fixed: run 4's hip energy differs by 2.97-3.00 %, and changes of the arithmetic at the
+ * level of rounding move it by 0.03 %, measured 2026-12-16), and the duty factor 2 %. */
 static void test_convergence(void) {
   int e, j, g;
   double worst_a = 0, worst_f = 0, worst_x = 0;
@@ -595,7 +596,7 @@ static void test_convergence(void) {
   for (e = 1; e <= 4; e++) {
     bb_sim_model m = model(e), half;
     const int loose = g == BB_GEAR_PHYSICAL && e >= 3;
-    const double tol = loose ? 0.02 : 0.005, tolx = loose ? 0.03 : 0.01;
+    const double tol = loose ? 0.02 : 0.005, tolx = loose ? 0.035 : 0.01;
     m.gear_model = g;
     bb_sim_metrics a, a2, f, f2;
     double fa[4], fa2[4], ff[4], ff2[4];
@@ -634,8 +635,9 @@ static void test_convergence(void) {
         worst_f = fmax(worst_f, rel(ff[j], ff2[j]));
         worst_x = fmax(worst_x, rel(fa[j], ff2[j]));
       } else {
-        printf("  physical gear, run %d, figure %d: halving rtol %.2f %%, halving h %.2f %%\n", e,
-               j, 100 * rel(fa[j], fa2[j]), 100 * rel(ff[j], ff2[j]));
+        printf("  physical gear, run %d, figure %d: halving rtol %.2f %%, halving h %.2f %%, "
+               "adaptive against fixed %.2f %%\n",
+               e, j, 100 * rel(fa[j], fa2[j]), 100 * rel(ff[j], ff2[j]), 100 * rel(fa[j], ff2[j]));
       }
     }
     if (e >= 3) {
