@@ -67,9 +67,17 @@ static double ulps_exact(double got, long double want) {
   return (double)(fabsl((long double)got - want) / (long double)u);
 }
 
+/* Whether long double arithmetic is wider than double here: not on every platform, and not
+ * under valgrind, which computes x87 long doubles in double precision. */
+static int long_double_is_wide(void) {
+  volatile long double one = 1.0L, eps = LDBL_EPSILON;
+  return LDBL_MANT_DIG > DBL_MANT_DIG && one + eps != one;
+}
+
 static void test_tanh(void) {
   enum { N = 400000 };
   tst_rng r = {22};
+  const int wide = long_double_is_wide();
   double worst = 0.0, worst_x = 0.0, worst_libm = 0.0;
   int i;
   for (i = 0; i < N; i++) {
@@ -80,13 +88,14 @@ static void test_tanh(void) {
     const double got = bbu_tanh(x);
     double e;
     /* The reference: long double's tanhl where it is wider than double (x86-64: 64 bits of
-     * mantissa), else libm's tanh with a bound that allows for its own error. */
-    if (LDBL_MANT_DIG > DBL_MANT_DIG) {
+     * mantissa), else libm's tanh with a bound that adds its own error (2 ulp, glibc's
+     * documented bound for tanh) to ours. */
+    if (wide) {
       e = ulps_exact(got, tanhl((long double)x));
       BB_CHECK_MSG(e <= 1.5, "x = %.17g: %.17g (tanhl %.21Lg)", x, got, tanhl((long double)x));
     } else {
       e = ulps(got, tanh(x));
-      BB_CHECK_MSG(e <= 3.0, "x = %.17g: %.17g (libm %.17g)", x, got, tanh(x));
+      BB_CHECK_MSG(e <= 3.5, "x = %.17g: %.17g (libm %.17g)", x, got, tanh(x));
     }
     BB_CHECK(bbu_tanh(-x) == -got); /* odd, exactly */
     if (e > worst) {
@@ -96,8 +105,10 @@ static void test_tanh(void) {
     e = ulps(got, tanh(x));
     if (e > worst_libm) worst_libm = e;
   }
-  printf("  %d arguments: largest error %.2f ulp (at x = %.6g), %.2f ulp from libm's tanh\n", N,
-         worst, worst_x, worst_libm);
+  printf("  %d arguments: largest error %.2f ulp (at x = %.6g) against %s, %.2f ulp from libm's "
+         "tanh\n",
+         N, worst, worst_x, wide ? "tanhl" : "libm's tanh (long double is not wider here)",
+         worst_libm);
   BB_CHECK(bbu_tanh(0.0) == 0.0 && !signbit(bbu_tanh(0.0)) && signbit(bbu_tanh(-0.0)));
   BB_CHECK(bbu_tanh(1e-300) == 1e-300);
   BB_CHECK(bbu_tanh(INFINITY) == 1.0 && bbu_tanh(-INFINITY) == -1.0 && isnan(bbu_tanh(NAN)));
