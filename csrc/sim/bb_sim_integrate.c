@@ -34,9 +34,7 @@
  * (block k at ip = k, speed index ip + nq), then the BB_NMOTOR rotors (block k at ip = nq + k,
  * speed index ip + BB_NMOTOR); the tangential deflections after them are J's zero rows. */
 typedef struct wmat {
-  int nq, n;                    /* the links; the states */
-  int th, dthd, slip;           /* the rotors' first angle, its speed's offset; the first
-                                   deflection (bbs_th, bbs_thd, bbs_slip) */
+  const bb_sim_model *m;        /* the state's layout */
   double a[BBS_MAXQ + BB_NMOTOR], b[BBS_MAXQ + BB_NMOTOR];
   double hg;                    /* h gamma */
   /* What every solve of the step shares, per block: hg a and the determinant
@@ -55,11 +53,7 @@ static void wmat_init(wmat *w, const bb_sim_model *m, const bbs_eval *e, double 
       w->a[k] = e->rotor_a[l][j];
       w->b[k] = e->rotor_b[l][j];
     }
-  w->nq = m->nq;
-  w->n = m->nstate;
-  w->th = bbs_th(m, 0, 0);
-  w->dthd = bbs_thd(m, 0, 0) - w->th;
-  w->slip = bbs_slip(m, 0, 0);
+  w->m = m;
   w->hg = hg;
   for (k = 0; k < m->nq + BB_NMOTOR; k++) {
     w->hga[k] = hg * w->a[k];
@@ -88,11 +82,12 @@ static inline void wmat_run(const wmat *w, int k0, int k1, int dp, int dv, doubl
  * two rows, then r = W^-1 r with W's block [[1, -hg], [hg a, 1 + hg b]]; on J's zero rows
  * k = h (f + 0). */
 static void wmat_stage(const wmat *w, double h, const double *f, const double *u, double *k) {
-  const int nq = w->nq;
+  const bb_sim_model *m = w->m;
+  const int nq = m->nq, th = bbs_th(m, 0, 0);
   int i;
   wmat_run(w, 0, nq, 0, nq, h, f, u, k);
-  wmat_run(w, nq, nq + BB_NMOTOR, w->th - nq, w->dthd, h, f, u, k);
-  for (i = w->slip; i < w->n; i++) k[i] = h * (f[i] + 0.0);
+  wmat_run(w, nq, nq + BB_NMOTOR, th - nq, bbs_thd(m, 0, 0) - th, h, f, u, k);
+  for (i = bbs_slip(m, 0, 0); i < m->nstate; i++) k[i] = h * (f[i] + 0.0);
 }
 
 /* ---- steppers ---------------------------------------------------------------------------- */
@@ -379,12 +374,11 @@ static int within(const double *x, int a, int b, double limit) {
 
 int bbs_diverged(const bb_sim_model *m, double t, const double *x, char *errbuf, size_t errlen) {
   const int nq = m->nq, th = bbs_th(m, 0, 0), thd = bbs_thd(m, 0, 0), slip = bbs_slip(m, 0, 0);
-  const int nmotor = BB_NLEG * BB_NJOINT;
   int i;
   /* The state's blocks (bbs_is_speed): positions, speeds, motor angles, motor speeds,
    * deflections; the search below runs only to name the culprit. */
   if (within(x, 0, nq, DBL_MAX) && within(x, nq, 2 * nq, m->max_speed) &&
-      within(x, th, th + nmotor, DBL_MAX) && within(x, thd, thd + nmotor, m->max_speed) &&
+      within(x, th, th + BB_NMOTOR, DBL_MAX) && within(x, thd, thd + BB_NMOTOR, m->max_speed) &&
       within(x, slip, m->nstate, DBL_MAX) &&
       (m->trunk_mode != BB_TRUNK_VERTICAL || (x[0] >= -1.0 && x[0] <= 100.0)))
     return BB_OK;

@@ -355,8 +355,8 @@ int bbs_link_accelerations(const bb_sim_model *m, const double *x, const bbs_tre
   }
   /* The parent degree of freedom of each one (-1 for a root): the trunk's, or the joint above. */
   if (t->trunk_dof >= 0) lambda[t->trunk_dof] = -1;
-  for (i = 0; i < BB_NLEG * BB_NSEG; i++)
-    lambda[bbs_q(m, 0, 0) + i] = i % BB_NSEG == 0 ? t->trunk_dof : bbs_q(m, 0, 0) + i - 1;
+  for (i = 0; i < BB_NLEG * BB_NJOINT; i++) /* the legs' joints, leg by leg */
+    lambda[bbs_q(m, 0, 0) + i] = i % BB_NJOINT == 0 ? t->trunk_dof : bbs_q(m, 0, 0) + i - 1;
   if (bbs_ltdl_factor(ltdl, nq, lambda) != 0) return BB_ERR_DIVERGED;
   bbs_ltdl_solve(ltdl, nq, lambda, qdd);
   return BB_OK;
