@@ -560,6 +560,11 @@ static int check_overlaps(call *c, PyObject *out) {
   const bbpy_engine *eng = c->eng;
   int i, j, r;
   if (out == NULL || out == Py_None) return 0;
+  /* Every caller's output is checked first: the overlap tests below read them as arrays. */
+  for (i = 0; i < eng->nout; i++) {
+    PyObject *ui = requested(c, i) ? user_output(c, out, i) : NULL;
+    if (ui != NULL && check_user_output(&eng->outs[i], c->nd, c->bshape, ui) < 0) return -1;
+  }
   for (i = 0; i < eng->nout; i++) {
     PyObject *ui = requested(c, i) ? user_output(c, out, i) : NULL;
     if (ui == NULL) continue;

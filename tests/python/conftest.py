@@ -1,9 +1,12 @@
 """Shared fixtures of the Python test suite."""
+import faulthandler
 import os
 import pathlib
 import shutil
+import signal
 import subprocess
 import sys
+import threading
 
 import numpy as np
 import pytest
@@ -12,6 +15,44 @@ sys.path.insert(0, os.path.dirname(__file__))  # for `import reference`
 
 # Plots are written to files only.
 os.environ.setdefault("MPLBACKEND", "Agg")
+
+# Every test has a time bound, so that a bug fails fast instead of slowing the suite down:
+# TIME_LIMIT seconds of wall time (BB_TEST_TIMEOUT overrides it; @pytest.mark.timeout(s) sets
+# a test's own). The alarm raises in the test, and the C runs see it within 0.1 s, as they see
+# Ctrl-C; should a C call never return, faulthandler ends the process a minute later with
+# every thread's traceback.
+TIME_LIMIT = float(os.environ.get("BB_TEST_TIMEOUT", "120"))
+
+
+class TestTimeout(Exception):
+    """A test ran over its time bound."""
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "timeout(seconds): this test's time bound "
+                            "(default conftest.TIME_LIMIT)")
+
+
+@pytest.fixture(autouse=True)
+def _time_bound(request):
+    marker = request.node.get_closest_marker("timeout")
+    limit = float(marker.args[0]) if marker else TIME_LIMIT
+    if threading.current_thread() is not threading.main_thread() or limit <= 0:
+        yield
+        return
+
+    def expired(signum, frame):
+        raise TestTimeout(f"{request.node.nodeid}: over its time bound of {limit:g} s")
+
+    old = signal.signal(signal.SIGALRM, expired)
+    faulthandler.dump_traceback_later(limit + 60, exit=True)
+    signal.setitimer(signal.ITIMER_REAL, limit)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        faulthandler.cancel_dump_traceback_later()
+        signal.signal(signal.SIGALRM, old)
 
 
 @pytest.fixture
