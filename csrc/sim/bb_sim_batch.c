@@ -57,8 +57,8 @@ static void run_job(bb_sim_job *j) {
     j->rc = bbu_error(BB_ERR_NULL, j->message, sizeof j->message, "model: NULL");
     return;
   }
-  j->rc = bb_sim_run(j->model, j->x0, j->duration, j->out, &j->metrics, j->x_end, NULL, NULL,
-                     j->message, sizeof j->message);
+  j->rc = bb_sim_run(j->model, j->x0, j->duration, j->out, &j->metrics, j->x_end, j->progress,
+                     j->progress_ctx, j->message, sizeof j->message);
 }
 
 /* Take jobs until none is left (or the batch is stopped); report each one finished. */

@@ -565,6 +565,10 @@ typedef struct bb_sim_job {
   double duration;            /* simulated seconds, > 0 */
   const bb_sim_output *out;   /* time series of this run, NULL: none */
   double *x_end;              /* final state (bb_sim_nstate values), NULL: not wanted */
+  bb_sim_progress_fn progress; /* this run's progress callback (bb_sim_run's), NULL: none;
+                                  called from the thread that runs the job, a nonzero return
+                                  stops this run with BB_ERR_INTERRUPTED */
+  void *progress_ctx;         /* its context */
   /* outputs */
   int rc;                     /* bb_sim_run's result code (BB_ERR_INTERRUPTED: never started,
                                  the batch was stopped) */
@@ -574,7 +578,8 @@ typedef struct bb_sim_job {
 
 /* Called after each finished run of a batch (serialised: never by two threads at once) with
  * the number of runs finished so far and the total; a nonzero return stops the batch: runs
- * not yet started are not started (rc BB_ERR_INTERRUPTED), those under way finish. */
+ * not yet started are not started (rc BB_ERR_INTERRUPTED), those under way finish unless
+ * their own progress callbacks (bb_sim_job.progress) stop them. */
 typedef int (*bb_sim_batch_fn)(void *ctx, int done, int n);
 
 /* The most threads bb_sim_run_many uses (more are clamped to it). */

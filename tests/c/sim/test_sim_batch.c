@@ -4,7 +4,8 @@
  *    threads (metrics, time series, final states);
  *  - a failing job in the middle (a model not set up, a duration beyond the step budget, a
  *    diverging model) keeps its own code and message and the others their results;
- *  - bad arguments are refused; a progress callback sees every job and can stop the batch.
+ *  - bad arguments are refused; a progress callback sees every job and can stop the batch;
+ *    a job's own progress callback stops its run mid-way.
  * Built with -DBB_NO_THREADS as well (make test-c), where every thread count runs serially.
  */
 #include <stdlib.h>
@@ -161,7 +162,46 @@ static void test_arguments_and_stop(void) {
   BB_CHECK(nrun >= 2 && nrun <= 3);
 }
 
+/* A job's own progress callback (bb_sim_job.progress) stops its run mid-way, so that a batch
+ * of long runs can stop within a fraction of a second (Python's Ctrl-C); jobs without one run
+ * to their end, and a run that was not stopped is bit for bit as without a callback. */
+static int stop_past(void *ctx, double t, double t_end) {
+  (void)t_end;
+  return t > *(const double *)ctx;
+}
+
+static int never(void *ctx, double t, double t_end) {
+  (void)ctx;
+  (void)t;
+  (void)t_end;
+  return 0;
+}
+
+static void test_job_progress_stops_its_run(void) {
+  static bb_sim_model models[NJOB];
+  static bb_sim_job ref[NJOB], jobs[NJOB];
+  static buffers bref, b;
+  double at = 0.2;
+  int i, c;
+  const int counts[] = {1, 2};
+  for (i = 0; i < NJOB; i++) models[i] = model(4, 0.0);
+  make_jobs(ref, models, &bref);
+  BB_CHECK(bb_sim_run_many(ref, NJOB, 1, NULL, NULL) == BB_OK);
+  for (c = 0; c < 2; c++) {
+    make_jobs(jobs, models, &b);
+    jobs[1].progress = stop_past;
+    jobs[1].progress_ctx = &at;
+    jobs[3].progress = never;
+    BB_CHECK(bb_sim_run_many(jobs, NJOB, counts[c], NULL, NULL) == BB_OK);
+    BB_CHECK_MSG(jobs[1].rc == BB_ERR_INTERRUPTED, "rc %d", jobs[1].rc);
+    BB_CHECK(jobs[1].metrics.t_end > at && jobs[1].metrics.t_end < at + 0.05);
+    for (i = 0; i < NJOB; i++)
+      if (i != 1) BB_CHECK_MSG(same_job(ref, &bref, jobs, &b, i), "job %d", i);
+  }
+}
+
 int main(void) {
+  BB_RUN(test_job_progress_stops_its_run);
   BB_RUN(test_threads_bit_identical);
   BB_RUN(test_failure_in_the_middle);
   BB_RUN(test_arguments_and_stop);
