@@ -17,6 +17,7 @@
  *       set_stop, observe, result, builtin_reference, time, state, max_duration. One thread
  *       at a time per object (a second call during a step is refused).
  */
+#include <limits.h>
 #include <stdarg.h>
 #include <string.h>
 #include <time.h>
@@ -38,15 +39,22 @@ static PyObject *field_value(const bb_sim_model *m, const bb_sim_field *f) {
 static int set_field(bb_sim_model *m, const bb_sim_field *f, PyObject *v) {
   char *base = (char *)m + f->offset;
   if (f->kind == 'i') {
-    long x;
-    if (PyFloat_Check(v) || !PyNumber_Check(v)) {
+    PyObject *iv;
+    long long x;
+    int overflow = 0;
+    /* Any integer (numpy's too, through __index__), never a float or a bool's look-alike;
+     * a value outside C int is refused, never truncated (2**32 + 2 is not 2). */
+    if (PyFloat_Check(v) || (iv = PyNumber_Index(v)) == NULL) {
+      PyErr_Clear();
       PyErr_Format(PyExc_TypeError, "%s: expected an int, got %s", f->name, Py_TYPE(v)->tp_name);
       return -1;
     }
-    x = PyLong_AsLong(v);
-    if (x == -1 && PyErr_Occurred()) {
-      PyErr_Clear();
-      PyErr_Format(PyExc_TypeError, "%s: expected an int, got %s", f->name, Py_TYPE(v)->tp_name);
+    x = PyLong_AsLongLongAndOverflow(iv, &overflow);
+    Py_DECREF(iv);
+    if (x == -1 && PyErr_Occurred()) return -1;
+    if (overflow || x < INT_MIN || x > INT_MAX) {
+      PyErr_Format(PyExc_ValueError, "%s: %S is out of range (a C int, %d to %d)", f->name, v,
+                   INT_MIN, INT_MAX);
       return -1;
     }
     *(int *)base = (int)x;
@@ -355,13 +363,25 @@ static int check_duration(const bb_sim_model *m, double duration) {
   return 0;
 }
 
-#define MAX_ROWS 5e7
-static int check_rows(double duration, double rate) {
+/* The output of `runs` runs of `duration` s at `rate` Hz must fit in max_bytes (the Python
+ * API's biobiped.sim.MAX_OUTPUT_BYTES, 8 GiB by default): checked before anything is
+ * allocated, with the size and the limit in the message. 0, or -1 with ValueError. */
+#define DEFAULT_MAX_BYTES 8589934592.0
+static int check_rows(double duration, double rate, double runs, double max_bytes) {
+  const double rows = rate > 0.0 ? floor(duration * rate + 1e-9) + 2.0 : 0.0;
+  const double bytes = runs * rows * (double)bb_sim_nchannel() * (double)sizeof(double);
   char msg[ERRLEN];
-  if (duration * rate > MAX_ROWS) {
+  if (!(max_bytes >= 0.0)) {
+    PyErr_SetString(PyExc_ValueError, "max_bytes: must be a number of bytes >= 0");
+    return -1;
+  }
+  if (bytes > max_bytes) {
     snprintf(msg, sizeof msg,
-             "duration: %g s at rate = %g Hz gives %.3g rows of output, more than %g (lower the "
-             "rate, or rate = 0 for the metrics only)", duration, rate, duration * rate, MAX_ROWS);
+             "duration: %g s at rate = %g Hz%s gives %.3g rows of %d channels, %.3g GiB of "
+             "output, more than the limit of %.3g GiB (biobiped.sim.MAX_OUTPUT_BYTES; lower the "
+             "rate, or rate = 0 for the metrics only)", duration, rate,
+             runs > 1.0 ? " in every run" : "", runs * rows, bb_sim_nchannel(),
+             bytes / 1073741824.0, max_bytes / 1073741824.0);
     PyErr_SetString(PyExc_ValueError, msg);
     return -1;
   }
@@ -414,9 +434,10 @@ static PyObject *run_result(const bb_sim_model *m, PyObject *data, size_t nwritt
 }
 
 static PyObject *sim_run(PyObject *self, PyObject *args, PyObject *kwds) {
-  static char *kw[] = {"fields", "legs", "duration", "rate", "x0", "progress", NULL};
+  static char *kw[] = {"fields", "legs", "duration", "rate", "x0", "progress", "max_bytes", NULL};
   PyObject *fields, *legs, *ox0 = Py_None, *cb = Py_None, *result, *data;
   double duration, rate, x0[BB_SIM_MAXSTATE], x_end[BB_SIM_MAXSTATE];
+  double max_bytes = DEFAULT_MAX_BYTES;
   bb_sim_model m;
   bb_sim_metrics me;
   bb_sim_output out;
@@ -426,8 +447,8 @@ static PyObject *sim_run(PyObject *self, PyObject *args, PyObject *kwds) {
   char msg[ERRLEN];
   int rc, have_x0;
   (void)self;
-  if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOdd|OO", kw, &fields, &legs, &duration, &rate,
-                                   &ox0, &cb))
+  if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOdd|OOd", kw, &fields, &legs, &duration, &rate,
+                                   &ox0, &cb, &max_bytes))
     return NULL;
   if (!(duration > 0.0) || !isfinite(duration)) {
     PyErr_Format(PyExc_ValueError, "duration: must be a finite number of seconds > 0 (got %R)",
@@ -439,7 +460,7 @@ static PyObject *sim_run(PyObject *self, PyObject *args, PyObject *kwds) {
                  PyTuple_GET_ITEM(args, 3));
     return NULL;
   }
-  if (check_rows(duration, rate) < 0 || bbpy_model_from_python(fields, legs, &m) < 0 ||
+  if (check_rows(duration, rate, 1.0, max_bytes) < 0 || bbpy_model_from_python(fields, legs, &m) < 0 ||
       check_duration(&m, duration) < 0 || parse_x0(ox0, &m, x0, &have_x0) < 0)
     return NULL;
   dims[0] = rate > 0.0 ? (npy_intp)(duration * rate + 1e-9) + 1 : 0;
@@ -467,25 +488,8 @@ static PyObject *sim_run(PyObject *self, PyObject *args, PyObject *kwds) {
 
 /* ---- batches (issue 12) ---------------------------------------------------------------- */
 
-typedef struct batch_ctx {
-  PyObject *callback; /* progress(done, n), or NULL */
-  double next_wall;
-  int interrupted;
-} batch_ctx;
-
-/* Called by bb_sim_run_many after each finished run (from whichever thread ran it, never two
- * at once): take the GIL about every 0.1 s of wall time (and after the last run) to look for
- * Ctrl-C and to report progress. */
-static int batch_shim(void *vctx, int done, int n) {
-  batch_ctx *c = (batch_ctx *)vctx;
-  const double now = wall_now();
-  if (now < c->next_wall && done < n) return 0;
-  c->next_wall = now + 0.1;
-  return poll_python(c->callback, &c->interrupted, 0, "(ii)", done, n);
-}
-
 /* The exception now set, taken out as a value (for a batch slot). */
-static PyObject *fetch_exception(void) {
+static PyObject *fetch_exception_value(void) {
   PyObject *type, *val, *tb;
   PyErr_Fetch(&type, &val, &tb);
   PyErr_NormalizeException(&type, &val, &tb);
@@ -494,6 +498,83 @@ static PyObject *fetch_exception(void) {
   Py_XDECREF(tb);
   return val;
 }
+
+/* A batch's polling state, shared by its threads; every field is read and written with the
+ * GIL held. Signal handlers run in the main thread only, so the calling thread (which runs
+ * jobs too) is the one that sees Ctrl-C; the other threads see `interrupted` at their next
+ * poll. An exception raised on a worker thread is kept in exc and raised by the caller. */
+typedef struct batch_ctx {
+  PyObject *callback; /* progress(done, n), or NULL */
+  double next_wall;
+  int interrupted;
+  PyObject *exc;      /* the first exception raised while polling, or NULL */
+} batch_ctx;
+
+/* With the GIL: Ctrl-C (in the main thread), then callback (NULL: none) with args; 1 to stop
+ * (the exception kept in c->exc), else 0. */
+static int batch_poll_gil(batch_ctx *c, PyObject *args) {
+  int failed = 0;
+  if (c->interrupted) return 1;
+  if (PyErr_CheckSignals() < 0) {
+    failed = 1;
+  } else if (c->callback && args) {
+    PyObject *r = PyObject_CallObject(c->callback, args);
+    if (r == NULL) failed = 1;
+    Py_XDECREF(r);
+  }
+  if (failed) {
+    c->interrupted = 1;
+    if (c->exc == NULL)
+      c->exc = fetch_exception_value();
+    else
+      PyErr_Clear();
+  }
+  return c->interrupted;
+}
+
+/* Called by bb_sim_run_many after each finished run (from whichever thread ran it, never two
+ * at once): take the GIL about every 0.1 s of wall time (and after the last run) to look for
+ * Ctrl-C and to report progress. */
+static int batch_shim(void *vctx, int done, int n) {
+  batch_ctx *c = (batch_ctx *)vctx;
+  const double now = wall_now();
+  PyGILState_STATE g;
+  PyObject *args;
+  int stop;
+  if (now < c->next_wall && done < n) return 0;
+  c->next_wall = now + 0.1;
+  g = PyGILState_Ensure();
+  args = c->callback ? Py_BuildValue("(ii)", done, n) : NULL;
+  if (c->callback && args == NULL) PyErr_Clear();
+  stop = batch_poll_gil(c, args);
+  Py_XDECREF(args);
+  PyGILState_Release(g);
+  return stop;
+}
+
+/* One job's polling within its run (the runs' progress callback, bb_sim_job.progress): about
+ * every 0.1 s of wall time, the GIL, to see Ctrl-C or a stop of the batch, so that a batch
+ * of long runs stops within a fraction of a second. */
+typedef struct job_poll {
+  batch_ctx *batch;
+  double next_wall;
+} job_poll;
+
+static int job_shim(void *vctx, double t, double t_end) {
+  job_poll *p = (job_poll *)vctx;
+  const double now = wall_now();
+  PyGILState_STATE g;
+  int stop;
+  (void)t;
+  (void)t_end;
+  if (now < p->next_wall) return 0;
+  p->next_wall = now + 0.1;
+  g = PyGILState_Ensure();
+  stop = batch_poll_gil(p->batch, NULL);
+  PyGILState_Release(g);
+  return stop;
+}
+
 
 /* sim_run_many(items, duration, rate, threads, progress=None) -> list: items are (fields,
  * legs) pairs; each slot of the list is sim_run's dict for that item, or the exception its
@@ -509,6 +590,7 @@ typedef struct batch_arrays {
   size_t *nwritten;
   double *x_end;
   int *job_of;
+  job_poll *polls;
   int njob;
 } batch_arrays;
 
@@ -519,6 +601,7 @@ static void batch_free(batch_arrays *b) {
   PyMem_Free(b->nwritten);
   PyMem_Free(b->x_end);
   PyMem_Free(b->job_of);
+  PyMem_Free(b->polls);
 }
 
 /* Allocate b for n runs: 0, or -1 with MemoryError. */
@@ -531,7 +614,9 @@ static int batch_alloc(batch_arrays *b, Py_ssize_t n) {
   b->nwritten = (size_t *)PyMem_Calloc(m, sizeof *b->nwritten);
   b->x_end = (double *)PyMem_Calloc(m * BB_SIM_MAXSTATE, sizeof *b->x_end);
   b->job_of = (int *)PyMem_Calloc(m, sizeof *b->job_of);
-  if (!b->models || !b->jobs || !b->outs || !b->nwritten || !b->x_end || !b->job_of) {
+  b->polls = (job_poll *)PyMem_Calloc(m, sizeof *b->polls);
+  if (!b->models || !b->jobs || !b->outs || !b->nwritten || !b->x_end || !b->job_of ||
+      !b->polls) {
     PyErr_NoMemory();
     return -1;
   }
@@ -542,7 +627,7 @@ static int batch_alloc(batch_arrays *b, Py_ssize_t n) {
  * to a fresh dims-shaped array in datas), its error in slots for each one that cannot. 0, or
  * -1 with an exception (an item that is not a (fields, legs) pair, no memory). */
 static int batch_prepare(PyObject *seq, double duration, double rate, const npy_intp dims[2],
-                         PyObject *slots, PyObject *datas, batch_arrays *b) {
+                         PyObject *slots, PyObject *datas, batch_arrays *b, batch_ctx *bc) {
   const Py_ssize_t n = PySequence_Fast_GET_SIZE(seq);
   Py_ssize_t i;
   for (i = 0; i < n; i++) {
@@ -558,7 +643,7 @@ static int batch_prepare(PyObject *seq, double duration, double rate, const npy_
     if (bbpy_model_from_python(PyTuple_GET_ITEM(item, 0), PyTuple_GET_ITEM(item, 1),
                                &b->models[k]) < 0 ||
         check_duration(&b->models[k], duration) < 0) {
-      PyObject *e = fetch_exception();
+      PyObject *e = fetch_exception_value();
       if (e == NULL) return -1;
       PyList_SET_ITEM(slots, i, e);
       continue;
@@ -573,6 +658,10 @@ static int batch_prepare(PyObject *seq, double duration, double rate, const npy_
     b->jobs[k].duration = duration;
     b->jobs[k].out = rate > 0.0 ? &b->outs[k] : NULL;
     b->jobs[k].x_end = &b->x_end[(size_t)k * BB_SIM_MAXSTATE];
+    b->polls[k].batch = bc;
+    b->polls[k].next_wall = 0.0;
+    b->jobs[k].progress = job_shim;
+    b->jobs[k].progress_ctx = &b->polls[k];
     b->job_of[i] = b->njob++;
   }
   return 0;
@@ -594,9 +683,9 @@ static int batch_collect(const batch_arrays *b, Py_ssize_t n, PyObject *slots, P
 }
 
 static PyObject *sim_run_many(PyObject *self, PyObject *args, PyObject *kwds) {
-  static char *kw[] = {"items", "duration", "rate", "threads", "progress", NULL};
+  static char *kw[] = {"items", "duration", "rate", "threads", "progress", "max_bytes", NULL};
   PyObject *items, *seq = NULL, *cb = Py_None, *slots = NULL, *datas = NULL, *result = NULL;
-  double duration, rate;
+  double duration, rate, max_bytes = DEFAULT_MAX_BYTES;
   int threads, rc;
   Py_ssize_t n;
   batch_arrays b;
@@ -604,8 +693,8 @@ static PyObject *sim_run_many(PyObject *self, PyObject *args, PyObject *kwds) {
   npy_intp dims[2];
   (void)self;
   memset(&b, 0, sizeof b);
-  if (!PyArg_ParseTupleAndKeywords(args, kwds, "Oddi|O", kw, &items, &duration, &rate, &threads,
-                                   &cb))
+  if (!PyArg_ParseTupleAndKeywords(args, kwds, "Oddi|Od", kw, &items, &duration, &rate, &threads,
+                                   &cb, &max_bytes))
     return NULL;
   if (!(duration > 0.0) || !isfinite(duration)) {
     PyErr_Format(PyExc_ValueError, "duration: must be a finite number of seconds > 0 (got %R)",
@@ -621,7 +710,6 @@ static PyObject *sim_run_many(PyObject *self, PyObject *args, PyObject *kwds) {
     PyErr_Format(PyExc_ValueError, "threads: must be >= 1 (got %d)", threads);
     return NULL;
   }
-  if (check_rows(duration, rate) < 0) return NULL;
   if ((seq = PySequence_Fast(items, "items: expected a sequence of (fields, legs)")) == NULL)
     return NULL;
   n = PySequence_Fast_GET_SIZE(seq);
@@ -629,17 +717,28 @@ static PyObject *sim_run_many(PyObject *self, PyObject *args, PyObject *kwds) {
     PyErr_SetString(PyExc_ValueError, "items: at most 1,000,000 runs per call");
     goto done;
   }
+  if (check_rows(duration, rate, (double)n, max_bytes) < 0) goto done;
   dims[0] = rate > 0.0 ? (npy_intp)(duration * rate + 1e-9) + 1 : 0;
   dims[1] = bb_sim_nchannel();
-  if ((slots = PyList_New(n)) == NULL || (datas = PyList_New(n)) == NULL ||
-      batch_alloc(&b, n) < 0 || batch_prepare(seq, duration, rate, dims, slots, datas, &b) < 0)
-    goto done;
   bc.callback = cb == Py_None ? NULL : cb;
   bc.next_wall = wall_now() + 0.1;
   bc.interrupted = 0;
+  bc.exc = NULL;
+  if ((slots = PyList_New(n)) == NULL || (datas = PyList_New(n)) == NULL ||
+      batch_alloc(&b, n) < 0 ||
+      batch_prepare(seq, duration, rate, dims, slots, datas, &b, &bc) < 0)
+    goto done;
   Py_BEGIN_ALLOW_THREADS;
   rc = bb_sim_run_many(b.jobs, b.njob, threads, batch_shim, &bc);
   Py_END_ALLOW_THREADS;
+  /* Ctrl-C, or the progress callback's exception (from whichever thread saw it). */
+  if (bc.exc != NULL) {
+    PyObject *type = (PyObject *)Py_TYPE(bc.exc);
+    Py_INCREF(type);
+    PyErr_Restore(type, bc.exc, PyException_GetTraceback(bc.exc));
+    bc.exc = NULL;
+    goto done;
+  }
   if (bc.interrupted && PyErr_Occurred()) goto done;
   if (rc != BB_OK) {
     bbpy_raise(rc, "sim_run_many: ", "bad arguments");
@@ -716,17 +815,22 @@ static PyObject *sim_energy(PyObject *self, PyObject *args) {
 typedef struct {
   PyObject_HEAD bb_sim_model m;
   bb_sim_data *d;
-  bb_sim_trajectory *traj;
+  PyObject *traj;     /* a capsule of the bb_sim_trajectory the controls use, or NULL; copies
+                         share it (a table is read-only once created) */
   PyArrayObject *buf; /* cap x nchannel rows of output, or NULL */
   size_t nwritten, cap;
-  double rate;
+  double rate, max_bytes;
   PyObject *groups; /* tuple of (key, first, rows, cols) for observe() */
   int busy;         /* a step runs without the GIL: no second call meanwhile */
 } BBSimObject;
 
+static void trajectory_capsule_free(PyObject *cap) {
+  bb_sim_trajectory_free((bb_sim_trajectory *)PyCapsule_GetPointer(cap, "bb_sim_trajectory"));
+}
+
 static void simobj_dealloc(BBSimObject *self) {
   bb_sim_data_free(self->d);
-  bb_sim_trajectory_free(self->traj);
+  Py_XDECREF(self->traj);
   Py_XDECREF(self->buf);
   Py_XDECREF(self->groups);
   Py_TYPE(self)->tp_free((PyObject *)self);
@@ -752,7 +856,7 @@ static int simobj_reserve(BBSimObject *self, double t_end) {
   PyArrayObject *nb;
   bb_sim_output out;
   if (!(self->rate > 0.0)) return 0;
-  if (check_rows(t_end, self->rate) < 0) return -1;
+  if (check_rows(t_end, self->rate, 1.0, self->max_bytes) < 0) return -1;
   need = (size_t)floor(t_end * self->rate + 1e-9) + 2;
   if (self->buf && need <= self->cap) return 0;
   cap = self->cap ? self->cap : 256;
@@ -777,14 +881,47 @@ static int simobj_reserve(BBSimObject *self, double t_end) {
   return 0;
 }
 
+/* The channel groups observe() reads: (key, first, rows, cols) tuples whose channels
+ * first .. first + rows * cols - 1 all exist. 0, or -1 with an error naming the entry. */
+static int check_groups(PyObject *groups) {
+  const long nch = bb_sim_nchannel();
+  Py_ssize_t g;
+  for (g = 0; g < PyTuple_GET_SIZE(groups); g++) {
+    PyObject *item = PyTuple_GET_ITEM(groups, g);
+    long v[3];
+    int k;
+    if (!PyTuple_Check(item) || PyTuple_GET_SIZE(item) != 4 ||
+        !PyUnicode_Check(PyTuple_GET_ITEM(item, 0))) {
+      PyErr_Format(PyExc_TypeError, "groups[%zd]: expected a (name, first, rows, cols) tuple", g);
+      return -1;
+    }
+    for (k = 0; k < 3; k++) {
+      PyObject *o = PyTuple_GET_ITEM(item, k + 1);
+      int overflow = 0;
+      v[k] = PyLong_Check(o) ? PyLong_AsLongAndOverflow(o, &overflow) : -1;
+      if (!PyLong_Check(o) || overflow || (v[k] == -1 && PyErr_Occurred())) {
+        PyErr_Clear();
+        PyErr_Format(PyExc_TypeError, "groups[%zd]: first, rows and cols must be ints", g);
+        return -1;
+      }
+    }
+    if (v[0] < 0 || v[1] < 1 || v[2] < 1 || v[1] > nch || v[2] > nch || v[0] > nch - v[1] * v[2]) {
+      PyErr_Format(PyExc_ValueError, "groups[%zd]: channels %ld .. %ld + %ld x %ld lie outside the "
+                   "%ld channels", g, v[0], v[0], v[1], v[2], nch);
+      return -1;
+    }
+  }
+  return 0;
+}
+
 /* _core.Simulator(fields, legs, rate, groups) */
 static int simobj_init(BBSimObject *self, PyObject *args, PyObject *kwds) {
-  static char *kw[] = {"fields", "legs", "rate", "groups", NULL};
+  static char *kw[] = {"fields", "legs", "rate", "groups", "max_bytes", NULL};
   PyObject *fields, *legs, *groups;
-  double rate;
+  double rate, max_bytes = DEFAULT_MAX_BYTES;
   char msg[ERRLEN];
-  if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOdO!", kw, &fields, &legs, &rate, &PyTuple_Type,
-                                   &groups))
+  if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOdO!|d", kw, &fields, &legs, &rate,
+                                   &PyTuple_Type, &groups, &max_bytes))
     return -1;
   if (self->d) {
     PyErr_SetString(PyExc_RuntimeError, "Simulator: already initialised");
@@ -794,13 +931,14 @@ static int simobj_init(BBSimObject *self, PyObject *args, PyObject *kwds) {
     PyErr_SetString(PyExc_ValueError, "rate: must be a finite number of Hz >= 0");
     return -1;
   }
-  if (bbpy_model_from_python(fields, legs, &self->m) < 0) return -1;
+  if (check_groups(groups) < 0 || bbpy_model_from_python(fields, legs, &self->m) < 0) return -1;
   self->d = bb_sim_data_create(&self->m, msg, sizeof msg);
   if (self->d == NULL) {
     bbpy_raise(BB_ERR_INVALID, "", msg);
     return -1;
   }
   self->rate = rate;
+  self->max_bytes = max_bytes;
   Py_INCREF(groups);
   self->groups = groups;
   return simobj_reserve(self, 0.0);
@@ -829,6 +967,11 @@ static PyObject *simobj_advance(BBSimObject *self, PyObject *args) {
   progress_ctx pc;
   int rc;
   if (!PyArg_ParseTuple(args, "d|O", &target, &cb) || simobj_ready(self) < 0) return NULL;
+  if (!isfinite(target)) {
+    PyErr_SetString(PyExc_ValueError, isnan(target) ? "t: must be a finite time [s] (got nan)"
+                                                 : "t: must be a finite time [s] (got inf)");
+    return NULL;
+  }
   dt = target - bb_sim_data_time(self->d);
   if (!(dt > 0.0)) return Py_BuildValue("(iss)", 0, "BB_OK", "");
   if (simobj_reserve(self, target) < 0) return NULL;
@@ -845,6 +988,17 @@ static PyObject *simobj_advance(BBSimObject *self, PyObject *args) {
   if (pc.interrupted && PyErr_Occurred()) return NULL;
   if (progress_final(&pc, bb_sim_data_time(self->d), target) < 0) return NULL;
   return Py_BuildValue("(iss)", rc, bb_result_name(rc), bb_sim_data_error(self->d));
+}
+
+/* reserve(t_end): room for the rows up to t_end, or the size error before any step. */
+static PyObject *simobj_reserve_py(BBSimObject *self, PyObject *args) {
+  double t_end;
+  if (!PyArg_ParseTuple(args, "d", &t_end) || simobj_ready(self) < 0) return NULL;
+  if (!isfinite(t_end) || simobj_reserve(self, t_end) < 0) {
+    if (!PyErr_Occurred()) PyErr_SetString(PyExc_ValueError, "t_end: must be finite");
+    return NULL;
+  }
+  Py_RETURN_NONE;
 }
 
 /* A (2, 3) float64 array from obj (None: NULL), or -1 with an error naming it. */
@@ -927,6 +1081,7 @@ static PyObject *simobj_set_trajectory(BBSimObject *self, PyObject *args) {
   PyArrayObject *t = NULL, *th = NULL, *mask = NULL;
   double period = 0.0;
   bb_sim_trajectory *tr = NULL;
+  PyObject *cap = NULL;
   bb_sim_ctrl *c;
   char msg[ERRLEN];
   int l, j;
@@ -949,6 +1104,10 @@ static PyObject *simobj_set_trajectory(BBSimObject *self, PyObject *args) {
       PyErr_Format(PyExc_ValueError, "trajectory: %s", msg);
       goto fail;
     }
+    if ((cap = PyCapsule_New(tr, "bb_sim_trajectory", trajectory_capsule_free)) == NULL) {
+      bb_sim_trajectory_free(tr);
+      goto fail;
+    }
   }
   for (l = 0; l < BB_NLEG; l++)
     for (j = 0; j < BB_NJOINT; j++)
@@ -960,8 +1119,7 @@ static PyObject *simobj_set_trajectory(BBSimObject *self, PyObject *args) {
   /* The old table may still be the front's until the next step restarts with the new one: the
    * step starts anew at once, so it can go. */
   bb_sim_forward(&self->m, self->d);
-  bb_sim_trajectory_free(self->traj);
-  self->traj = tr;
+  Py_XSETREF(self->traj, cap);
   Py_XDECREF(t);
   Py_XDECREF(th);
   Py_XDECREF(mask);
@@ -1060,11 +1218,86 @@ static PyObject *simobj_result(BBSimObject *self, PyObject *noargs) {
 static PyObject *simobj_builtin_reference(BBSimObject *self, PyObject *args) {
   double t, th[BB_NLEG][BB_NJOINT], thd[BB_NLEG][BB_NJOINT];
   if (!PyArg_ParseTuple(args, "d", &t) || simobj_ready(self) < 0) return NULL;
+  if (!isfinite(t)) {
+    PyErr_SetString(PyExc_ValueError, isnan(t) ? "t: must be a finite time [s] (got nan)"
+                                                 : "t: must be a finite time [s] (got inf)");
+    return NULL;
+  }
   bb_sim_builtin_reference(&self->m, t, th, thd);
   return Py_BuildValue("(NN)", matrix23(&th[0][0]), matrix23(&thd[0][0]));
 }
 
+/* copy() -> a new Simulator at the same instant with its own data block (a memcpy of the
+ * block, the documented checkpoint), its own copy of the rows written so far, and the same
+ * trajectory table (read-only, shared). Stepping either leaves the other unchanged. */
+static PyObject *simobj_copy(BBSimObject *self, PyObject *noargs) {
+  BBSimObject *c;
+  char msg[ERRLEN];
+  (void)noargs;
+  if (simobj_ready(self) < 0) return NULL;
+  c = (BBSimObject *)Py_TYPE(self)->tp_alloc(Py_TYPE(self), 0);
+  if (c == NULL) return NULL;
+  c->m = self->m;
+  if ((c->d = bb_sim_data_create(&c->m, msg, sizeof msg)) == NULL) {
+    Py_DECREF(c);
+    bbpy_raise(BB_ERR_INVALID, "", msg);
+    return NULL;
+  }
+  memcpy(c->d, self->d, bb_sim_data_size());
+  /* What the block points to: the trajectory (shared), callbacks (none between calls: the
+   * progress shim is installed per advance), the output buffer (the copy's own below). */
+  bb_sim_set_progress(c->d, NULL, NULL);
+  Py_XINCREF(self->traj);
+  c->traj = self->traj;
+  Py_INCREF(self->groups);
+  c->groups = self->groups;
+  c->rate = self->rate;
+  c->max_bytes = self->max_bytes;
+  c->nwritten = self->nwritten;
+  c->cap = self->cap;
+  if (self->buf) {
+    bb_sim_output out;
+    if ((c->buf = (PyArrayObject *)PyArray_NewCopy(self->buf, NPY_CORDER)) == NULL) {
+      Py_DECREF(c);
+      return NULL;
+    }
+    out.rate = c->rate;
+    out.buffer = (double *)PyArray_DATA(c->buf);
+    out.capacity = c->cap;
+    out.nwritten = &c->nwritten;
+    if (bb_sim_set_output(c->d, &out) != BB_OK) {
+      Py_DECREF(c);
+      PyErr_SetString(PyExc_RuntimeError, "Simulator: the output buffer was refused");
+      return NULL;
+    }
+  }
+  return (PyObject *)c;
+}
+
+static PyObject *simobj_deepcopy(BBSimObject *self, PyObject *memo) {
+  (void)memo;
+  return simobj_copy(self, NULL);
+}
+
+static PyObject *simobj_reduce(BBSimObject *self, PyObject *noargs) {
+  (void)self;
+  (void)noargs;
+  PyErr_SetString(PyExc_TypeError,
+                  "Simulator: cannot be pickled (it holds a C data block). Within a process, "
+                  "copy.copy(sim) is a checkpoint that can be resumed; across processes, pickle "
+                  "sim.config and the control inputs, and step a new Simulator to the same time "
+                  "(the same inputs give the same states, bit for bit)");
+  return NULL;
+}
+
 static PyMethodDef simobj_methods[] = {
+    {"copy", (PyCFunction)simobj_copy, METH_NOARGS, "copy() -> an independent Simulator"},
+    {"reserve", (PyCFunction)simobj_reserve_py, METH_VARARGS,
+     "reserve(t_end): room for the output up to t_end (the size checked)"},
+    {"__copy__", (PyCFunction)simobj_copy, METH_NOARGS, "copy.copy: see copy()"},
+    {"__deepcopy__", (PyCFunction)simobj_deepcopy, METH_O, "copy.deepcopy: see copy()"},
+    {"__reduce__", (PyCFunction)simobj_reduce, METH_NOARGS, "refused: see the message"},
+    {"__reduce_ex__", (PyCFunction)simobj_reduce, METH_O, "refused: see the message"},
     {"reset", (PyCFunction)simobj_reset, METH_VARARGS, "reset(x0=None)"},
     {"advance", (PyCFunction)simobj_advance, METH_VARARGS,
      "advance(t, progress=None) -> (rc, code, message)"},

@@ -26,7 +26,13 @@ from .structures import Leg, STRUCTURES
 
 __all__ = ["SimConfig", "SimResult", "SimulationError", "experiment", "simulate", "FIELDS",
            "CHANNELS", "CHANNEL_GROUPS", "CHANNEL_ALIASES", "PAPER_TABLE5", "OPTIONS",
-           "AP_NUMBERINGS", "contact_analysis"]
+           "AP_NUMBERINGS", "contact_analysis", "MAX_OUTPUT_BYTES"]
+
+#: The most memory [bytes] the time series of one call may take (``simulate``, a
+#: ``Simulator``'s buffer, all the runs of one ``simulate_many``): 8 GiB. A request for more is
+#: refused before anything is allocated, with its size and this limit in the message; assign
+#: a larger number to lift it (``biobiped.sim.MAX_OUTPUT_BYTES = 2**36``).
+MAX_OUTPUT_BYTES = 8 * 2**30
 
 #: The model's parameters: name -> (kind 'i' or 'd', shape, unit, meaning), from the C table.
 FIELDS = {}
@@ -158,6 +164,9 @@ class SimConfig:
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
                 raise TypeError(f"{name}: expected an int, got {type(value).__name__}")
             value = int(value)
+            if not -2**31 <= value < 2**31:
+                raise ValueError(f"{name}: {value} is out of range (a C int, {-2**31} to "
+                                 f"{2**31 - 1})")
         else:
             try:
                 arr = np.array(value, dtype=float)
@@ -442,7 +451,8 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
     bar, cb = _progress_callback(progress)
     t0 = time.perf_counter()
     try:
-        out = _core.sim_run(config._c_fields(), config._leg_tuples(), duration, rate, x0, cb)
+        out = _core.sim_run(config._c_fields(), config._leg_tuples(), duration, rate, x0, cb,
+                            float(MAX_OUTPUT_BYTES))
     finally:
         if bar is not None:
             bar.close()

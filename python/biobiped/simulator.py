@@ -19,7 +19,7 @@ import time
 
 import numpy as np
 
-from . import _core
+from . import _core, sim as _simmod
 from .sim import (CHANNEL_GROUPS, SimConfig, SimResult, SimulationError, _progress_callback, _split,
                   initial_state)
 
@@ -33,6 +33,11 @@ _GROUPS = tuple((name, g[4], *(g[3] or (1, 1))) for name, g in CHANNEL_GROUPS.it
 
 class Simulator:
     """A simulation of ``config`` that advances on request.
+
+    ``copy.copy(sim)`` (or ``deepcopy``) is a checkpoint: an independent simulator at the
+    same instant, with its own copy of the C data block and of the rows recorded so far;
+    stepping one leaves the other unchanged. A Simulator cannot be pickled (the message says
+    how to carry a run to another process).
 
     ``rate`` [Hz] samples the time series of :meth:`result` (0: metrics only). The control
     period ``config.control_period`` (default 1 ms) is the unit of :meth:`step`. ``stop``
@@ -55,13 +60,30 @@ class Simulator:
         self.config = config.copy()
         self.period = float(self.config.control_period)
         self._sim = _core.Simulator(self.config._c_fields(), self.config._leg_tuples(), rate,
-                                    _GROUPS)
+                                    _GROUPS, float(_simmod.MAX_OUTPUT_BYTES))
         self._names = None
         self._stop = None
         self._wall = 0.0
         self.reset(x0)
         if stop is not None:
             self.set_stop(stop)
+
+    # A Simulator made without __init__ (Simulator.__new__(Simulator)) has no C block: every
+    # call says so instead of failing on a missing attribute.
+    _sim = None   # replaced below by _Uninitialised(), which says so on any use
+
+    def __copy__(self):
+        new = object.__new__(type(self))
+        new.__dict__.update(self.__dict__)
+        new.config = self.config.copy()
+        new._sim = self._sim.copy()
+        return new
+
+    def __deepcopy__(self, memo):
+        return self.__copy__()
+
+    def __reduce_ex__(self, protocol):
+        return self._sim.__reduce__()   # raises TypeError, saying how to checkpoint
 
     # ---- the loop ---------------------------------------------------------------------------
 
@@ -81,11 +103,20 @@ class Simulator:
         if n < 1:
             raise ValueError(f"n: must be >= 1 (got {n})")
         k = math.floor(self.time / self.period + 1e-9)
+        most = self.max_duration
+        if n > most / self.period + 1:
+            shown = str(int(n)) if n < 10**15 else f"{float(n):.3g}" if n < 10**300 else \
+                f"10**{len(str(int(n))) - 1}"
+            raise ValueError(f"n: {shown} control periods of {self.period:g} s reach beyond the "
+                             f"longest run of this model, {most:g} s (max_steps steps; raise "
+                             f"config.max_steps to run longer)")
         self.advance_to((k + int(n)) * self.period)
 
     def advance_to(self, t: float, progress=None):
         """Advance to time ``t`` [s] (any time after the current one)."""
         t = _real(t, "t")
+        if not math.isfinite(t):
+            raise ValueError(f"t: must be a finite time [s] (got {t})")
         if self._stop is not None and abs(t - self._stop) <= 1e-9 * self._stop:
             t = self._stop
         w = time.perf_counter()
@@ -197,11 +228,25 @@ class Simulator:
         return f"Simulator({self.config!r}, t = {self.time:.6g} s)"
 
 
+class _Uninitialised:
+    """The C block of a Simulator made without __init__: every use raises a clear error."""
+
+    def __getattr__(self, name):
+        raise RuntimeError("Simulator: not initialised (make one with "
+                           "biobiped.Simulator(config))")
+
+
+Simulator._sim = _Uninitialised()
+
+
 def _real(x, name):
     if isinstance(x, bool):
         raise TypeError(f"{name}: expected a number, got bool")
     try:
         return float(x)
+    except OverflowError:
+        raise ValueError(f"{name}: a number with {len(str(abs(int(x))))} digits is too large "
+                         f"for a float") from None
     except (TypeError, ValueError):
         raise TypeError(f"{name}: expected a number, got {type(x).__name__}") from None
 
@@ -215,10 +260,8 @@ def run_controlled(config, duration, rate, x0, progress, controller, trajectory)
         raise ValueError(f"duration: {duration:g} s cannot finish within max_steps = "
                          f"{c.max_steps} steps of at most {h[0]} = {h[1]:g} s (at most "
                          f"{sim.max_duration:g} s; raise max_steps to run longer)")
-    if rate * duration > 5e7:
-        raise ValueError(f"duration: {duration:g} s at rate = {rate:g} Hz gives "
-                         f"{rate * duration:.3g} rows of output, more than 5e+07 (lower the "
-                         f"rate, or rate = 0 for the metrics only)")
+    # the output's size, checked as simulate's is, before the first step
+    sim._sim.reserve(duration)
     if controller is not None and not callable(controller):
         raise TypeError(f"controller: expected a callable f(t, obs), got "
                         f"{type(controller).__name__}")
