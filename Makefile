@@ -94,16 +94,27 @@ $(NOTHREADS_BIN): tests/c/sim/test_sim_batch.c $(LIB_SRC)
 	@mkdir -p $(dir $@)
 	$(CC) $(BB_CFLAGS) $(TEST_CFLAGS) -O1 -DBB_NO_THREADS $(DEPFLAGS) $< $(LIB_SRC) -o $@ $(LDLIBS)
 
+# Every C test binary has a time bound, so that a bug fails fast instead of slowing the suite
+# down (natively each takes at most 4 s; under ASan about 5x that, under valgrind 50x the
+# short runs): `timeout` ends a binary that runs over and the loop fails.
+TEST_TIMEOUT ?= 60
+ASAN_TIMEOUT ?= 300
+VALGRIND_TIMEOUT ?= 600
+TIMEOUT = timeout -k 5
+
 test-c: $(TEST_BIN) $(NOTHREADS_BIN)
-	@for t in $(TEST_BIN) $(NOTHREADS_BIN); do echo "== $$t"; $$t || exit 1; done
+	@for t in $(TEST_BIN) $(NOTHREADS_BIN); do echo "== $$t"; \
+	  $(TIMEOUT) $(TEST_TIMEOUT) $$t || { echo "$$t FAILED (exit $$?; 124: over $(TEST_TIMEOUT) s)"; exit 1; }; done
 
 test-asan: $(ASAN_BIN)
 	@for t in $(ASAN_BIN); do echo "== $$t (ASan+UBSan)"; \
-	  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 $$t || exit 1; done
+	  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+	  $(TIMEOUT) $(ASAN_TIMEOUT) $$t || { echo "$$t FAILED (exit $$?; 124: over $(ASAN_TIMEOUT) s)"; exit 1; }; done
 
 test-valgrind: $(TEST_BIN)
 	@for t in $(TEST_BIN); do echo "== $$t (valgrind)"; \
-	  BB_TEST_SHORT=1 valgrind -q --error-exitcode=3 --leak-check=full --errors-for-leak-kinds=all $$t > /dev/null || exit 1; \
+	  BB_TEST_SHORT=1 $(TIMEOUT) $(VALGRIND_TIMEOUT) valgrind -q --error-exitcode=3 --leak-check=full --errors-for-leak-kinds=all $$t > /dev/null || \
+	    { echo "$$t FAILED (exit $$?; 124: over $(VALGRIND_TIMEOUT) s)"; exit 1; }; \
 	  echo "valgrind: no errors, no leaks"; done
 
 $(VENV)/.installed: requirements-dev.txt
