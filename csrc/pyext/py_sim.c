@@ -1019,8 +1019,11 @@ static int parse23(PyObject *obj, const char *name, PyArrayObject **out) {
 }
 
 /* The modes and inputs of set_control from the (2, 3) arrays (NaN: not for this motor). */
-static int fill_ctrl(bb_sim_ctrl *c, const double *v, const double *th, const double *thd,
+static int fill_ctrl(bb_sim_ctrl *out, const double *v, const double *th, const double *thd,
                      int interpolate, int keep_trajectory) {
+  /* Filled in a copy and written back only when every motor's input is valid: a refused
+   * call leaves the inputs as they were. */
+  bb_sim_ctrl copy = *out, *c = &copy;
   int l, j;
   for (l = 0; l < BB_NLEG; l++)
     for (j = 0; j < BB_NJOINT; j++) {
@@ -1032,9 +1035,24 @@ static int fill_ctrl(bb_sim_ctrl *c, const double *v, const double *th, const do
                                                                        : "thetadot_desired", l, j);
         return -1;
       }
+      if ((ht && fabs(th[k]) > BB_MAX_ANGLE) || (thd && fabs(thd[k]) > BB_MAX_RATE)) {
+        char msg[ERRLEN];
+        const int angle = ht && fabs(th[k]) > BB_MAX_ANGLE;
+        snprintf(msg, sizeof msg, "%s[%d][%d]: must lie within +-%g %s (got %g)",
+                 angle ? "theta_desired" : "thetadot_desired", l, j,
+                 angle ? BB_MAX_ANGLE : BB_MAX_RATE, angle ? "rad" : "rad/s",
+                 angle ? th[k] : thd[k]);
+        PyErr_SetString(PyExc_ValueError, msg);
+        return -1;
+      }
       if (hv && ht) {
         PyErr_Format(PyExc_ValueError, "voltage[%d][%d], theta_desired[%d][%d]: a motor takes "
                      "a voltage or a reference angle, not both (NaN in one of them)", l, j, l, j);
+        return -1;
+      }
+      if (thd && isnan(thd[k]) && ht) {
+        PyErr_Format(PyExc_ValueError, "thetadot_desired[%d][%d]: NaN for a motor with "
+                     "theta_desired (give its reference speed, 0 to hold)", l, j);
         return -1;
       }
       if (thd && !isnan(thd[k]) && !ht) {
@@ -1053,6 +1071,7 @@ static int fill_ctrl(bb_sim_ctrl *c, const double *v, const double *th, const do
         c->mode[l][j] = keep_trajectory && c->mode[l][j] == BB_CTRL_TRAJECTORY ? BB_CTRL_TRAJECTORY
                                                                                : BB_CTRL_BUILTIN;
     }
+  *out = copy;
   return 0;
 }
 
@@ -1223,7 +1242,13 @@ static PyObject *simobj_builtin_reference(BBSimObject *self, PyObject *args) {
                                                  : "t: must be a finite time [s] (got inf)");
     return NULL;
   }
-  bb_sim_builtin_reference(&self->m, t, th, thd);
+  if (bb_sim_builtin_reference(&self->m, t, th, thd) != BB_OK) {
+    char msg[ERRLEN];
+    snprintf(msg, sizeof msg, "t: must lie within +-%g s, the longest run of this model "
+             "(got %g)", bb_sim_max_duration(&self->m), t);
+    PyErr_SetString(PyExc_ValueError, msg);
+    return NULL;
+  }
   return Py_BuildValue("(NN)", matrix23(&th[0][0]), matrix23(&thd[0][0]));
 }
 

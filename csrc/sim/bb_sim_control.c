@@ -52,6 +52,8 @@ int bb_sim_builtin_reference(const bb_sim_model *m, double t, double theta[BB_NL
   int l;
   if (m == NULL || theta == NULL || thetadot == NULL) return BB_ERR_NULL;
   if (!m->ready) return BB_ERR_INVALID;
+  if (!bbu_finite(t)) return BB_ERR_NONFINITE;
+  if (fabs(t) > bb_sim_max_duration(m)) return BB_ERR_RANGE;
   for (l = 0; l < BB_NLEG; l++) bbs_builtin_reference(m, l, t, theta[l], thetadot[l]);
   return BB_OK;
 }
@@ -292,6 +294,15 @@ int bbs_control_check(const bb_sim_ctrl *c, char *errbuf, size_t errlen) {
       if (point && !bbu_finite(c->thetadot[l][j]))
         return bbu_error(BB_ERR_NONFINITE, errbuf, errlen, "ctrl.thetadot[%d][%d]: must be "
                          "finite (got %g)", l, j, c->thetadot[l][j]);
+      /* Within the motor's documented range, so that the PD law's demand stays finite (a
+       * set-point of 1e308 rad demanded an infinite voltage). */
+      if (point && fabs(c->theta[l][j]) > BB_MAX_ANGLE)
+        return bbu_error(BB_ERR_RANGE, errbuf, errlen, "ctrl.theta[%d][%d]: must lie within "
+                         "+-%g rad (BB_MAX_ANGLE; got %g)", l, j, BB_MAX_ANGLE, c->theta[l][j]);
+      if (point && fabs(c->thetadot[l][j]) > BB_MAX_RATE)
+        return bbu_error(BB_ERR_RANGE, errbuf, errlen, "ctrl.thetadot[%d][%d]: must lie within "
+                         "+-%g rad/s (BB_MAX_RATE; got %g)", l, j, BB_MAX_RATE,
+                         c->thetadot[l][j]);
       if (mode == BB_CTRL_VOLTAGE && !bbu_finite(c->voltage[l][j]))
         return bbu_error(BB_ERR_NONFINITE, errbuf, errlen, "ctrl.voltage[%d][%d]: must be "
                          "finite (got %g)", l, j, c->voltage[l][j]);
@@ -301,10 +312,14 @@ int bbs_control_check(const bb_sim_ctrl *c, char *errbuf, size_t errlen) {
 
 /* The interpolated reference of motor (l, j) at time t: on its Hermite segment, or on at the
  * written speed after it. */
+#define BBS_MIN_SEGMENT 1e-12 /* s */
+
 static void interpolated(const bbs_inputs *in, int l, int j, double t, double *theta,
                          double *thetadot) {
   const double b = in->ctrl.theta[l][j], bd = in->ctrl.thetadot[l][j];
-  if (!(t < in->tb)) {
+  /* A segment shorter than BBS_MIN_SEGMENT (a step of 5e-324 s) is reached at once: its cubic
+   * would need speeds beyond any double. */
+  if (!(t < in->tb) || !(in->tb - in->ta > BBS_MIN_SEGMENT)) {
     *theta = b + bd * (t - in->tb);
     *thetadot = bd;
     return;

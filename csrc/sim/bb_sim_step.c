@@ -463,6 +463,8 @@ int bb_sim_reset(const bb_sim_model *m, bb_sim_data *d, const double *x0) {
   int rc;
   if ((rc = check_data(m, d, d ? d->msg : NULL, BBS_MSGLEN)) != BB_OK) return rc;
   d->msg[0] = '\0';
+  /* Inputs that the restart below would refuse are refused before anything changes. */
+  if ((rc = bbs_control_check(&d->ctrl, d->msg, BBS_MSGLEN)) != BB_OK) return rc;
   if (x0)
     memcpy(d->x, x0, (size_t)m->nstate * sizeof(double));
   else if ((rc = bb_sim_initial_state(m, d->x, d->msg, BBS_MSGLEN)) != BB_OK)

@@ -426,7 +426,9 @@ typedef enum bbtControl {
 
 /* The built-in motion's reference of every motor at time t: the raised cosine between the
  * set-points of the two postures with the cycle `period`, each leg at its `phase` (what
- * BB_CTRL_BUILTIN tracks) [rad, rad/s]. BB_ERR_INVALID for a model that is not set up. */
+ * BB_CTRL_BUILTIN tracks) [rad, rad/s]. BB_ERR_INVALID for a model that is not set up,
+ * BB_ERR_NONFINITE for t NaN or infinite, BB_ERR_RANGE for |t| beyond bb_sim_max_duration
+ * (where the phase would lose its digits); the arrays are then left as they were. */
 int bb_sim_builtin_reference(const bb_sim_model *m, double t, double theta[BB_NLEG][BB_NJOINT],
                              double thetadot[BB_NLEG][BB_NJOINT]);
 

@@ -297,3 +297,134 @@ def test_issue_10_examples_are_refused():
         with pytest.raises(ValueError) as e:
             cls(**p)
         assert re.match(r"(USEA|Passive|Biarticular|BSEA)\.(fixed|r_m|k)\b", str(e.value)), e.value
+
+
+# ---- the step API and the batches (issue 19) -------------------------------------------------
+#
+# Random sequences of calls on a Simulator, with control inputs from the ordinary to the
+# absurd (NaN, inf, 1e308, subnormals): every call either succeeds or raises ValueError,
+# TypeError or SimulationError; after each one the time never went back, and the state, the
+# observation and the metrics are finite. Batches: every slot is its config's simulate(), bit
+# for bit, on one thread or two, and a bad config fails in its slot only.
+
+import copy as _copy   # noqa: E402
+
+from biobiped import Simulator, SimulationError   # noqa: E402
+
+_STEP_ERRORS = (ValueError, TypeError, SimulationError)
+odd_float = st.one_of(st.floats(-3.0, 3.0), st.sampled_from(
+    [0.0, 5e-324, -5e-324, 1e-300, 1e308, -1e308, math.inf, -math.inf, math.nan, 40.0, -40.0]))
+control_array = st.one_of(st.none(), st.lists(odd_float, min_size=6, max_size=6).map(
+    lambda v: np.array(v).reshape(2, 3)))
+step_op = st.one_of(
+    st.tuples(st.just("step"), st.integers(-2, 30)),
+    st.tuples(st.just("advance"), odd_float),
+    st.tuples(st.just("control"), st.tuples(control_array, control_array, control_array,
+                                            st.booleans())),
+    st.tuples(st.just("stop"), odd_float),
+    st.tuples(st.just("reference"), odd_float),
+    st.tuples(st.just("copy"), st.none()),
+    st.tuples(st.just("reset"), st.none()))
+
+
+def _finite_view(sim):
+    obs = sim.observe()
+    for k, v in obs.items():
+        if k in ("theta_des", "thetadot_des"):   # NaN for a motor on a voltage (documented)
+            v = np.nan_to_num(v, nan=0.0, posinf=np.inf, neginf=-np.inf)
+        assert np.all(np.isfinite(v)), f"observe()[{k!r}] not finite at t = {sim.time}"
+    assert np.all(np.isfinite(sim.state))
+    m = sim.result().metrics
+    for k, v in m.items():
+        assert np.all(np.isfinite(v)), f"metrics[{k!r}] = {v} not finite at t = {sim.time}"
+
+
+@profile(20)
+@given(st.sampled_from([1, 3, 4]), st.lists(step_op, min_size=1, max_size=8))
+def test_step_api_survives_any_call_sequence(n, ops):
+    sim = Simulator(bb.experiment(n), rate=200.0)
+    for op, arg in ops:
+        before = sim.time
+        try:
+            if op == "step":
+                sim.step(arg)
+            elif op == "advance":
+                sim.advance_to(sim.time + (arg if math.isnan(arg) or abs(arg) < 1 else 0.01))
+            elif op == "control":
+                v, th, thd, interp = arg
+                sim.set_control(voltage=v, theta_desired=th, thetadot_desired=thd,
+                                interpolate=interp)
+            elif op == "stop":
+                sim.set_stop(arg)
+            elif op == "reference":
+                th, thd = sim.builtin_reference(arg)
+                assert np.all(np.isfinite(th)) and np.all(np.isfinite(thd))
+            elif op == "copy":
+                sim = _copy.copy(sim)
+            elif op == "reset":
+                sim.reset()
+                before = 0.0
+        except _STEP_ERRORS:
+            pass
+        assert sim.time >= before
+        _finite_view(sim)
+
+
+@profile(10)
+@given(st.lists(st.integers(1, 40), min_size=1, max_size=6))
+def test_stepping_in_any_increments_is_one_long_call(chunks):
+    total = sum(chunks)
+    cfg = bb.experiment(4)
+    one = bb.simulate(cfg, total * 1e-3, rate=0.0)
+    sim = Simulator(cfg, rate=0.0, stop=total * 1e-3)
+    for k in chunks:
+        sim.step(k)
+    res = sim.result()
+    assert np.array_equal(res.x_end, one.x_end)
+    assert res.metrics["energy_leg"] == one.metrics["energy_leg"]
+
+
+int_value = st.one_of(st.integers(-5, 5), st.integers(-2**70, 2**70),
+                      st.sampled_from([2**31 - 1, 2**31, -2**31, -2**31 - 1, 2**32 + 2, 2**63]))
+
+
+@profile(30)
+@given(st.sampled_from(["integrator", "ground_enabled", "mirror_legs", "gear_model",
+                        "setpoint_rule", "trunk_mode", "max_steps"]), int_value)
+def test_int_fields_are_kept_or_refused_never_truncated(name, value):
+    cfg = bb.experiment(3)
+    try:
+        setattr(cfg, name, value)
+    except ValueError as e:
+        assert not -2**31 <= value < 2**31 and name in str(e)
+        return
+    assert getattr(cfg, name) == value
+    try:
+        bb.simulate(cfg, 0.002, rate=0.0)
+    except (ValueError, SimulationError) as e:   # a value the model refuses, by its name
+        assert isinstance(e, SimulationError) or str(e).split(":")[0] in bb.sim.FIELDS, e
+
+
+@profile(8)
+@given(st.lists(st.tuples(st.sampled_from([0, 1, 2, 3, 4]), st.sampled_from(
+    [None, ("kp", 0.0), ("kp", 1e3), ("h_max", -1.0), ("max_steps", 3)])), min_size=1,
+    max_size=5), st.sampled_from([1, 2]))
+def test_batch_slots_are_each_configs_own_run(items, threads):
+    cfgs = []
+    for n, change in items:
+        c = bb.experiment(n)
+        if change is not None:
+            name, value = change
+            setattr(c, name, np.full((2, 3), value) if name == "kp" else value)
+        cfgs.append(c)
+    out = bb.simulate_many(cfgs, 0.02, threads=threads, progress=False)
+    assert len(out) == len(cfgs)
+    for c, r in zip(cfgs, out):
+        try:
+            ref = bb.simulate(c, 0.02, rate=0.0)
+        except (ValueError, SimulationError) as e:
+            assert isinstance(r, SimulationError), f"{c}: {e} alone, {r} in the batch"
+            continue
+        assert not isinstance(r, Exception), r
+        assert np.array_equal(r.x_end, ref.x_end)
+        assert r.metrics["energy_leg"] == ref.metrics["energy_leg"]
