@@ -147,6 +147,9 @@ static int check_field(const bb_sim_model *m, const field_rule *fr, char *errbuf
                        size_t errlen) {
   const bb_sim_field *f = bb_sim_field_find(fr->name);
   const double *v = (const double *)((const char *)m + f->offset);
+  /* A limit with its unit, none for a dimensionless field (unit "1"): "<= 1", not "<= 1 1". */
+  const char *unit = strcmp(f->unit, "1") != 0 ? f->unit : "";
+  const char *sp = unit[0] != '\0' ? " " : "";
   int r, c;
   for (r = 0; r < f->rows; r++)
     for (c = 0; c < f->cols; c++) {
@@ -167,14 +170,14 @@ static int check_field(const bb_sim_model *m, const field_rule *fr, char *errbuf
       if (fr->rule == R_UNIT && !(x > 0.0 && x <= 1.0))
         return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be in (0, 1] (got %g)", where, x);
       if ((fr->rule == R_POS || fr->rule == R_UNIT) && x < fr->lo)
-        return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be >= %g %s (got %g)", where,
-                         fr->lo, f->unit, x);
+        return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be >= %g%s%s (got %g)", where,
+                         fr->lo, sp, unit, x);
       if (fr->rule == R_NONNEG && x != 0.0 && x < fr->lo)
-        return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be 0 or >= %g %s (got %g)",
-                         where, fr->lo, f->unit, x);
+        return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be 0 or >= %g%s%s (got %g)",
+                         where, fr->lo, sp, unit, x);
       if (fabs(x) > fr->hi)
-        return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be %s %g %s (got %g)", where,
-                         fr->rule == R_ANY ? "within +-" : "<=", fr->hi, f->unit, x);
+        return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be %s %g%s%s (got %g)", where,
+                         fr->rule == R_ANY ? "within +-" : "<=", fr->hi, sp, unit, x);
     }
   return BB_OK;
 }
