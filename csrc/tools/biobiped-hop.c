@@ -34,17 +34,35 @@ static void usage(FILE *f) {
   fprintf(f, "usage: biobiped-hop --experiment N [--duration S] [--integrator rosw|rosw-fixed|"
              "dp5|rk4] [--rtol R] [--step H] [--no-header] [--csv | --json]\n"
              "  N: 1..4 (Table III) or 0 (all structures); S: simulated seconds (default 10)\n"
+             "  R: relative tolerance in (0, 1); H: the fixed step [s] > 0 (rosw-fixed, rk4)\n"
              "  prints a labelled table (--no-header: without the labels), CSV or JSON\n");
 }
 
+/* The value of option opt as a finite number, the whole text of it ("1e-3x", "nan", "inf"
+ * and an overflow like "1e999" are refused); else one line naming the option, and -1. */
 static int parse_double(const char *opt, const char *s, double *v) {
   char *end;
   *v = strtod(s, &end);
-  if (end == s || *end != '\0') {
-    fprintf(stderr, "biobiped-hop: %s: expected a number, got '%s'\n", opt, s);
+  if (end == s || *end != '\0' || !isfinite(*v)) {
+    fprintf(stderr, "biobiped-hop: %s: expected a finite number, got '%s'\n", opt, s);
     return -1;
   }
   return 0;
+}
+
+/* One line naming the option, its rule and the value given; the exit status of a usage error. */
+static int bad_value(const char *opt, const char *rule, const char *s) {
+  fprintf(stderr, "biobiped-hop: %s: must be %s (got '%s')\n", opt, rule, s);
+  return 2;
+}
+
+/* A model check that failed on a field an option sets ("rtol: must be ..."), told as that
+ * option's error: 1 if msg is about field, else 0. */
+static int option_error(const char *msg, const char *field, const char *opt) {
+  const size_t n = strlen(field);
+  if (strncmp(msg, field, n) != 0 || msg[n] != ':') return 0;
+  fprintf(stderr, "biobiped-hop: %s%s\n", opt, msg + n);
+  return 1;
 }
 
 /* Processor time [s] (C99 has no wall clock; a run is one busy thread, so they agree). */
@@ -162,7 +180,8 @@ static void print_json(const bb_sim_model *m, const bb_sim_metrics *me, int expe
 
 int main(int argc, char **argv) {
   int experiment = -1, integrator = -1, header = 1, format = FMT_TEXT, i, rc;
-  double duration = 10.0, rtol = -1.0, step = -1.0, t0, el, rtf;
+  int have_rtol = 0, have_step = 0;
+  double duration = 10.0, rtol = 0.0, step = 0.0, t0, el, rtf;
   char msg[512];
   bb_sim_model m;
   bb_sim_metrics me;
@@ -192,23 +211,24 @@ int main(int argc, char **argv) {
       return 2;
     } else if (!strcmp(a, "--experiment")) {
       /* The range first: converting a double outside int's range is undefined. */
-      if (parse_double(a, v, &d) || !(d >= 0 && d <= BB_NEXPERIMENT) || d != (int)d) {
-        fprintf(stderr, "biobiped-hop: --experiment: expected 0..%d\n", BB_NEXPERIMENT);
-        return 2;
-      }
+      if (parse_double(a, v, &d)) return 2;
+      if (!(d >= 0 && d <= BB_NEXPERIMENT) || d != (int)d)
+        return bad_value(a, "an experiment number 0..4 (Table III; 0: all structures)", v);
       experiment = (int)d;
       i++;
     } else if (!strcmp(a, "--duration")) {
-      if (parse_double(a, v, &duration) || !(duration > 0.0)) {
-        fprintf(stderr, "biobiped-hop: --duration: expected seconds > 0\n");
-        return 2;
-      }
+      if (parse_double(a, v, &duration)) return 2;
+      if (!(duration > 0.0)) return bad_value(a, "a number of seconds > 0", v);
       i++;
     } else if (!strcmp(a, "--rtol")) {
       if (parse_double(a, v, &rtol)) return 2;
+      if (!(rtol > 0.0 && rtol < 1.0)) return bad_value(a, "a relative tolerance in (0, 1)", v);
+      have_rtol = 1;
       i++;
     } else if (!strcmp(a, "--step")) {
       if (parse_double(a, v, &step)) return 2;
+      if (!(step > 0.0)) return bad_value(a, "a step in seconds > 0", v);
+      have_step = 1;
       i++;
     } else { /* --integrator */
       integrator = !strcmp(v, "rosw") ? BB_INT_ROSW : !strcmp(v, "rosw-fixed") ? BB_INT_ROSW_FIXED
@@ -229,11 +249,19 @@ int main(int argc, char **argv) {
     return 1;
   }
   if (integrator >= 0) m.integrator = integrator;
-  if (rtol > 0.0) m.rtol = rtol;
-  if (step > 0.0) m.h_fixed = step;
+  if (have_rtol) m.rtol = rtol;
+  if (have_step) m.h_fixed = step;
   if ((rc = bb_sim_setup(&m, msg, sizeof msg)) != BB_OK) {
+    /* The model's finer limits of what the options set are usage errors of those options. */
+    if (option_error(msg, "rtol", "--rtol") || option_error(msg, "h_fixed", "--step")) return 2;
     fprintf(stderr, "biobiped-hop: %s (%s)\n", msg, bb_result_name(rc));
     return 1;
+  }
+  if (duration > bb_sim_max_duration(&m)) {
+    fprintf(stderr, "biobiped-hop: --duration: must be at most %g s, the step budget max_steps "
+            "= %d steps of at most %g s (got %g)\n", bb_sim_max_duration(&m), m.max_steps,
+            bb_sim_max_duration(&m) / m.max_steps, duration);
+    return 2;
   }
   t0 = wall();
   rc = bb_sim_run(&m, NULL, duration, NULL, &me, NULL, NULL, NULL, msg, sizeof msg);
