@@ -23,17 +23,20 @@ single-humped ground forces, the knee's share largest in run 1 and the +62 % hip
 """
 from __future__ import annotations
 
+import collections.abc
 import concurrent.futures as cf
 import itertools
 import json
 import math
+import numbers
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import design, presets
-from .sim import PAPER_TABLE5, SimulationError, contact_analysis, experiment, simulate
+from .sim import (AP_NUMBERINGS, OPTIONS, PAPER_TABLE5, SimulationError, _choice,
+                  contact_analysis, experiment, initial_state, simulate)
 
 __all__ = ["Hypothesis", "HYPOTHESES", "Bound", "PARAMETERS", "TARGETS", "configure",
            "guide_ankle", "evaluate", "score", "fit", "calibrate", "Fit", "Report",
@@ -43,13 +46,29 @@ DEG = math.pi / 180.0
 JOINTS = ("hip", "knee", "ankle")
 
 
+#: The readings each field of a hypothesis takes, the defaults first (:data:`HYPOTHESES` is
+#: their product).
+READINGS = {"gear_model": ("physical", "paper"), "ap_numbering": ("near-first", "far-first"),
+            "gain_unit": ("voltage", "torque"), "setpoint_rule": ("own", "balance")}
+
+
 @dataclass(frozen=True)
 class Hypothesis:
-    """One structural reading of the paper (names as :func:`biobiped.experiment` takes them)."""
+    """One structural reading of the paper (names as :func:`biobiped.experiment` takes them;
+    a name it does not take is refused here, naming the field)."""
     gear_model: str
     ap_numbering: str
     gain_unit: str
     setpoint_rule: str
+
+    def __post_init__(self):
+        for name in READINGS:
+            value = getattr(self, name)
+            if not isinstance(value, str):
+                raise TypeError(f"{name}: expected a str, got {type(value).__name__}")
+            choices = AP_NUMBERINGS if name == "ap_numbering" else tuple(OPTIONS[name])
+            choices = READINGS[name] + tuple(c for c in choices if c not in READINGS[name])
+            _choice(name, value, choices)
 
     @property
     def name(self) -> str:
@@ -57,18 +76,19 @@ class Hypothesis:
 
     @classmethod
     def parse(cls, text: str) -> "Hypothesis":
-        parts = text.split("/")
-        h = cls(*parts) if len(parts) == 4 else None
-        if h is None or h not in HYPOTHESES:
+        """The hypothesis named ``text`` ("gear/ap/gain/rule", one of :data:`HYPOTHESES`)."""
+        if not isinstance(text, str):
+            raise TypeError(f"hypothesis: expected a str 'gear/ap/gain/rule' (for example "
+                            f"{HYPOTHESES[0].name!r}), got {type(text).__name__}")
+        h = next((x for x in HYPOTHESES if x.name == text), None)
+        if h is None:
             raise ValueError(f"hypothesis: expected gear/ap/gain/rule, one of "
                              f"{', '.join(x.name for x in HYPOTHESES)} (got {text!r})")
         return h
 
 
 #: The 16 hypotheses, defaults first.
-HYPOTHESES = tuple(Hypothesis(*c) for c in itertools.product(
-    ("physical", "paper"), ("near-first", "far-first"), ("voltage", "torque"),
-    ("own", "balance")))
+HYPOTHESES = tuple(Hypothesis(*c) for c in itertools.product(*READINGS.values()))
 
 
 @dataclass(frozen=True)
@@ -165,18 +185,130 @@ def guide_ankle(cfg, hip: float, knee: float, leg: int = 0) -> float:
     return best
 
 
+# ---- argument checks (every public function checks its arguments before any run) ------------
+
+#: The largest step cap of one run (the C field max_steps is an int).
+MAX_STEPS_LIMIT = 2 ** 31 - 1
+
+
+def _hypothesis(h, argument="hypothesis"):
+    """``h`` as a Hypothesis: one already, or its name (:meth:`Hypothesis.parse`)."""
+    if isinstance(h, Hypothesis):
+        return h
+    if isinstance(h, str):
+        try:
+            return Hypothesis.parse(h)
+        except ValueError as e:
+            raise ValueError(str(e).replace("hypothesis:", f"{argument}:", 1)) from None
+    raise TypeError(f"{argument}: expected a Hypothesis or its name 'gear/ap/gain/rule' (for "
+                    f"example {HYPOTHESES[0].name!r}), got {type(h).__name__}")
+
+
+def _int(value, argument, low, high=None, what=""):
+    """``value`` as an int (numpy integers too, never a bool) within [low, high]."""
+    rule = f"an int {low}..{high}" if high is not None else f"an int >= {low}"
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{argument}: expected {rule}{what}, got {type(value).__name__}")
+    if value < low or (high is not None and value > high):
+        raise ValueError(f"{argument}: expected {rule}{what}, got {value}")
+    return int(value)
+
+
+def _real(value, argument, what="a number"):
+    """``value`` as a float: a real number (numpy's too), never a bool or a str."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{argument}: expected {what}, got {type(value).__name__}")
+    return float(value)
+
+
+def _duration(duration):
+    d = _real(duration, "duration", "a number of seconds")
+    if not (d > 0 and math.isfinite(d)):
+        raise ValueError(f"duration: must be a finite number of seconds > 0 (got {duration})")
+    return d
+
+
+def _rate(rate):
+    r = _real(rate, "rate", "a number of Hz")
+    if not (r >= 0 and math.isfinite(r)):
+        raise ValueError(f"rate: must be a finite number of Hz >= 0 (got {rate})")
+    return r
+
+
+def _wall(wall):
+    w = _real(wall, "wall", "a number of seconds")
+    if not w >= 0:
+        raise ValueError(f"wall: must be a number of seconds >= 0 (inf: no limit; got {wall})")
+    return w
+
+
+def _max_steps(max_steps):
+    return _int(max_steps, "max_steps", 1, MAX_STEPS_LIMIT, " (the step cap of one run)")
+
+
+def _seed(seed):
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise TypeError(f"seed: expected None or an int >= 0, got {type(seed).__name__}")
+    if seed < 0:
+        raise ValueError(f"seed: expected None or an int >= 0, got {seed}")
+    return int(seed)
+
+
+def _budget(budget):
+    return _int(budget, "budget", 2, what=" evaluations")
+
+
+def _check_executor(executor):
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise TypeError(f"executor: expected a concurrent.futures.Executor (with submit), got "
+                        f"{type(executor).__name__}")
+
+
+def _check_runs(runs):
+    """``runs`` as a tuple of distinct experiment numbers (0..4, :func:`biobiped.experiment`)."""
+    if isinstance(runs, (str, bytes)) or not isinstance(runs, collections.abc.Iterable):
+        raise TypeError(f"runs: expected a sequence of run numbers like (1, 2, 3), got "
+                        f"{type(runs).__name__}")
+    out = []
+    for n in runs:
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
+            raise TypeError(f"runs: expected run numbers 0..4 (ints), got {type(n).__name__}")
+        if not 0 <= n <= 4:
+            raise ValueError(f"runs: expected run numbers 0..4 (the paper's experiments), got "
+                             f"{n}")
+        if int(n) not in out:
+            out.append(int(n))
+    if not out:
+        raise ValueError("runs: expected at least one run, for example (1, 2, 3)")
+    return tuple(out)
+
+
 def _values(params):
+    """Every parameter's value: ``params`` (None or a dict of some of them, each a finite
+    number) over the defaults."""
+    if params is not None and not isinstance(params, collections.abc.Mapping):
+        raise TypeError(f"params: expected None or a dict name -> value, got "
+                        f"{type(params).__name__}")
     p = {k: b.default for k, b in PARAMETERS.items()}
     for k, v in (params or {}).items():
         if k not in PARAMETERS:
             raise ValueError(f"params: unknown parameter {k!r}; known: {', '.join(PARAMETERS)}")
-        p[k] = float(v)
+        x = _real(v, f"params[{k!r}]", f"a number [{PARAMETERS[k].unit}]")
+        if not math.isfinite(x):
+            raise ValueError(f"params[{k!r}]: must be a finite number (got {v!r}; bounds "
+                             f"{PARAMETERS[k].low:g} to {PARAMETERS[k].high:g} "
+                             f"{PARAMETERS[k].unit})")
+        p[k] = x
     return p
 
 
 def configure(n: int, hypothesis: Hypothesis, params=None):
-    """The configuration of run ``n`` under ``hypothesis`` with the fitted ``params`` (a dict;
-    missing ones at their defaults). The one place where a parameter maps onto model fields."""
+    """The configuration of run ``n`` under ``hypothesis`` (a :class:`Hypothesis` or its name)
+    with the fitted ``params`` (a dict; missing ones at their defaults). The one place where a
+    parameter maps onto model fields."""
+    hypothesis = _hypothesis(hypothesis)
     p = _values(params)
     pre = presets.defaults()
     pre["r_m"] = p["r_m"]
@@ -254,14 +386,50 @@ class Evaluation:
 
 def evaluate(hypothesis, params=None, runs=(1, 2, 3), *, duration=10.0, rate=0.0,
              max_steps=MAX_STEPS, wall=WALL_LIMIT, executor=None, keep=False) -> Evaluation:
-    """Runs ``runs`` of ``hypothesis`` at ``params``, each capped at ``max_steps`` steps and
-    ``wall`` seconds, in ``executor``'s workers if given (else one after another)."""
+    """Runs ``runs`` of ``hypothesis`` (a :class:`Hypothesis` or its name) at ``params``, each
+    capped at ``max_steps`` steps and ``wall`` seconds, in ``executor``'s workers if given
+    (else one after another). The arguments are checked before any run: a bad one, or
+    ``params`` that a run's model refuses, raises TypeError or ValueError naming it; only
+    what happens in a run is a failure of the :class:`Evaluation`."""
+    hypothesis = _hypothesis(hypothesis)
+    params = _values(params)
+    runs = _check_runs(runs)
+    duration, rate = _duration(duration), _rate(rate)
+    max_steps, wall = _max_steps(max_steps), _wall(wall)
+    _check_executor(executor)
+    cfgs = {}
+    for n in runs:
+        try:
+            cfgs[n] = configure(n, hypothesis, params)
+            initial_state(cfgs[n])            # the model's own checks, before any run
+        except ValueError as e:
+            raise ValueError(f"params: run {n} cannot be set up: {e}") from None
+        _check_reach(cfgs[n], duration, max_steps)
+    return _run_all(cfgs, {}, duration, rate, max_steps, wall, executor, keep)
+
+
+def _check_reach(cfg, duration, max_steps):
+    """ValueError unless ``max_steps`` steps of at most ``cfg.h_max`` can reach ``duration``."""
+    if max_steps * cfg.h_max < duration:
+        raise ValueError(f"max_steps: {max_steps} steps of at most h_max = {cfg.h_max:g} s "
+                         f"cannot reach duration = {duration:g} s (raise max_steps to at "
+                         f"least {math.ceil(duration / cfg.h_max)})")
+
+
+def _evaluate(hypothesis, params, runs, *, duration=10.0, rate=0.0, max_steps=MAX_STEPS,
+              wall=WALL_LIMIT, executor=None, keep=False) -> Evaluation:
+    """:func:`evaluate` inside the search, its arguments checked: a configuration that cannot
+    be set up is a run's "setup" failure."""
     cfgs, failures = {}, {}
     for n in runs:
         try:
             cfgs[n] = configure(n, hypothesis, params)
         except ValueError:
             failures[n] = "setup"
+    return _run_all(cfgs, failures, duration, rate, max_steps, wall, executor, keep)
+
+
+def _run_all(cfgs, failures, duration, rate, max_steps, wall, executor, keep):
     if executor is None:
         out = {n: _run(c, duration, rate, max_steps, wall) for n, c in cfgs.items()}
     else:
@@ -410,8 +578,8 @@ class Fit:
 
 def _predict(hypothesis, params, *, max_steps, wall, executor=None):
     """The held-out predictions of a fit: runs 1-4 at 1 kHz."""
-    ev = evaluate(hypothesis, params, runs=(1, 2, 3, 4), rate=1000.0, max_steps=max_steps,
-                  wall=4 * wall, executor=executor, keep=True)
+    ev = _evaluate(hypothesis, params, (1, 2, 3, 4), rate=1000.0, max_steps=max_steps,
+                   wall=4 * wall, executor=executor, keep=True)
     figs = ev.figures
     pred = {"failures": dict(ev.failures)}
     if 3 in figs and 4 in figs:
@@ -467,9 +635,14 @@ def fit(hypothesis: Hypothesis, budget: int = DEFAULT_BUDGET, *, seed: int = 1,
     hypercube (the defaults are one of its points; all of them below 6), then LN_SBPLX from its best point for the
     fit (35 %) and from the best point of the verdict's question (25 %). The frontier (the
     lowest E3/E2 of the hopping evaluations within the constraints, overall and with E2/E1
-    within 15 % and 30 % of the paper's) is taken over every evaluation."""
-    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 2:
-        raise ValueError(f"budget: expected an int >= 2 evaluations, got {budget!r}")
+    within 15 % and 30 % of the paper's) is taken over every evaluation.
+
+    ``hypothesis`` is a :class:`Hypothesis` or its name; every argument is checked before
+    any run (TypeError or ValueError naming it)."""
+    hypothesis = _hypothesis(hypothesis)
+    budget, seed = _budget(budget), _seed(seed)
+    max_steps, wall, duration = _max_steps(max_steps), _wall(wall), _duration(duration)
+    _check_reach(configure(1, hypothesis), duration, max_steps)
     t0 = time.perf_counter()
     rng = np.random.default_rng(seed)
     dim = len(PARAMETERS)
@@ -479,7 +652,8 @@ def fit(hypothesis: Hypothesis, budget: int = DEFAULT_BUDGET, *, seed: int = 1,
     def one(u):
         count[0] += 1
         params = _to_params(u)
-        ev = evaluate(hypothesis, params, duration=duration, max_steps=max_steps, wall=wall)
+        ev = _evaluate(hypothesis, params, (1, 2, 3), duration=duration, max_steps=max_steps,
+                       wall=wall)
         for kind in ev.failures.values():
             failures[kind] = failures.get(kind, 0) + 1
         if ev.failures or len(ev.figures) < 3:
@@ -602,11 +776,20 @@ def calibrate(hypotheses=HYPOTHESES, budget: int = DEFAULT_BUDGET, *, seed: int 
               executor=None, threads: int = 2, max_steps: int = MAX_STEPS,
               wall: float = WALL_LIMIT, progress=None, history: bool = False) -> Report:
     """Fits every hypothesis (:func:`fit`), in parallel on ``executor`` (any
-    ``concurrent.futures.Executor``; by default a pool of ``threads`` threads). ``progress``,
-    if given, is called as ``progress(done, total, fit)`` after each hypothesis."""
-    hyps = [h if isinstance(h, Hypothesis) else Hypothesis.parse(h) for h in hypotheses]
-    if not hyps:
-        raise ValueError("hypotheses: expected at least one")
+    ``concurrent.futures.Executor``; by default a pool of ``threads`` threads). ``hypotheses``
+    is a list of :class:`Hypothesis` or their names, or a single one. ``progress``, if given,
+    is called as ``progress(done, total, fit)`` after each hypothesis. Every argument is
+    checked before any run (TypeError or ValueError naming it)."""
+    hyps = _hypotheses(hypotheses)
+    budget, seed = _budget(budget), _seed(seed)
+    max_steps, wall = _max_steps(max_steps), _wall(wall)
+    threads = _int(threads, "threads", 1, what=" (worker threads)")
+    _check_executor(executor)
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress: expected None or a callable(done, total, fit), got "
+                        f"{type(progress).__name__}")
+    for h in dict.fromkeys(hyps):
+        _check_reach(configure(1, h), 10.0, max_steps)
     t0 = time.perf_counter()
     own = executor is None
     pool = cf.ThreadPoolExecutor(max_workers=threads) if own else executor
@@ -623,6 +806,20 @@ def calibrate(hypotheses=HYPOTHESES, budget: int = DEFAULT_BUDGET, *, seed: int 
             pool.shutdown()
     hist = {f.hypothesis.name: f.history for f in fits} if history else {}
     return Report(fits, budget, time.perf_counter() - t0, threads if own else 0, hist)
+
+
+def _hypotheses(hypotheses):
+    """``calibrate``'s hypotheses as a list: one Hypothesis or name, or an iterable of them."""
+    if isinstance(hypotheses, (Hypothesis, str)):
+        return [_hypothesis(hypotheses, "hypotheses")]
+    if not isinstance(hypotheses, collections.abc.Iterable):
+        raise TypeError(f"hypotheses: expected a Hypothesis, its name or a list of them, got "
+                        f"{type(hypotheses).__name__}")
+    hyps = [_hypothesis(h, f"hypotheses[{i}]") for i, h in enumerate(hypotheses)]
+    if not hyps:
+        raise ValueError("hypotheses: expected at least one (biobiped.calibration.HYPOTHESES "
+                         "lists them)")
+    return hyps
 
 
 # ---- the report ------------------------------------------------------------------------------

@@ -33,6 +33,8 @@ def cmd_calibrate(args):
     budget = _budget(args.budget) if args.budget is not None else cal.DEFAULT_BUDGET
     if not 1 <= args.threads <= 64:
         raise CLIError(f"--threads: expected 1..64, got {args.threads}")
+    if args.seed < 0:
+        raise CLIError(f"--seed: expected an int >= 0, got {args.seed}")
     try:
         hyps = ([cal.Hypothesis.parse(h) for h in args.hypothesis] if args.hypothesis
                 else list(cal.HYPOTHESES))
