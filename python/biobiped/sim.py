@@ -259,6 +259,8 @@ def experiment(n: int = 3, preset=None, *, gear_model=None, ap_numbering="near-f
     for name, value in options.items():
         if value is not None:
             _choice(name, value, tuple(OPTIONS[name]))
+    if ap_numbering is None:
+        ap_numbering = AP_NUMBERINGS[0]
     _choice("ap_numbering", ap_numbering, AP_NUMBERINGS)
     from . import presets
     if ap_numbering == "far-first":

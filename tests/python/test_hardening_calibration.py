@@ -9,6 +9,7 @@ import pytest
 
 import biobiped as bb
 from biobiped import calibration as cal
+from biobiped import design
 from biobiped.cli import main
 
 H = cal.HYPOTHESES[0]
@@ -190,3 +191,13 @@ def test_cli_bad_seed_and_threads_are_one_line_and_exit_2(capsys):
     assert main(["calibrate", "--budget", "2", "--threads", "0"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--threads: expected 1..64" in err
+
+
+# ---- experiment -------------------------------------------------------------------------------
+
+def test_experiment_ap_numbering_none_keeps_the_default():
+    cfg = bb.experiment(3, ap_numbering=None)
+    ref = bb.experiment(3)
+    assert cfg.ap_numbering == "near-first"
+    assert repr(cfg) == repr(ref)
+    assert cfg.legs[0].vas.params() == ref.legs[0].vas.params()
