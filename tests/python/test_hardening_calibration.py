@@ -193,6 +193,91 @@ def test_cli_bad_seed_and_threads_are_one_line_and_exit_2(capsys):
     assert err.count("\n") == 1 and "--threads: expected 1..64" in err
 
 
+# ---- the design functions --------------------------------------------------------------------
+
+B3 = design.HOP_PROBLEMS[3]
+
+
+@pytest.mark.parametrize("name", ["duty_max", "clearance_min", "voltage_max"])
+@pytest.mark.parametrize("value", ["a", True, [0.3]])
+def test_optimize_hop_energy_limits_of_the_wrong_type(name, value):
+    with pytest.raises(TypeError, match=f"{name}: expected None or a number"):
+        design.optimize_hop_energy(3, list(B3), B3, duration=1.0, maxeval=2, **{name: value})
+
+
+@pytest.mark.parametrize("name", ["xtol_rel", "ftol_rel", "ftol_abs", "stopval", "maxtime",
+                                  "ctol", "duration"])
+def test_optimize_hop_energy_bool_is_not_a_number(name):
+    with pytest.raises(TypeError, match=f"{name}: expected a"):
+        design.optimize_hop_energy(3, list(B3), B3, maxeval=2, **{name: True})
+
+
+def test_minimize_takes_a_numpy_constraint_count_and_refuses_bad_options():
+    r = design.minimize(lambda x: (float(x[0] ** 2), [x[0] - 1.0]), [0.5], [(-1.0, 1.0)],
+                        constraints=np.int64(1), maxeval=20)
+    assert r.objective < 0.25
+    with pytest.raises(TypeError, match="xtol_rel: expected a real number, got bool"):
+        design.minimize(lambda x: float(x[0] ** 2), [0.5], [(-1.0, 1.0)], xtol_rel=True)
+
+
+@pytest.mark.parametrize("bounds, kind, fragment", [
+    ({"k": (True, 5e4)}, TypeError, r"bounds\['k'\]: expected a pair \(low, high\) of numbers"),
+    ({"k": ("1e3", 5e4)}, TypeError, r"bounds\['k'\]: expected a pair \(low, high\) of numbers"),
+    ({"k": (math.nan, 5e4)}, ValueError, r"bounds\['k'\]: must not be NaN"),
+])
+def test_fit_torque_curve_bounds(bounds, kind, fragment):
+    q = np.linspace(-1.0, 0.0, 5)
+    with pytest.raises(kind, match=fragment):
+        design.fit_torque_curve(bb.presets.vas(), q, np.zeros(5), ["k"], bounds, theta=0.6)
+
+
+@pytest.mark.parametrize("x0, kind, fragment", [
+    ({"k": "a"}, TypeError, r"x0\['k'\]: expected a number"),
+    ({"k": True}, TypeError, r"x0\['k'\]: expected a number"),
+    ({"k": math.nan}, ValueError, r"x0\['k'\]: must be a finite number"),
+])
+def test_fit_torque_curve_x0(x0, kind, fragment):
+    q = np.linspace(-1.0, 0.0, 5)
+    with pytest.raises(kind, match=fragment):
+        design.fit_torque_curve(bb.presets.vas(), q, np.zeros(5), ["k"], {"k": (1e3, 5e4)},
+                                theta=0.6, x0=x0)
+
+
+@pytest.mark.parametrize("kw, kind, fragment", [
+    ({"mass": "10"}, TypeError, "mass: expected a number"),
+    ({"mass": True}, TypeError, "mass: expected a number"),
+    ({"mass": math.nan}, ValueError, "mass: must be a finite number > 0"),
+    ({"cycle": -0.4}, ValueError, "cycle: must be a finite number > 0"),
+    ({"duty": 1.5}, ValueError, r"duty: must be in \(0, 1\]"),
+    ({"legs": 0}, ValueError, "legs: expected an int >= 1"),
+    ({"legs": 2.0}, TypeError, "legs: expected an int >= 1"),
+])
+def test_spring_leg_stiffness_arguments(kw, kind, fragment):
+    with pytest.raises(kind, match=fragment):
+        design.spring_leg_stiffness(**kw)
+    assert design.spring_leg_stiffness(legs=np.int64(2)) == design.spring_leg_stiffness()
+
+
+@pytest.mark.parametrize("kw, kind, fragment", [
+    ({"leg_stiffness": "a"}, TypeError, "leg_stiffness: expected None or a number"),
+    ({"thigh": True}, TypeError, "thigh: expected None or a number"),
+    ({"shank": math.nan}, ValueError, "shank: must be a finite number > 0"),
+])
+def test_spring_leg_knee_torque_arguments(kw, kind, fragment):
+    with pytest.raises(kind, match=fragment):
+        design.spring_leg_knee_torque([-0.5], **kw)
+
+
+@pytest.mark.parametrize("kw, kind, fragment", [
+    ({"npoint": 1}, ValueError, "npoint: expected an int >= 2"),
+    ({"npoint": 3.0}, TypeError, "npoint: expected an int >= 2"),
+    ({"leg_stiffness": math.nan}, ValueError, "leg_stiffness: must be a finite number > 0"),
+])
+def test_fit_knee_arguments(kw, kind, fragment):
+    with pytest.raises(kind, match=fragment):
+        design.fit_knee(maxeval=2, **kw)
+
+
 # ---- experiment -------------------------------------------------------------------------------
 
 def test_experiment_ap_numbering_none_keeps_the_default():

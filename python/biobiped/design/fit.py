@@ -11,7 +11,8 @@ import numpy as np
 
 from .. import _core
 from ..structures import Biarticular, Leg, Passive, USEA
-from .optimizer import OptimizeResult, _check_bounds, _check_unique, _options, _pair, _raise_if_failed, _result_fields, _start
+from .optimizer import (OptimizeResult, _check_bounds, _check_unique, _count, _options, _pair,
+                        _raise_if_failed, _real, _result_fields, _start)
 
 #: The parameters each structure type can vary, in the C library's order.
 PARAMETERS = {"USEA": _core.param_names(0), "Passive": _core.param_names(1),
@@ -267,6 +268,13 @@ def spring_leg_stiffness(mass=HOP_MASS, cycle=HOP_CYCLE, duty=HOP_DUTY, legs=2) 
     ``duty * cycle`` seconds: a linear spring gives a half-sine force over half its period,
     ``t_c = pi sqrt(m / k)``, so ``k = m (pi / t_c)^2`` for the whole robot, shared by ``legs``
     legs in parallel. With the paper's 10 kg, 0.4 s and 0.30: 3427 N/m per leg."""
+    mass = _real(mass, "mass", finite=True, low=0.0)
+    cycle = _real(cycle, "cycle", finite=True, low=0.0)
+    duty = _real(duty, "duty")
+    if not 0.0 < duty <= 1.0:
+        raise ValueError(f"duty: must be in (0, 1], the share of the cycle in contact (got "
+                         f"{duty!r})")
+    legs = _count(legs, "legs", 1)
     contact = duty * cycle
     return mass * (math.pi / contact) ** 2 / legs
 
@@ -282,9 +290,12 @@ def spring_leg_knee_torque(q, leg_stiffness=None, thigh=None, shank=None):
     F l1 l2 sin(-q) / r(q)`` (positive: an extensor torque), hip and ankle taken as rigid.
     """
     p = _core.preset_default()
-    l1 = p["thigh_length"] if thigh is None else float(thigh)
-    l2 = p["shank_length"] if shank is None else float(shank)
-    k = spring_leg_stiffness() if leg_stiffness is None else float(leg_stiffness)
+    l1 = _real(thigh, "thigh", optional=True, finite=True, low=0.0)
+    l2 = _real(shank, "shank", optional=True, finite=True, low=0.0)
+    k = _real(leg_stiffness, "leg_stiffness", optional=True, finite=True, low=0.0)
+    l1 = p["thigh_length"] if l1 is None else l1
+    l2 = p["shank_length"] if l2 is None else l2
+    k = spring_leg_stiffness() if k is None else k
     q = np.asarray(q, dtype=float)
     r = np.sqrt(l1 * l1 + l2 * l2 + 2 * l1 * l2 * np.cos(q))
     return k * ((l1 + l2) - r) * l1 * l2 * np.sin(-q) / r
@@ -321,6 +332,7 @@ def fit_knee(algorithm=None, maxeval=1000, npoint=31, leg_stiffness=None, seed=1
     force, pi / (2 D) body weights per leg).
     """
     from .. import presets
+    npoint = _count(npoint, "npoint", 2)
     q = np.linspace(FIT_KNEE_RANGE[0], FIT_KNEE_RANGE[1], npoint)
     ap = presets.AP_RADIUS
     return fit_torque_curve(presets.vas(), q, spring_leg_knee_torque(q, leg_stiffness),

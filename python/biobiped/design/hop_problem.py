@@ -13,7 +13,8 @@ import math
 import numpy as np
 
 from .. import _core
-from .optimizer import OptimizationError, OptimizeResult, _check_bounds, _check_unique, _options, _raise_if_failed, _result_fields, _start
+from .optimizer import (OptimizationError, OptimizeResult, _check_bounds, _check_unique,
+                        _is_real, _options, _raise_if_failed, _real, _result_fields, _start)
 from .fit import _flat_params, _with_params
 
 #: Every design variable of the hop problem, ``"structure.parameter"`` (both legs alike).
@@ -142,11 +143,12 @@ def _hop_limits(config, limits, duty_max, clearance_min, voltage_max):
         duty, clear = row["duty_factor"], row["ground_clearance"]
     elif limits == "none":
         duty, clear = 1.0, 0.0
+    # The types here; the ranges (duty in (0, 1], clearance >= 0, voltage > 0) in C.
     if duty_max is not None:
-        duty = float(duty_max)
+        duty = _real(duty_max, "duty_max", optional=True)
     if clearance_min is not None:
-        clear = float(clearance_min)
-    volt = None if voltage_max is None else float(voltage_max)
+        clear = _real(clearance_min, "clearance_min", optional=True)
+    volt = _real(voltage_max, "voltage_max", optional=True)
     return duty, clear, volt
 
 
@@ -250,6 +252,8 @@ def optimize_hop_energy(config, vary, bounds, algorithm=None, *, duration=10.0, 
         When NLopt fails.
     """
     config = _hop_config(config)
+    if not _is_real(duration):
+        raise TypeError(f"duration: expected a number of seconds, got {duration!r}")
     vary = _check_hop_vary(vary)
     lower, upper = _check_bounds(bounds, vary)
     start = _start({n: _hop_get(config, n) for n in vary}, vary, x0)
@@ -263,10 +267,7 @@ def optimize_hop_energy(config, vary, bounds, algorithm=None, *, duration=10.0, 
                                xtol_rel=xtol_rel, ftol_rel=ftol_rel, ftol_abs=ftol_abs,
                                stopval=stopval, maxeval=maxeval, maxtime=maxtime, ctol=ctol,
                                seed=seed, population=population))
-    try:
-        duration = float(duration)
-    except (TypeError, ValueError):
-        raise TypeError(f"duration: expected a number of seconds, got {duration!r}") from None
+    duration = float(duration)
     lim = _hop_limits(config, limits, duty_max, clearance_min, voltage_max)
     opts = _options(algorithm, local_algorithm, progress, xtol_rel=xtol_rel, ftol_rel=ftol_rel,
                     ftol_abs=ftol_abs, stopval=stopval, maxeval=maxeval, maxtime=maxtime,

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import collections
 import dataclasses
+import math
+import numbers
 
 import numpy as np
 
@@ -88,12 +90,47 @@ def _check_unique(vary):
         raise ValueError(f"vary: {', '.join(dup)} named more than once")
 
 
+def _is_real(value):
+    """A real number (numpy's too), not a bool (True is no bound or tolerance) nor a str."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def _real(value, what, *, optional=False, finite=False, low=None):
+    """``value`` as a float, or the TypeError / ValueError that names ``what``: a real number
+    (None too if ``optional``), finite if ``finite``, > ``low`` if given."""
+    if optional and value is None:
+        return None
+    if not _is_real(value):
+        raise TypeError(f"{what}: expected {'None or ' if optional else ''}a number, got "
+                        f"{type(value).__name__}")
+    x = float(value)
+    if finite and not math.isfinite(x):
+        rule = "a finite number" + (f" > {low:g}" if low is not None else "")
+        raise ValueError(f"{what}: must be {rule} (got {value!r})")
+    if low is not None and not x > low:
+        raise ValueError(f"{what}: must be a finite number > {low:g} (got {value!r})")
+    return x
+
+
+def _count(value, what, low):
+    """``value`` as an int >= low (numpy integers too, never a bool)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{what}: expected an int >= {low}, got {type(value).__name__}")
+    if value < low:
+        raise ValueError(f"{what}: expected an int >= {low}, got {value}")
+    return int(value)
+
+
 def _pair(value, what):
     try:
         lo, hi = value
-        return float(lo), float(hi)
     except (TypeError, ValueError):
-        raise TypeError(f"{what}: expected a pair (low, high) of numbers, got {value!r}") from None
+        lo = hi = None
+    if not (_is_real(lo) and _is_real(hi)):
+        raise TypeError(f"{what}: expected a pair (low, high) of numbers, got {value!r}")
+    if math.isnan(lo) or math.isnan(hi):
+        raise ValueError(f"{what}: must not be NaN (got {value!r})")
+    return float(lo), float(hi)
 
 
 def _check_bounds(bounds, vary):
@@ -120,10 +157,17 @@ def _start(current, vary, x0):
     extra = [n for n in x0 if n not in vary]
     if extra:
         raise ValueError(f"x0: {', '.join(map(repr, extra))} not in vary")
-    return [float(x0.get(n, current[n])) for n in vary]
+    return [_real(x0[n], f"x0[{n!r}]", finite=True) if n in x0 else current[n] for n in vary]
+
+
+#: The options that are real numbers (the C layer checks their ranges, this layer their type).
+_REAL_OPTIONS = ("xtol_rel", "ftol_rel", "ftol_abs", "stopval", "maxtime", "ctol")
 
 
 def _options(algorithm, local_algorithm, progress, **stop):
+    for name in _REAL_OPTIONS:
+        if isinstance(stop.get(name), (bool, np.bool_)):
+            raise TypeError(f"{name}: expected a real number, got bool")
     opts = {"algorithm": algorithm, "local_algorithm": local_algorithm}
     opts.update({k: v for k, v in stop.items() if v is not None})
     if progress is not None:
@@ -174,8 +218,10 @@ def minimize(fun, x0, bounds, *, constraints=0, jac=False, names=None, algorithm
     if names is None:
         names = [f"x[{i}]" for i in range(len(x0))]
     names = [str(n) for n in names]
-    if not isinstance(constraints, int) or isinstance(constraints, bool) or constraints < 0:
+    if (isinstance(constraints, (bool, np.bool_)) or not isinstance(constraints, (int, np.integer))
+            or constraints < 0):
         raise ValueError(f"constraints: expected a count >= 0, got {constraints!r}")
+    constraints = int(constraints)
     opts = _options(algorithm, local_algorithm, progress, xtol_rel=xtol_rel, ftol_rel=ftol_rel,
                     ftol_abs=ftol_abs, stopval=stopval, maxeval=maxeval, maxtime=maxtime,
                     ctol=ctol, seed=seed, population=population)
