@@ -188,9 +188,13 @@ def test_cli_bad_seed_and_threads_are_one_line_and_exit_2(capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "--seed: expected an int >= 0" in err
     assert "Traceback" not in err
-    assert main(["calibrate", "--budget", "2", "--threads", "0"]) == 2
+    for bad in ("0", "65", "x", "2.5"):
+        assert main(["calibrate", "--budget", "2", "--threads", bad]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "--threads: expected an int 1..64" in err, err
+    assert main(["calibrate", "--budget", "2", "--seed", "x"]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "--threads: expected 1..64" in err
+    assert err.count("\n") == 1 and "--seed: expected an int >= 0, got 'x'" in err, err
 
 
 # ---- the design functions --------------------------------------------------------------------

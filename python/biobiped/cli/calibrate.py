@@ -28,13 +28,23 @@ def _budget(text):
     return n
 
 
+def _int_option(option, text, low, high=None):
+    """The int ``text`` of ``option`` within [low, high], else a one-line CLIError."""
+    rule = f"an int {low}..{high}" if high is not None else f"an int >= {low}"
+    try:
+        n = int(text)
+    except (TypeError, ValueError):
+        raise CLIError(f"{option}: expected {rule}, got {text!r}") from None
+    if n < low or (high is not None and n > high):
+        raise CLIError(f"{option}: expected {rule}, got {n}")
+    return n
+
+
 def cmd_calibrate(args):
     from .. import calibration as cal
     budget = _budget(args.budget) if args.budget is not None else cal.DEFAULT_BUDGET
-    if not 1 <= args.threads <= 64:
-        raise CLIError(f"--threads: expected 1..64, got {args.threads}")
-    if args.seed < 0:
-        raise CLIError(f"--seed: expected an int >= 0, got {args.seed}")
+    threads = _int_option("--threads", args.threads, 1, 64)
+    seed = _int_option("--seed", args.seed, 0)
     try:
         hyps = ([cal.Hypothesis.parse(h) for h in args.hypothesis] if args.hypothesis
                 else list(cal.HYPOTHESES))
@@ -50,7 +60,7 @@ def cmd_calibrate(args):
                   f"{f.score.get('objective') or float('nan'):.0f}, {f.evaluations} "
                   f"evaluations, {f.seconds:.0f} s", file=sys.stderr, flush=True)
 
-    report = cal.calibrate(hyps, budget, seed=args.seed, threads=args.threads,
+    report = cal.calibrate(hyps, budget, seed=seed, threads=threads,
                            progress=progress, history=bool(folder))
     text = report.to_json()
     if folder:
@@ -87,6 +97,7 @@ def register(subparsers):
     c.add_argument("--hypothesis", action="append", default=None, metavar="G/A/U/R",
                    help="only this hypothesis, e.g. physical/near-first/voltage/own "
                    "(repeatable)")
-    c.add_argument("--seed", type=int, default=1, help="random seed of the Latin hypercube")
-    c.add_argument("--threads", type=int, default=2, help="worker threads (default 2)")
+    c.add_argument("--seed", default="1", help="random seed of the Latin hypercube, an int >= 0 "
+                   "(default 1)")
+    c.add_argument("--threads", default="2", help="worker threads, 1..64 (default 2)")
     c.set_defaults(func=cmd_calibrate)
