@@ -30,10 +30,21 @@ import numpy as np
 
 from . import _core, _progress
 from .curves import Axis, LabelledArray
-from .sim import FIELDS, SimConfig, SimulationError, _duration_rate, _result
+from .sim import CHANNELS, FIELDS, SimConfig, SimulationError, _duration_rate, _result
 
 __all__ = ["simulate_many", "sweep_hop", "SweepResult", "SWEEP_METRICS", "DEFAULT_METRICS",
-           "load_sweep", "default_chunk"]
+           "load_sweep", "default_chunk", "MAX_RUNS", "MAX_OUTPUT_BYTES"]
+
+#: Most runs one call of :func:`simulate_many` or :func:`sweep_hop` starts unless its
+#: ``max_runs=`` allows more (a 100 x 100 x 10 grid; ``biobiped sweep`` has the same cap).
+MAX_RUNS = 100_000
+
+#: Most bytes a call may allocate for its results unless its ``max_bytes=`` allows more:
+#: :func:`simulate_many`'s time series (runs x rows x channels x 8 bytes) and
+#: :func:`sweep_hop`'s arrays over the grid (8 GiB).
+MAX_OUTPUT_BYTES = 8 * 2**30
+
+_C_INT_MAX = 2**31 - 1
 
 
 class _Progress(_progress.Bar):
@@ -49,12 +60,74 @@ class _Progress(_progress.Bar):
         super().__init__(total, label, None if enabled and total > 1 else False, noun="runs")
 
 
+def _short(value, most=40):
+    """repr(value), cut to ``most`` characters (an int of 400 digits says how many it has)."""
+    if isinstance(value, (int, np.integer)) and not isinstance(value, bool) and \
+            abs(int(value)) >= 10**most:
+        return f"an int of {len(str(abs(int(value))))} digits"
+    text = repr(value)
+    return text if len(text) <= most else text[:most - 3] + "..."
+
+
 def _threads(threads):
     if threads is None:
         return os.cpu_count() or 1
-    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
-        raise ValueError(f"threads: expected None or an int >= 1, got {threads!r}")
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or \
+            not 1 <= threads <= _C_INT_MAX:
+        raise ValueError(f"threads: expected None or an int from 1 to {_C_INT_MAX} (the C "
+                         f"batch uses at most 256), got {_short(threads)}")
     return int(threads)
+
+
+def _limit(value, name, default):
+    """``max_runs`` / ``max_bytes``: None (the module's constant, read now) or an int >= 1."""
+    if value is None:
+        return default
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValueError(f"{name}: expected None or an int >= 1, got {_short(value)}")
+    return int(value)
+
+
+def _size(nbytes):
+    """A number of bytes for a message: '48.3 GiB (51840000000 bytes)'."""
+    if not math.isfinite(nbytes):
+        return "more than can be counted"
+    for unit, scale in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20), ("KiB", 2**10)):
+        if nbytes >= scale:
+            return f"{nbytes / scale:.1f} {unit} ({int(nbytes)} bytes)"
+    return f"{int(nbytes)} bytes"
+
+
+def _check_runs(n, max_runs, what):
+    limit = _limit(max_runs, "max_runs", MAX_RUNS)
+    if n > limit:
+        raise ValueError(f"{what}: {n} runs, more than max_runs = {limit} (the default is "
+                         f"biobiped.batch.MAX_RUNS); pass max_runs= to allow more")
+
+
+def _check_bytes(nbytes, max_bytes, what, hint):
+    limit = _limit(max_bytes, "max_bytes", MAX_OUTPUT_BYTES)
+    if nbytes > limit:
+        raise ValueError(f"{what} = {_size(nbytes)}, more than max_bytes = {_size(limit)} (the "
+                         f"default is biobiped.batch.MAX_OUTPUT_BYTES); {hint}, or pass "
+                         f"max_bytes= to allow more")
+
+
+def _seconds_rate(duration, rate):
+    """``_duration_rate`` with the inputs it would take or fail on unclearly refused first: a
+    bool or a string is no number of seconds or Hz, and an int too large for a float is named
+    as such (not a bare OverflowError)."""
+    for name, value, unit in (("duration", duration, "seconds"), ("rate", rate, "Hz")):
+        if isinstance(value, (bool, np.bool_, str, bytes)):
+            raise TypeError(f"{name}: expected a number of {unit}, got {_short(value)}")
+        try:
+            float(value)
+        except OverflowError:
+            raise ValueError(f"{name}: must be a finite number of {unit} (got "
+                             f"{_short(value)}, too large for a float)") from None
+        except (TypeError, ValueError):
+            pass                        # _duration_rate names it
+    return _duration_rate(duration, rate)
 
 
 def _check_executor(executor):
@@ -74,7 +147,8 @@ def _check_chunk(chunk, n):
     if chunk is None:
         return default_chunk(n)
     if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
-        raise ValueError(f"chunk: expected None or an int >= 1 (runs per task), got {chunk!r}")
+        raise ValueError(f"chunk: expected None or an int >= 1 (runs per task), got "
+                         f"{_short(chunk)}")
     return int(chunk)
 
 
@@ -116,7 +190,8 @@ def _run_chunk(configs, duration, rate):
 
 
 def simulate_many(configs, duration: float = 10.0, *, rate: float = 0.0, threads=None,
-                  executor=None, chunk=None, progress=True) -> list:
+                  executor=None, chunk=None, progress=True, max_runs=None,
+                  max_bytes=None) -> list:
     """Run many simulations; a list with each config's :class:`SimResult`, or the
     :class:`SimulationError` of a run that failed, in its slot (a failure never stops the
     batch; a configuration that cannot be set up gives a SimulationError with code
@@ -131,25 +206,48 @@ def simulate_many(configs, duration: float = 10.0, *, rate: float = 0.0, threads
       cluster's ``client.get_executor()``), given chunks of ``chunk`` runs per task (None:
       :func:`default_chunk`), each run on one thread of its worker.
 
+    Caps, checked before anything is allocated or run (ValueError stating the size and the
+    limit): at most ``max_runs`` configurations (None: :data:`MAX_RUNS`, 100,000), and at most
+    ``max_bytes`` of time series, runs x rows (``duration * rate + 1``) x channels x 8 bytes
+    (None: :data:`MAX_OUTPUT_BYTES`, 8 GiB).
+
     ``wall_time`` of each result is its batch's wall time times the threads used divided by
     the runs (the cost per run, not the run's own time). ``progress=True`` shows a bar with an
     ETA on a terminal's stderr; Ctrl-C stops a threaded batch and raises KeyboardInterrupt.
     """
-    configs = list(configs)
+    if isinstance(configs, SimConfig):
+        raise TypeError("configs: expected a sequence of SimConfig, got a single SimConfig; "
+                        "pass [config]")
+    try:
+        configs = list(configs)
+    except TypeError:
+        raise TypeError(f"configs: expected a sequence of SimConfig, got "
+                        f"{type(configs).__name__}") from None
     for i, c in enumerate(configs):
         if not isinstance(c, SimConfig):
             raise TypeError(f"configs[{i}]: expected a SimConfig (biobiped.experiment(n)), "
                             f"got {type(c).__name__}")
-    duration, rate = _duration_rate(duration, rate)
+    duration, rate = _seconds_rate(duration, rate)
     _check_executor(executor)
-    bar = _Progress(len(configs), "simulating", progress)
+    nthreads = _threads(threads) if executor is None else None
+    chunk = _check_chunk(chunk, len(configs)) if executor is not None else None
+    n = len(configs)
+    _check_runs(n, max_runs, "configs")
+    if rate > 0:
+        dr = duration * rate
+        rows = math.floor(dr + 1e-9) + 1 if math.isfinite(dr) else math.inf
+        _check_bytes(n * rows * len(CHANNELS) * 8, max_bytes,
+                     f"rate: {n} runs x {rows} rows ({duration:g} s at {rate:g} Hz) x "
+                     f"{len(CHANNELS)} channels x 8 bytes of time series",
+                     "lower the rate (0: the metrics only) or run fewer configurations")
+    else:
+        _limit(max_bytes, "max_bytes", MAX_OUTPUT_BYTES)
+    bar = _Progress(n, "simulating", progress)
     try:
         if executor is None:
-            nthreads = _threads(threads)
             return _run_items(configs, duration, rate, nthreads,
                               lambda done, n: bar.update(done))
-        chunk = _check_chunk(chunk, len(configs))
-        slots = [None] * len(configs)
+        slots = [None] * n
         futures = {}
         for start in range(0, len(configs), chunk):
             f = executor.submit(_run_chunk, configs[start:start + chunk], duration, rate)
@@ -429,7 +527,7 @@ def load_sweep(path) -> SweepResult:
 
 def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.0, *,
               executor=None, threads=None, chunk=None, checkpoint=None,
-              progress=True) -> SweepResult:
+              progress=True, max_runs=None, max_bytes=None) -> SweepResult:
     """Simulate the hopper at every point of a design grid and return labelled arrays.
 
     Parameters
@@ -458,6 +556,11 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
         of another sweep (other config, grid, metrics, duration or chunk) is refused.
     progress : bool
         A bar with an ETA on a terminal's stderr.
+    max_runs, max_bytes : int, optional
+        Caps checked before anything is allocated or run: the grid's runs (None:
+        :data:`MAX_RUNS`, 100,000) and the bytes of the sweep's arrays over the grid (None:
+        :data:`MAX_OUTPUT_BYTES`, 8 GiB); a grid beyond either is a ValueError stating its
+        size and the limit.
 
     The values are the same, bit for bit, whatever the executor, the thread count, the chunk
     size or a resume: every run is one ``bb_sim_run`` of its own model.
@@ -476,13 +579,21 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
                              f"{', '.join(SWEEP_METRICS)}")
     if len(set(metrics)) != len(metrics):
         raise ValueError(f"metrics: {list(metrics)} names one twice")
-    duration, _ = _duration_rate(duration, 0.0)
+    duration, _ = _seconds_rate(duration, 0.0)
     _check_executor(executor)
     nthreads = _threads(threads)
     shape = tuple(len(v) for v in values)
     n = math.prod(shape)
+    _check_runs(n, max_runs, f"grid: {' x '.join(map(str, shape))}")
+    # What the arrays over the grid take: the points and their meshgrid (8 bytes per axis
+    # each), the values and the result's copy (8 bytes per metric each), the messages (an
+    # object and a str), the failure flags and flights (and their copies).
+    per_run = 16 * len(names) + 16 * (len(metrics) + 1) + 16 + 2 * (1 + 8)
+    _check_bytes(n * per_run, max_bytes,
+                 f"grid: {n} runs x about {per_run} bytes of the sweep's arrays",
+                 "sweep a coarser grid")
     chunk = _check_chunk(chunk, n)
-    nchunk = math.ceil(n / chunk)
+    nchunk = -(-n // chunk)
     points = np.stack([g.ravel() for g in np.meshgrid(*values, indexing="ij")], axis=1)
     axes = tuple(Axis(nm, v, _grid_unit(nm)) for nm, v in zip(names, values))
     key = _fingerprint(config, duration, metrics, names, values, chunk)
@@ -536,7 +647,8 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
         executor = own = ThreadPoolExecutor(max_workers=min(nthreads, len(todo)))
     try:
         futures = {executor.submit(_sweep_chunk, config, names,
-                                   points[c * chunk:(c + 1) * chunk], want, duration): c
+                                   points[c * chunk:min(n, (c + 1) * chunk)], want,
+                                   duration): c
                    for c in todo}
         pending = set(futures)
         try:
@@ -544,7 +656,7 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
                 finished, pending = wait(pending, return_when=FIRST_COMPLETED)
                 for f in finished:
                     store(futures[f], f.result())
-                    bar.update(int(min(n, done.sum() * chunk)))
+                    bar.update(min(n, int(done.sum()) * chunk))
         finally:
             for f in pending:
                 f.cancel()

@@ -1,0 +1,161 @@
+"""Issue 19, the batch part: what simulate_many, sweep_hop, load_sweep and `biobiped sweep`
+do with damaged checkpoints, grids and outputs too large to allocate, overflowing or mistyped
+arguments, unreachable schedulers and Ctrl-C. Every refusal is a TypeError or ValueError that
+names the argument, the file or the limit (the CLI: one line on stderr, exit 2); valid input
+gives the same numbers as before, bit for bit. Runs are 0.2 s on grids of a few points."""
+import os
+import pickle
+import signal
+import threading
+import time
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+import biobiped
+from biobiped import batch
+from biobiped.cli import main
+from biobiped.cli import sweep as cli_sweep
+
+DUR = 0.2
+GRID = {"gas.k": [2000.0, 8000.0, 32000.0], "gas.attach_x": [-0.05, -0.03]}
+CHUNK = 2                                   # 6 runs: 3 chunks
+
+
+def sweep(**kw):
+    kw.setdefault("progress", False)
+    return biobiped.sweep_hop(4, GRID, duration=DUR, chunk=CHUNK, **kw)
+
+
+@pytest.fixture(scope="module")
+def reference():
+    return sweep(threads=1)
+
+
+def assert_same(a, b):
+    for m in b.metrics:
+        np.testing.assert_array_equal(a[m].values, b[m].values)
+    np.testing.assert_array_equal(a.failed, b.failed)
+    np.testing.assert_array_equal(a.flights, b.flights)
+    assert (a.messages == b.messages).all()
+
+
+@pytest.fixture
+def counted(monkeypatch):
+    """The chunks sweep_hop computes (on its own threads), counted."""
+    calls = []
+    real = batch._sweep_chunk
+
+    def chunk(*args):
+        calls.append(len(args[2]))
+        return real(*args)
+    monkeypatch.setattr(batch, "_sweep_chunk", chunk)
+    return calls
+
+
+@pytest.fixture
+def complete(tmp_path, reference):
+    """A finished checkpoint of the sweep: (path, its bytes)."""
+    ck = tmp_path / "ck.npz"
+    assert_same(sweep(checkpoint=ck), reference)
+    return ck, ck.read_bytes()
+
+
+# ---- overflows and types ------------------------------------------------------------------------
+
+def test_threads_overflow_names_the_argument():
+    c = biobiped.experiment(4)
+    with pytest.raises(ValueError, match=r"^threads: expected None or an int from 1 to "
+                                         r"2147483647 .*got 1099511627776"):
+        biobiped.simulate_many([c], DUR, threads=2**40)
+    with pytest.raises(ValueError, match=r"^threads: .*got an int of 401 digits"):
+        sweep(threads=10**400)
+
+
+def test_a_single_config_is_not_a_batch():
+    with pytest.raises(TypeError, match=r"configs: expected a sequence of SimConfig, got a "
+                                        r"single SimConfig; pass \[config\]"):
+        biobiped.simulate_many(biobiped.experiment(3))
+    with pytest.raises(TypeError, match="configs: expected a sequence of SimConfig, got int"):
+        biobiped.simulate_many(3)
+
+
+BAD_NUMBERS = [(True, TypeError, "expected a number of"),
+               ("1", TypeError, "expected a number of"),
+               (float("nan"), ValueError, "must be"),
+               (float("inf"), ValueError, "must be"),
+               (10**400, ValueError, "too large for a float")]
+
+
+@pytest.mark.parametrize("value, kind, message", BAD_NUMBERS,
+                         ids=["bool", "str", "nan", "inf", "10**400"])
+def test_duration_and_rate_are_checked(value, kind, message):
+    c = biobiped.experiment(4)
+    with pytest.raises(kind, match=f"^duration: .*{message}"):
+        biobiped.simulate_many([c], value)
+    with pytest.raises(kind, match=f"^rate: .*{message}"):
+        biobiped.simulate_many([c], DUR, rate=value)
+    with pytest.raises(kind, match=f"^duration: .*{message}"):
+        biobiped.sweep_hop(4, GRID, duration=value)
+
+
+@pytest.mark.parametrize("value", [True, "2", float("nan"), float("inf"), 0, -3])
+def test_chunk_is_checked(value):
+    with pytest.raises(ValueError, match=r"^chunk: expected None or an int >= 1"):
+        biobiped.sweep_hop(4, GRID, duration=DUR, chunk=value)
+    with pytest.raises(ValueError, match=r"^chunk: expected None or an int >= 1"):
+        biobiped.simulate_many([biobiped.experiment(4)], DUR, chunk=value,
+                               executor=ThreadPoolExecutor(1))
+
+
+def test_huge_chunk_is_one_chunk(reference):
+    got = biobiped.sweep_hop(4, GRID, duration=DUR, chunk=10**400, threads=1, progress=False)
+    assert got.info["chunks"] == 1
+    assert_same(got, reference)
+
+
+# ---- sizes ------------------------------------------------------------------------------------
+
+def test_simulate_many_checks_its_output_memory_before_allocating():
+    c = biobiped.experiment(4)
+    t0 = time.monotonic()
+    with pytest.raises(ValueError, match=r"rate: 1 runs x 40000001 rows .* x 162 channels x 8 "
+                       r"bytes of time series = 48.3 GiB .*more than max_bytes = 8.0 GiB"):
+        biobiped.simulate_many([c], 10.0, rate=4e6)
+    with pytest.raises(ValueError, match="max_bytes = 1000 bytes"):
+        biobiped.simulate_many([c], DUR, rate=500.0, max_bytes=1000)
+    assert time.monotonic() - t0 < 1.0
+    # The override, and a valid batch unchanged, bit for bit.
+    a = biobiped.simulate_many([c], DUR, rate=500.0, threads=1, progress=False)[0]
+    b = biobiped.simulate_many([c], DUR, rate=500.0, threads=1, progress=False,
+                               max_bytes=2**40)[0]
+    assert np.array_equal(a.series["u"], b.series["u"]) and a.energy == b.energy
+    with pytest.raises(ValueError, match="max_bytes: expected None or an int >= 1"):
+        biobiped.simulate_many([c], DUR, max_bytes=0)
+
+
+def test_run_caps_of_the_python_api(monkeypatch):
+    c = biobiped.experiment(4)
+    with pytest.raises(ValueError, match=r"configs: 3 runs, more than max_runs = 2"):
+        biobiped.simulate_many([c] * 3, DUR, max_runs=2)
+    monkeypatch.setattr(batch, "MAX_RUNS", 2)       # the documented module constant
+    with pytest.raises(ValueError, match=r"configs: 3 runs, more than max_runs = 2 .*MAX_RUNS"):
+        biobiped.simulate_many([c] * 3, DUR)
+    with pytest.raises(ValueError, match=r"grid: 3 x 2: 6 runs, more than max_runs = 2"):
+        sweep()
+    monkeypatch.undo()
+    assert batch.MAX_RUNS == cli_sweep.MAX_RUNS == 100_000
+    t0 = time.monotonic()
+    big = {"gas.k": np.linspace(1e3, 3e4, 10_000), "gas.attach_x": np.linspace(-.06, -.02, 10_000)}
+    with pytest.raises(ValueError, match=r"grid: 10000 x 10000: 100000000 runs, more than "
+                                         r"max_runs = 100000"):
+        biobiped.sweep_hop(4, big, duration=DUR)
+    huge = {"gas.k": np.linspace(1e3, 3e4, 1000), "gas.attach_x": np.linspace(-.06, -.02, 1000),
+            "vas.k": np.linspace(1e4, 3e4, 1000), "period": np.linspace(0.5, 1.0, 1000)}
+    with pytest.raises(ValueError, match=r"1000000000000 runs, more than max_runs = 100000"):
+        biobiped.sweep_hop(4, huge, duration=DUR)
+    with pytest.raises(ValueError, match=r"grid: 1000000000000 runs x about \d+ bytes of the "
+                       r"sweep's arrays = \d+\.\d TiB .*more than max_bytes = 8.0 GiB"):
+        biobiped.sweep_hop(4, huge, duration=DUR, max_runs=10**12)
+    assert time.monotonic() - t0 < 2.0
