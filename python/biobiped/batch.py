@@ -495,34 +495,176 @@ def _sweep_arrays(s: SweepResult, extra=None) -> dict:
     return arrays
 
 
+#: The member of a sweep's .npz that holds the SHA-256 of every other member (name, dtype,
+#: shape and bytes), checked when the file is read.
+_DIGEST = "values_digest"
+
+
+def _values_digest(arrays) -> str:
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        if name == _DIGEST:
+            continue
+        a = np.ascontiguousarray(arrays[name])
+        h.update(repr((name, a.dtype.str, a.shape)).encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def _file_path(path, what):
+    """``path`` (str or os.PathLike) as a str, or the error naming ``what``."""
+    try:
+        p = os.fspath(path)
+    except TypeError:
+        raise TypeError(f"{what}: expected a file path (str or os.PathLike), got "
+                        f"{type(path).__name__}") from None
+    if isinstance(p, bytes):
+        p = os.fsdecode(p)
+    if not p:
+        raise ValueError(f"{what}: expected a file path, got {path!r}")
+    return p
+
+
+def _tmp_path(path):
+    return f"{path}.tmp-{os.getpid()}"
+
+
+def _check_checkpoint(path):
+    """The checkpoint's path as a str, after checking that it can be written the way
+    _save_npz writes it (a temporary file beside it, renamed over it): ValueError naming the
+    path otherwise, before any run starts."""
+    p = _file_path(path, "checkpoint")
+    if os.path.isdir(p):
+        raise ValueError(f"checkpoint: {p} is a directory; name a file (.npz)")
+    folder = os.path.dirname(os.path.abspath(p))
+    if not os.path.isdir(folder):
+        raise ValueError(f"checkpoint: cannot write {p}: its folder {folder} does not exist")
+    tmp = _tmp_path(p)
+    try:
+        with open(tmp, "wb"):
+            pass
+        os.unlink(tmp)
+    except OSError as e:
+        raise ValueError(f"checkpoint: cannot write {p} ({e.strerror or e})") from None
+    return p
+
+
 def _save_npz(path, arrays) -> None:
     """Write an .npz atomically: into a temporary file beside it, then renamed over it, so a
-    kill at any moment leaves the old file or the new one, never half of one."""
-    path = os.fspath(path)
-    tmp = f"{path}.tmp-{os.getpid()}"
-    with open(tmp, "wb") as f:
-        np.savez(f, **arrays)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    kill at any moment leaves the old file or the new one, never half of one; an exception
+    (Ctrl-C included) on the way removes the temporary file. The arrays are saved with their
+    digest (_DIGEST)."""
+    path = _file_path(path, "path")
+    arrays = {k: np.asarray(v) for k, v in arrays.items() if k != _DIGEST}
+    arrays[_DIGEST] = np.array(_values_digest(arrays))
+    tmp = _tmp_path(path)
+    try:
+        with open(tmp, "wb") as f:
+            np.savez(f, **arrays)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+_NPZ_MAGIC = b"PK\x03\x04"     # a zip archive's first local header; np.savez writes one
+
+
+def _read_npz(path, what, need_digest):
+    """Every member of a sweep's .npz as a dict of arrays, checked: readable as an archive of
+    plain arrays (never pickles), holding a sweep's arrays with consistent shapes, and equal to
+    its digest (required if ``need_digest``; files written before the digest existed have
+    none). Else ValueError naming ``what`` and the path."""
+    p = _file_path(path, what)
+    bad = f"{what}: {p} is unreadable or is not a sweep checkpoint"
+    try:
+        with open(p, "rb") as f:
+            if f.read(len(_NPZ_MAGIC)) != _NPZ_MAGIC:
+                raise _NotSweep("not an .npz archive")
+            f.seek(0)
+            with np.load(f, allow_pickle=False) as z:
+                arrays = {k: z[k] for k in z.files}
+    except _NotSweep as e:
+        raise ValueError(f"{bad} ({e})") from None
+    except OSError as e:
+        raise ValueError(f"{what}: {p} is unreadable ({e.strerror or e})") from None
+    except Exception as e:       # a damaged archive: BadZipFile, zlib.error, ValueError, ...
+        raise ValueError(f"{bad} ({type(e).__name__}: {e})") from e
+    try:
+        _check_sweep_arrays(arrays)
+    except _NotSweep as e:
+        raise ValueError(f"{bad} ({e})") from None
+    if _DIGEST in arrays:
+        if str(arrays[_DIGEST]) != _values_digest(arrays):
+            raise ValueError(f"{what}: {p} holds values that do not match their digest (edited "
+                             f"or damaged since they were written); remove it or name another "
+                             f"file")
+    elif need_digest:
+        raise ValueError(f"{what}: {p} has no digest of its values (written by an older "
+                         f"biobiped?), so they cannot be trusted; remove it or name another file")
+    return arrays
+
+
+class _NotSweep(Exception):
+    """What makes a file no sweep's .npz (inside _read_npz)."""
+
+
+def _check_sweep_arrays(z):
+    def need(name, kinds, ndim=None):
+        if name not in z:
+            raise _NotSweep(f"no {name!r}")
+        a = z[name]
+        if not isinstance(a, np.ndarray) or a.dtype.kind not in kinds or \
+                (ndim is not None and a.ndim != ndim):
+            raise _NotSweep(f"{name!r} is not the array of a sweep")
+        return a
+    names = need("grid_names", "U", 1)
+    need("grid_units", "U", 1)
+    metric_names = need("metric_names", "U", 1)
+    need("metric_units", "U", 1)
+    if z["grid_units"].shape != names.shape or z["metric_units"].shape != metric_names.shape:
+        raise _NotSweep("names and units differ in number")
+    shape = tuple(need(f"grid_{i}", "f", 1).size for i in range(names.size))
+    for name, kinds in (("failed", "b"), ("flights", "iu"), ("messages", "U")):
+        if need(name, kinds).shape != shape:
+            raise _NotSweep(f"{name!r} has shape {z[name].shape}, the grid {shape}")
+    for m in metric_names:
+        if need(f"metric:{m}", "f").shape != shape:
+            raise _NotSweep(f"'metric:{m}' has shape {z[f'metric:{m}'].shape}, the grid {shape}")
+    need("duration", "f", 0)
+    if "min_flights" in z:
+        need("min_flights", "iu", 0)
+    if "chunk_done" in z:
+        need("chunk_done", "b", 1)
+    if "fingerprint" in z:
+        need("fingerprint", "U", 0)
+    if _DIGEST in z:
+        need(_DIGEST, "U", 0)
 
 
 def load_sweep(path) -> SweepResult:
-    """A :class:`SweepResult` from a file of :meth:`SweepResult.to_npz` (or a checkpoint)."""
-    with np.load(os.fspath(path), allow_pickle=False) as z:
-        names = [str(n) for n in z["grid_names"]]
-        units = [str(u) for u in z["grid_units"]]
-        axes = tuple(Axis(n, z[f"grid_{i}"], u) for i, (n, u) in enumerate(zip(names, units)))
-        failed = z["failed"]
-        metrics = {str(m): LabelledArray(str(m), str(u), SWEEP_METRICS.get(str(m), ("", m))[1],
-                                         axes, z[f"metric:{m}"])
-                   for m, u in zip(z["metric_names"], z["metric_units"])}
-        info = {"min_flights": int(z["min_flights"])} if "min_flights" in z else {}
-        if "chunk_done" in z:
-            info.update(chunks=int(z["chunk_done"].size),
-                        resumed_chunks=int(z["chunk_done"].sum()))
-        return SweepResult(axes, metrics, failed, z["messages"], z["flights"],
-                           float(z["duration"]), info)
+    """A :class:`SweepResult` from a file of :meth:`SweepResult.to_npz` (or a checkpoint).
+    ValueError naming the file if it is unreadable, not a sweep's, or its values do not match
+    the digest saved with them (docs/batch.md, "Checkpoints")."""
+    z = _read_npz(path, "load_sweep", need_digest=False)
+    names = [str(n) for n in z["grid_names"]]
+    units = [str(u) for u in z["grid_units"]]
+    axes = tuple(Axis(n, z[f"grid_{i}"], u) for i, (n, u) in enumerate(zip(names, units)))
+    failed = z["failed"]
+    metrics = {str(m): LabelledArray(str(m), str(u), SWEEP_METRICS.get(str(m), ("", m))[1],
+                                     axes, z[f"metric:{m}"])
+               for m, u in zip(z["metric_names"], z["metric_units"])}
+    info = {"min_flights": int(z["min_flights"])} if "min_flights" in z else {}
+    if "chunk_done" in z:
+        info.update(chunks=int(z["chunk_done"].size),
+                    resumed_chunks=int(z["chunk_done"].sum()))
+    return SweepResult(axes, metrics, failed, z["messages"], z["flights"],
+                       float(z["duration"]), info)
 
 
 def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.0, *,
@@ -551,9 +693,11 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
     chunk : int, optional
         Runs per task and per checkpoint write (None: :func:`default_chunk`).
     checkpoint : path, optional
-        An .npz that receives every finished chunk as it arrives (written atomically). If
-        the file exists, the sweep resumes from it and recomputes nothing saved there; a file
-        of another sweep (other config, grid, metrics, duration or chunk) is refused.
+        An .npz that receives every finished chunk as it arrives (written atomically; checked
+        writable before any run). If the file exists, the sweep resumes from it and recomputes
+        nothing saved there; a file of another sweep (other config, grid, metrics, duration or
+        chunk), one whose values do not match the digest saved with them, or one that is no
+        sweep's checkpoint is refused (ValueError naming the file).
     progress : bool
         A bar with an ETA on a terminal's stderr.
     max_runs, max_bytes : int, optional
@@ -593,6 +737,8 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
                  f"grid: {n} runs x about {per_run} bytes of the sweep's arrays",
                  "sweep a coarser grid")
     chunk = _check_chunk(chunk, n)
+    if checkpoint is not None:
+        checkpoint = _check_checkpoint(checkpoint)
     nchunk = -(-n // chunk)
     points = np.stack([g.ravel() for g in np.meshgrid(*values, indexing="ij")], axis=1)
     axes = tuple(Axis(nm, v, _grid_unit(nm)) for nm, v in zip(names, values))
@@ -669,19 +815,17 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
 
 def _resume(path, key, metrics, n, nchunk):
     """The arrays of a checkpoint of this very sweep, or ValueError naming the file."""
-    try:
-        with np.load(os.fspath(path), allow_pickle=False) as z:
-            if "fingerprint" not in z or str(z["fingerprint"]) != key:
-                raise ValueError(f"checkpoint: {os.fspath(path)} holds another sweep (other "
-                                 f"configuration, grid, metrics, duration or chunk); remove it "
-                                 f"or name another file")
-            vals = np.stack([z[f"metric:{m}"].ravel() for m in metrics], axis=1)
-            failed = z["failed"].ravel().copy()
-            messages = z["messages"].ravel().astype(object)
-            flights = z["flights"].ravel().astype(np.int64)
-            done = z["chunk_done"].astype(bool)
-    except (OSError, KeyError, EOFError) as e:
-        raise ValueError(f"checkpoint: cannot read {os.fspath(path)} ({e})") from None
-    if vals.shape[0] != n or done.size != nchunk:
-        raise ValueError(f"checkpoint: {os.fspath(path)} does not match this sweep's size")
+    z = _read_npz(path, "checkpoint", need_digest=True)
+    p = os.fspath(path)
+    if "fingerprint" not in z or str(z["fingerprint"]) != key:
+        raise ValueError(f"checkpoint: {p} holds another sweep (other configuration, grid, "
+                         f"metrics, duration or chunk); remove it or name another file")
+    if "chunk_done" not in z or any(f"metric:{m}" not in z for m in metrics) or \
+            z["failed"].size != n or z["chunk_done"].size != nchunk:
+        raise ValueError(f"checkpoint: {p} does not match this sweep's size")
+    vals = np.stack([z[f"metric:{m}"].ravel() for m in metrics], axis=1)
+    failed = z["failed"].ravel().copy()
+    messages = z["messages"].ravel().astype(object)
+    flights = z["flights"].ravel().astype(np.int64)
+    done = z["chunk_done"].astype(bool)
     return vals, failed, messages, flights, done

@@ -159,3 +159,142 @@ def test_run_caps_of_the_python_api(monkeypatch):
                        r"sweep's arrays = \d+\.\d TiB .*more than max_bytes = 8.0 GiB"):
         biobiped.sweep_hop(4, huge, duration=DUR, max_runs=10**12)
     assert time.monotonic() - t0 < 2.0
+
+
+# ---- checkpoints ------------------------------------------------------------------------------
+
+class Evil:
+    """A pickle that creates a file when it is loaded."""
+
+    def __init__(self, path):
+        self.path = path
+
+    def __reduce__(self):
+        return (open, (self.path, "w"))
+
+
+def damaged(kind, data, tmp_path):
+    if kind == "cut at 50 %":
+        return data[:len(data) // 2]
+    if kind == "cut at 90 %":
+        return data[:len(data) * 9 // 10]
+    if kind == "one byte short":
+        return data[:-1]
+    if kind == "empty":
+        return b""
+    if kind == "random bytes":
+        return np.random.default_rng(19).bytes(len(data))
+    if kind == "a pickle":
+        return pickle.dumps(Evil(str(tmp_path / "pickle-was-loaded")))
+    if kind == "an .npy":
+        np.save(tmp_path / "a.npy", np.arange(3.0))
+        return (tmp_path / "a.npy").read_bytes()
+    if kind == "a zip of text":
+        import zipfile
+        with zipfile.ZipFile(tmp_path / "t.zip", "w") as z:
+            z.writestr("grid_names.npy", "not an array")
+        return (tmp_path / "t.zip").read_bytes()
+    raise AssertionError(kind)
+
+
+KINDS = ["cut at 50 %", "cut at 90 %", "one byte short", "empty", "random bytes", "a pickle",
+         "an .npy", "a zip of text"]
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_damaged_checkpoint_is_refused_naming_the_file(kind, complete, tmp_path, counted):
+    ck, data = complete
+    ck.write_bytes(damaged(kind, data, tmp_path))
+    with pytest.raises(ValueError, match=f"checkpoint: {ck} is unreadable or is not a sweep "
+                                         f"checkpoint"):
+        sweep(checkpoint=ck, threads=1)
+    with pytest.raises(ValueError, match=f"load_sweep: {ck} is unreadable or is not a sweep"):
+        batch.load_sweep(ck)
+    assert counted == []                                   # refused before any run
+    assert not (tmp_path / "pickle-was-loaded").exists()   # a pickle is never loaded
+
+
+def test_flipped_bytes_are_detected_or_change_nothing(complete, reference, tmp_path):
+    """One byte flipped anywhere: the file is refused (ValueError naming it), or the flip hit a
+    byte that holds no value (a zip header's date) and the resume equals the sweep. A flip
+    inside the saved values is always refused."""
+    ck, data = complete
+    energy = batch.load_sweep(ck)["energy.leg"].values
+    inside = data.find(energy.tobytes())
+    assert inside > 0
+    refused = 0
+    for i in list(range(0, len(data), 53)) + [inside, inside + energy.nbytes - 1]:
+        flipped = bytearray(data)
+        flipped[i] ^= 0x10
+        ck.write_bytes(bytes(flipped))
+        try:
+            got = sweep(checkpoint=ck, threads=1)
+        except ValueError as e:
+            assert str(ck) in str(e) and str(e).startswith("checkpoint: ")
+            refused += 1
+            continue
+        assert i not in (inside, inside + energy.nbytes - 1)
+        assert_same(got, reference)
+        assert got.info["resumed_chunks"] == 3
+    assert refused > 0.5 * (len(data) / 53)
+
+
+def test_edited_values_are_detected(complete, tmp_path):
+    """A checkpoint rewritten as a valid .npz with an edited value (or a chunk marked done) no
+    longer matches the digest saved with its values, and is not resumed."""
+    ck, _ = complete
+    with np.load(ck) as z:
+        arrays = {k: z[k] for k in z.files}
+    assert "values_digest" in arrays
+    for edit in ("metric:energy.leg", "chunk_done", "failed", "messages", "no digest"):
+        a = {k: v.copy() for k, v in arrays.items()}
+        if edit == "metric:energy.leg":
+            a[edit][0, 0] *= 1.0 + 1e-12
+        elif edit == "chunk_done":
+            a[edit][:] = True
+            a["metric:duty_factor"][1, 1] = np.nan
+        elif edit == "failed":
+            a[edit][2, 0] = True
+        elif edit == "messages":
+            a[edit] = np.full(a[edit].shape, "fine")
+        else:
+            del a["values_digest"]
+        with open(ck, "wb") as f:
+            np.savez(f, **a)
+        want = "has no digest" if edit == "no digest" else "do not match their digest"
+        with pytest.raises(ValueError, match=f"checkpoint: {ck} .*{want}"):
+            sweep(checkpoint=ck, threads=1)
+        if edit != "no digest":
+            with pytest.raises(ValueError, match=f"load_sweep: {ck} .*{want}"):
+                batch.load_sweep(ck)
+
+
+def test_a_file_of_to_npz_is_checked_too(reference, tmp_path):
+    reference.to_npz(tmp_path / "s.npz")
+    assert_same(batch.load_sweep(tmp_path / "s.npz"), reference)
+    with np.load(tmp_path / "s.npz") as z:
+        a = {k: z[k] for k in z.files}
+    a["flights"][0, 0] += 1
+    np.savez(tmp_path / "s.npz", **a)
+    with pytest.raises(ValueError, match="do not match their digest"):
+        batch.load_sweep(tmp_path / "s.npz")
+    with pytest.raises(ValueError, match="load_sweep: .*nowhere.npz is unreadable"):
+        batch.load_sweep(tmp_path / "nowhere.npz")
+
+
+@pytest.mark.parametrize("path, message", [
+    ("", "checkpoint: expected a file path, got ''"),
+    ("/proc/nonexistent/ck.npz", "checkpoint: cannot write /proc/nonexistent/ck.npz: its "
+                                 "folder /proc/nonexistent does not exist"),
+    ("{tmp}", "checkpoint: {tmp} is a directory"),
+    ("/proc/version", "checkpoint: cannot write /proc/version"),
+])
+def test_checkpoint_path_checked_before_any_run(path, message, tmp_path, monkeypatch, counted):
+    monkeypatch.chdir(tmp_path)
+    path, message = path.format(tmp=tmp_path), message.format(tmp=tmp_path)
+    with pytest.raises(ValueError, match=message.replace("(", r"\(")):
+        sweep(checkpoint=path, threads=1)
+    assert counted == []
+    assert os.listdir(tmp_path) == []          # no temporary file left behind
+    with pytest.raises(TypeError, match="checkpoint: expected a file path"):
+        sweep(checkpoint=3.5)
