@@ -22,8 +22,9 @@ import hashlib
 import math
 import os
 import pickle
+import threading
 import time
-from concurrent.futures import FIRST_COMPLETED, wait
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -45,6 +46,10 @@ MAX_RUNS = 100_000
 MAX_OUTPUT_BYTES = 8 * 2**30
 
 _C_INT_MAX = 2**31 - 1
+
+#: How long an interrupted sweep waits for the chunks already running on its own threads to
+#: see the cancellation (they stop at their next poll, about every 0.1 s) [s].
+_STOP_WAIT = 1.0
 
 
 class _Progress(_progress.Bar):
@@ -213,7 +218,8 @@ def simulate_many(configs, duration: float = 10.0, *, rate: float = 0.0, threads
 
     ``wall_time`` of each result is its batch's wall time times the threads used divided by
     the runs (the cost per run, not the run's own time). ``progress=True`` shows a bar with an
-    ETA on a terminal's stderr; Ctrl-C stops a threaded batch and raises KeyboardInterrupt.
+    ETA on a terminal's stderr; Ctrl-C stops a threaded batch and raises KeyboardInterrupt
+    (with an executor: the chunks not started are cancelled).
     """
     if isinstance(configs, SimConfig):
         raise TypeError("configs: expected a sequence of SimConfig, got a single SimConfig; "
@@ -249,19 +255,24 @@ def simulate_many(configs, duration: float = 10.0, *, rate: float = 0.0, threads
                               lambda done, n: bar.update(done))
         slots = [None] * n
         futures = {}
-        for start in range(0, len(configs), chunk):
-            f = executor.submit(_run_chunk, configs[start:start + chunk], duration, rate)
-            futures[f] = start
-        done = 0
-        pending = set(futures)
-        while pending:
-            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for f in finished:
-                part = f.result()
-                start = futures[f]
-                slots[start:start + len(part)] = part
-                done += len(part)
-                bar.update(done)
+        try:
+            for start in range(0, n, chunk):
+                f = executor.submit(_run_chunk, configs[start:start + chunk], duration, rate)
+                futures[f] = start
+            done = 0
+            pending = set(futures)
+            while pending:
+                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for f in finished:
+                    part = f.result()
+                    start = futures[f]
+                    slots[start:start + len(part)] = part
+                    done += len(part)
+                    bar.update(done)
+        except BaseException:
+            for f in futures:           # Ctrl-C or a failed task: start nothing more
+                f.cancel()
+            raise
         return slots
     finally:
         bar.close()
@@ -347,10 +358,26 @@ def _apply(config, names, point):
     return out
 
 
-def _sweep_chunk(config, names, points, metrics, duration, threads=1):
+class _Cancelled(Exception):
+    """A chunk stopped because its sweep was interrupted (never seen by the caller)."""
+
+
+def _cancel_poll(cancel):
+    """A progress callback for the C batch that stops it once ``cancel`` is set."""
+    def poll(done, n):
+        if cancel.is_set():
+            raise _Cancelled("the sweep was interrupted")
+    return poll
+
+
+def _sweep_chunk(config, names, points, metrics, duration, threads=1, cancel=None):
     """One task of a sweep: the runs at ``points`` (rows of grid values), on ``threads``
     threads. Returns (values (k, len(metrics)), failed (k,), messages (k,)), small enough that
-    a cluster's result traffic stays a few hundred bytes per run."""
+    a cluster's result traffic stays a few hundred bytes per run. ``cancel``: a
+    threading.Event (a task on a thread of this process) that, once set, stops the chunk
+    before it starts or at the C batch's next poll (_Cancelled)."""
+    if cancel is not None and cancel.is_set():
+        raise _Cancelled("the sweep was interrupted")
     k = len(points)
     configs, errors = [], {}
     for i, p in enumerate(points):
@@ -360,7 +387,8 @@ def _sweep_chunk(config, names, points, metrics, duration, threads=1):
             errors[i] = f"BB_ERR_INVALID: {e}"
             configs.append(None)
     run = [i for i in range(k) if configs[i] is not None]
-    res = _run_items([configs[i] for i in run], duration, 0.0, threads, owned=True) if run else []
+    res = _run_items([configs[i] for i in run], duration, 0.0, threads,
+                     None if cancel is None else _cancel_poll(cancel), owned=True) if run else []
     values = np.full((k, len(metrics)), np.nan)
     failed = np.zeros(k, bool)
     messages = [""] * k
@@ -707,7 +735,10 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
         size and the limit.
 
     The values are the same, bit for bit, whatever the executor, the thread count, the chunk
-    size or a resume: every run is one ``bb_sim_run`` of its own model.
+    size or a resume: every run is one ``bb_sim_run`` of its own model. Ctrl-C
+    (KeyboardInterrupt) cancels the chunks not started, stops those running on this process's
+    threads at their next poll (waiting at most a second for them) and leaves the checkpoint
+    with every chunk stored before it.
     """
     from .design.hop_problem import _hop_config
     config = _hop_config(config)
@@ -789,27 +820,36 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
     # GIL: chunks finish independently (no barrier between them) and are stored as they come.
     own = None
     if executor is None and todo:
-        from concurrent.futures import ThreadPoolExecutor
         executor = own = ThreadPoolExecutor(max_workers=min(nthreads, len(todo)))
+    # Tasks on threads of this process watch `cancel`, set when the sweep stops early (Ctrl-C,
+    # a failed task): the C batch's poll raises in them, so they end within about 0.1 s.
+    cancel = threading.Event()
+    watch = (cancel,) if isinstance(executor, ThreadPoolExecutor) else ()
+    futures = {}
+    stopped = False
     try:
-        futures = {executor.submit(_sweep_chunk, config, names,
-                                   points[c * chunk:min(n, (c + 1) * chunk)], want,
-                                   duration): c
-                   for c in todo}
+        for c in todo:
+            futures[executor.submit(_sweep_chunk, config, names,
+                                    points[c * chunk:min(n, (c + 1) * chunk)], want, duration,
+                                    *((1,) + watch if watch else ()))] = c
         pending = set(futures)
-        try:
-            while pending:
-                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for f in finished:
-                    store(futures[f], f.result())
-                    bar.update(min(n, int(done.sum()) * chunk))
-        finally:
-            for f in pending:
-                f.cancel()
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for f in finished:
+                store(futures[f], f.result())
+                bar.update(min(n, int(done.sum()) * chunk))
+    except BaseException:
+        stopped = True
+        cancel.set()
+        for f in futures:
+            f.cancel()
+        raise
     finally:
         bar.close()
         if own is not None:
-            own.shutdown(wait=True, cancel_futures=True)
+            if stopped:
+                wait(list(futures), timeout=_STOP_WAIT)
+            own.shutdown(wait=not stopped, cancel_futures=True)
     return result(time.perf_counter() - t0)
 
 

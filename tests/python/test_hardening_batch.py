@@ -298,3 +298,122 @@ def test_checkpoint_path_checked_before_any_run(path, message, tmp_path, monkeyp
     assert os.listdir(tmp_path) == []          # no temporary file left behind
     with pytest.raises(TypeError, match="checkpoint: expected a file path"):
         sweep(checkpoint=3.5)
+
+
+# ---- Ctrl-C ---------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("how", ["threads", "thread-pool", "process-pool"])
+def test_interrupted_sweep_keeps_its_checkpoint_and_resumes(how, tmp_path, reference,
+                                                            monkeypatch):
+    """KeyboardInterrupt right after the first chunk is stored (raised by the progress bar):
+    the checkpoint holds that chunk, and the resume computes only the others and equals the
+    uninterrupted sweep, bit for bit."""
+    ck = tmp_path / "ck.npz"
+    real = batch._Progress.update
+
+    def update(self, done, *a, **k):
+        if done > 0:
+            raise KeyboardInterrupt
+        return real(self, done, *a, **k)
+    monkeypatch.setattr(batch._Progress, "update", update)
+    pool = {"threads": None, "thread-pool": ThreadPoolExecutor(2),
+            "process-pool": ProcessPoolExecutor(2)}[how]
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            sweep(checkpoint=ck, threads=1, executor=pool)
+    finally:
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
+    monkeypatch.setattr(batch._Progress, "update", real)
+    saved = batch.load_sweep(ck)
+    assert saved.info["resumed_chunks"] == 1
+    assert sorted(os.listdir(tmp_path)) == ["ck.npz"]
+    resumed = sweep(checkpoint=ck, threads=2)
+    assert resumed.info["resumed_chunks"] == 1 and resumed.info["computed_chunks"] == 2
+    assert_same(resumed, reference)
+
+
+def test_interrupt_while_writing_leaves_the_previous_checkpoint(tmp_path, reference,
+                                                                monkeypatch):
+    """Ctrl-C in the middle of the second checkpoint write: the first one stays, whole, and no
+    temporary file is left."""
+    ck = tmp_path / "ck.npz"
+    real = np.savez
+    writes = []
+
+    def savez(f, **arrays):
+        writes.append(1)
+        if len(writes) == 2:
+            f.write(b"PK\x03\x04 half of an archive")
+            raise KeyboardInterrupt
+        return real(f, **arrays)
+    monkeypatch.setattr(np, "savez", savez)
+    with pytest.raises(KeyboardInterrupt):
+        sweep(checkpoint=ck, threads=1)
+    monkeypatch.setattr(np, "savez", real)
+    assert sorted(os.listdir(tmp_path)) == ["ck.npz"]
+    assert batch.load_sweep(ck).info["resumed_chunks"] == 1
+    assert_same(sweep(checkpoint=ck, threads=1), reference)
+
+
+@pytest.fixture
+def slow_chunks(monkeypatch):
+    """The second chunk sends Ctrl-C to the main thread and then takes 4 s, or until the sweep
+    cancels it (as the C batch's poll does, within 0.1 s); the others run as usual. Returns
+    [None, when Ctrl-C was sent, whether the chunk saw the cancellation, None...]."""
+    real = batch._sweep_chunk
+    seen = []
+    main = threading.main_thread().ident
+
+    def chunk(*args):
+        if len(seen) != 1:            # the first chunk, and every chunk of the resume
+            seen.append(None)
+            return real(*args)
+        cancel = args[6] if len(args) > 6 else threading.Event()
+        time.sleep(0.3)                       # the first chunk is stored by now
+        seen.append(time.monotonic())
+        signal.pthread_kill(main, signal.SIGINT)
+        seen.append(cancel.wait(4.0))
+        return real(*args)
+    monkeypatch.setattr(batch, "_sweep_chunk", chunk)
+    return seen
+
+
+@pytest.mark.parametrize("how", ["threads", "thread-pool"])
+def test_ctrl_c_stops_the_sweep_promptly(how, slow_chunks, tmp_path, reference):
+    ck = tmp_path / "ck.npz"
+    pool = ThreadPoolExecutor(1) if how == "thread-pool" else None
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            sweep(checkpoint=ck, threads=1, executor=pool)
+        stopped = time.monotonic() - slow_chunks[1]
+    finally:
+        if pool is not None:
+            pool.shutdown(wait=True)
+    assert stopped < 1.0, f"stopped {stopped:.2f} s after Ctrl-C"
+    # The running chunk saw the cancellation, and the checkpoint is the first chunk's.
+    t_end = time.monotonic() + 5
+    while len(slow_chunks) < 3 and time.monotonic() < t_end:   # pragma: no branch
+        time.sleep(0.01)
+    assert slow_chunks[2] is True
+    assert batch.load_sweep(ck).info["resumed_chunks"] == 1
+    assert_same(sweep(checkpoint=ck, threads=1), reference)
+
+
+def test_a_cancelled_chunk_stops_between_runs():
+    """_sweep_chunk stops when its sweep's event is set: at once if set before it starts, and
+    at the C batch's next poll (about every 0.1 s) while it runs."""
+    cfg = biobiped.experiment(4)
+    pts = np.array([[k, -0.04] for k in np.linspace(2e3, 3e4, 300)])
+    cancel = threading.Event()
+    cancel.set()
+    with pytest.raises(batch._Cancelled):
+        batch._sweep_chunk(cfg, ("gas.k", "gas.attach_x"), pts, ("energy.leg", "flights"),
+                           1.0, 1, cancel)
+    cancel.clear()
+    threading.Timer(0.2, cancel.set).start()
+    t0 = time.monotonic()
+    with pytest.raises(batch._Cancelled):
+        batch._sweep_chunk(cfg, ("gas.k", "gas.attach_x"), pts, ("energy.leg", "flights"),
+                           1.0, 1, cancel)
+    assert time.monotonic() - t0 < 1.0
