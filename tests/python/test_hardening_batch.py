@@ -417,3 +417,56 @@ def test_a_cancelled_chunk_stops_between_runs():
         batch._sweep_chunk(cfg, ("gas.k", "gas.attach_x"), pts, ("energy.leg", "flights"),
                            1.0, 1, cancel)
     assert time.monotonic() - t0 < 1.0
+
+
+# ---- the command line ------------------------------------------------------------------------
+
+def test_cli_checks_the_checkpoint_before_any_run(tmp_path, capsys, counted):
+    assert main(["sweep", "--vary", "gas.k=2e3,8e3", "--duration", "0.2", "--chunk", "1",
+                 "--checkpoint", "/proc/nonexistent/ck.npz", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err == ("biobiped sweep: --checkpoint: cannot write /proc/nonexistent/ck.npz: its "
+                   "folder /proc/nonexistent does not exist\n")
+    assert counted == []
+    (tmp_path / "bad.npz").write_bytes(b"junk")
+    assert main(["sweep", "--vary", "gas.k=2e3,8e3", "--duration", "0.2", "--checkpoint",
+                 str(tmp_path / "bad.npz"), "--out", str(tmp_path)]) == 2
+    assert "is unreadable or is not a sweep checkpoint" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("address, message", [
+    ("bogus://x:1", "--scheduler: cannot reach 'bogus://x:1': unknown address scheme 'bogus'"),
+    ("", "--scheduler: expected tcp://HOST:PORT or 'local', got ''"),
+])
+def test_cli_bad_scheduler_is_one_line(address, message, tmp_path, capsys):
+    pytest.importorskip("distributed")
+    assert main(["sweep", "--vary", "gas.k=2e3", "--scheduler", address,
+                 "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_cli_unreachable_scheduler_fails_fast(tmp_path, capsys):
+    pytest.importorskip("distributed")
+    args = ["sweep", "--vary", "gas.k=2e3", "--scheduler", "tcp://127.0.0.1:1",
+            "--out", str(tmp_path)]
+    t0 = time.monotonic()
+    assert main(args) == 2
+    assert time.monotonic() - t0 < 5.0
+    err = capsys.readouterr().err
+    assert "--scheduler: cannot reach 'tcp://127.0.0.1:1'" in err and "after 3 s" in err
+    t0 = time.monotonic()
+    assert main(args + ["--scheduler-timeout", "0.5"]) == 2
+    assert time.monotonic() - t0 < 2.5
+    assert "after 0.5 s" in capsys.readouterr().err
+    assert main(args + ["--scheduler-timeout", "0"]) == 2
+    assert "--scheduler-timeout: expected seconds > 0" in capsys.readouterr().err
+
+
+def test_cli_caps_axes_before_generating_them(tmp_path, capsys):
+    t0 = time.monotonic()
+    assert main(["sweep", "--vary", "gas.k=1:2:10000000000", "--out", str(tmp_path)]) == 2
+    assert time.monotonic() - t0 < 2.0
+    err = capsys.readouterr().err
+    assert "--vary: gas.k=1:2:10000000000 asks for 10000000000 values, more than 100000" in err
+    assert len(err.strip().splitlines()) == 1

@@ -2,8 +2,9 @@
 
     biobiped sweep --experiment 4 --vary gas.k=1e3:3.2e4:20 --vary gas.attach_x=-0.06:-0.02:20
                    [--metrics energy.leg,duty_factor,...] [--duration 10] [--threads N]
-                   [--scheduler tcp://HOST:PORT | --scheduler local] [--chunk N]
-                   [--checkpoint FILE] [--out DIR] [--json]
+                   [--scheduler tcp://HOST:PORT | --scheduler local]
+                   [--scheduler-timeout SECONDS] [--chunk N] [--checkpoint FILE]
+                   [--out DIR] [--json]
 
 Each ``--vary NAME=LO:HI:N`` adds an axis of N evenly spaced values from LO to HI (SI units;
 ``NAME=V1,V2,...`` lists them); names are the hop problem's design variables (``gas.k``,
@@ -12,7 +13,10 @@ Each ``--vary NAME=LO:HI:N`` adds an axis of N evenly spaced values from LO to H
 (energy in colour, contour lines of duty factor and clearance, failed and non-hopping runs
 hatched). The runs go to C threads (``--threads``, default every core) or, with
 ``--scheduler``, to a Dask cluster (``local``: a LocalCluster of ``--threads`` worker
-processes started for the sweep; needs ``pip install biobiped[dask]``).
+processes started for the sweep; needs ``pip install biobiped[dask]``); a scheduler that does
+not answer within ``--scheduler-timeout`` seconds (default 3) is an error. At most
+``MAX_RUNS`` runs (``biobiped.batch.MAX_RUNS``), checked before any value is generated; the
+checkpoint's folder is checked writable before any run.
 """
 from __future__ import annotations
 
@@ -23,8 +27,12 @@ import sys
 
 from ._common import CLIError, need_matplotlib, out_dir
 
-#: Most runs one command starts (a 100 x 100 x 10 grid).
+#: Most runs one command starts (a 100 x 100 x 10 grid; biobiped.batch.MAX_RUNS, the Python
+#: API's default cap, is the same).
 MAX_RUNS = 100_000
+
+#: Seconds to wait for a Dask scheduler (--scheduler-timeout).
+SCHEDULER_TIMEOUT = 3.0
 
 
 def _vary(text):
@@ -39,6 +47,9 @@ def _vary(text):
             lo, hi, count = float(lo), float(hi), int(n)
             if count < 1 or not (math.isfinite(lo) and math.isfinite(hi)):
                 raise ValueError
+            if count > MAX_RUNS:        # before linspace allocates them
+                raise CLIError(f"--vary: {text} asks for {count} values, more than {MAX_RUNS} "
+                               f"runs (the most one command starts)")
             import numpy as np
             values = [float(v) for v in np.linspace(lo, hi, count)]
         else:
@@ -66,7 +77,8 @@ def cmd_sweep(args):
         grid[name] = values
     runs = math.prod(len(v) for v in grid.values())
     if runs > MAX_RUNS:
-        raise CLIError(f"--vary: {runs} runs, more than {MAX_RUNS}")
+        raise CLIError(f"--vary: {runs} runs, more than {MAX_RUNS} (the most one command "
+                       f"starts)")
     metrics = tuple(m.strip() for m in args.metrics.split(",") if m.strip())
     if not (0.0 < args.duration <= 3600.0):
         raise CLIError(f"--duration: expected simulated seconds > 0 and <= 3600, got "
@@ -75,6 +87,16 @@ def cmd_sweep(args):
         raise CLIError(f"--threads: expected an int >= 1, got {args.threads}")
     if args.chunk is not None and args.chunk < 1:
         raise CLIError(f"--chunk: expected an int >= 1, got {args.chunk}")
+    timeout = args.scheduler_timeout
+    if not (0.0 < timeout <= 3600.0):
+        raise CLIError(f"--scheduler-timeout: expected seconds > 0 and <= 3600, got {timeout:g}")
+    if args.scheduler is not None and not args.scheduler.strip():
+        raise CLIError("--scheduler: expected tcp://HOST:PORT or 'local', got ''")
+    if args.checkpoint is not None:
+        try:                            # before any cluster starts or any run
+            batch._check_checkpoint(args.checkpoint)
+        except (TypeError, ValueError) as e:
+            raise CLIError(f"--{e}") from None
     if len(grid) == 2:
         need_matplotlib()
     folder = out_dir(args.out)
@@ -94,9 +116,10 @@ def cmd_sweep(args):
                 client = distributed.Client(cluster)
             else:
                 try:
-                    client = distributed.Client(args.scheduler, timeout=30)
-                except (OSError, TimeoutError) as e:
-                    raise CLIError(f"--scheduler: cannot reach {args.scheduler}: {e}") from None
+                    client = distributed.Client(args.scheduler, timeout=timeout)
+                except (OSError, TimeoutError, ValueError, TypeError) as e:
+                    raise CLIError(f"--scheduler: cannot reach {args.scheduler!r}: "
+                                   f"{e or type(e).__name__}") from None
             executor = client.get_executor()
         try:
             s = batch.sweep_hop(config, grid, metrics or batch.DEFAULT_METRICS, args.duration,
@@ -104,6 +127,8 @@ def cmd_sweep(args):
                                 checkpoint=args.checkpoint, progress=True)
         except (TypeError, ValueError) as e:
             raise CLIError(str(e)) from None
+        except OSError as e:            # the checkpoint could not be written mid-sweep
+            raise CLIError(f"--checkpoint: {e}") from None
     finally:
         if client is not None:
             client.close()
@@ -154,6 +179,9 @@ def register(sub):
                    help="C threads (default: every core); with --scheduler local, workers")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
                    help="a Dask scheduler to run on, or 'local' for a LocalCluster")
+    p.add_argument("--scheduler-timeout", type=float, default=SCHEDULER_TIMEOUT,
+                   metavar="SECONDS", help="how long to wait for the scheduler to answer "
+                   f"(default {SCHEDULER_TIMEOUT:g})")
     p.add_argument("--chunk", type=int, default=None, help="runs per task and checkpoint")
     p.add_argument("--checkpoint", default=None, metavar="FILE",
                    help="save finished chunks to FILE (.npz) and resume from it")
