@@ -22,18 +22,34 @@ import hashlib
 import math
 import os
 import pickle
+import threading
 import time
-from concurrent.futures import FIRST_COMPLETED, wait
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import _core, _progress
 from .curves import Axis, LabelledArray
-from .sim import FIELDS, SimConfig, SimulationError, _duration_rate, _result
+from .sim import CHANNELS, FIELDS, SimConfig, SimulationError, _duration_rate, _result
 
 __all__ = ["simulate_many", "sweep_hop", "SweepResult", "SWEEP_METRICS", "DEFAULT_METRICS",
-           "load_sweep", "default_chunk"]
+           "load_sweep", "default_chunk", "MAX_RUNS", "MAX_OUTPUT_BYTES"]
+
+#: Most runs one call of :func:`simulate_many` or :func:`sweep_hop` starts unless its
+#: ``max_runs=`` allows more (a 100 x 100 x 10 grid; ``biobiped sweep`` has the same cap).
+MAX_RUNS = 100_000
+
+#: Most bytes a call may allocate for its results unless its ``max_bytes=`` allows more:
+#: :func:`simulate_many`'s time series (runs x rows x channels x 8 bytes) and
+#: :func:`sweep_hop`'s arrays over the grid (8 GiB).
+MAX_OUTPUT_BYTES = 8 * 2**30
+
+_C_INT_MAX = 2**31 - 1
+
+#: How long an interrupted sweep waits for the chunks already running on its own threads to
+#: see the cancellation (they stop at their next poll, about every 0.1 s) [s].
+_STOP_WAIT = 1.0
 
 
 class _Progress(_progress.Bar):
@@ -49,12 +65,74 @@ class _Progress(_progress.Bar):
         super().__init__(total, label, None if enabled and total > 1 else False, noun="runs")
 
 
+def _short(value, most=40):
+    """repr(value), cut to ``most`` characters (an int of 400 digits says how many it has)."""
+    if isinstance(value, (int, np.integer)) and not isinstance(value, bool) and \
+            abs(int(value)) >= 10**most:
+        return f"an int of {len(str(abs(int(value))))} digits"
+    text = repr(value)
+    return text if len(text) <= most else text[:most - 3] + "..."
+
+
 def _threads(threads):
     if threads is None:
         return os.cpu_count() or 1
-    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
-        raise ValueError(f"threads: expected None or an int >= 1, got {threads!r}")
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or \
+            not 1 <= threads <= _C_INT_MAX:
+        raise ValueError(f"threads: expected None or an int from 1 to {_C_INT_MAX} (the C "
+                         f"batch uses at most 256), got {_short(threads)}")
     return int(threads)
+
+
+def _limit(value, name, default):
+    """``max_runs`` / ``max_bytes``: None (the module's constant, read now) or an int >= 1."""
+    if value is None:
+        return default
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValueError(f"{name}: expected None or an int >= 1, got {_short(value)}")
+    return int(value)
+
+
+def _size(nbytes):
+    """A number of bytes for a message: '48.3 GiB (51840000000 bytes)'."""
+    if not math.isfinite(nbytes):
+        return "more than can be counted"
+    for unit, scale in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20), ("KiB", 2**10)):
+        if nbytes >= scale:
+            return f"{nbytes / scale:.1f} {unit} ({int(nbytes)} bytes)"
+    return f"{int(nbytes)} bytes"
+
+
+def _check_runs(n, max_runs, what):
+    limit = _limit(max_runs, "max_runs", MAX_RUNS)
+    if n > limit:
+        raise ValueError(f"{what}: {n} runs, more than max_runs = {limit} (the default is "
+                         f"biobiped.batch.MAX_RUNS); pass max_runs= to allow more")
+
+
+def _check_bytes(nbytes, max_bytes, what, hint):
+    limit = _limit(max_bytes, "max_bytes", MAX_OUTPUT_BYTES)
+    if nbytes > limit:
+        raise ValueError(f"{what} = {_size(nbytes)}, more than max_bytes = {_size(limit)} (the "
+                         f"default is biobiped.batch.MAX_OUTPUT_BYTES); {hint}, or pass "
+                         f"max_bytes= to allow more")
+
+
+def _seconds_rate(duration, rate):
+    """``_duration_rate`` with the inputs it would take or fail on unclearly refused first: a
+    bool or a string is no number of seconds or Hz, and an int too large for a float is named
+    as such (not a bare OverflowError)."""
+    for name, value, unit in (("duration", duration, "seconds"), ("rate", rate, "Hz")):
+        if isinstance(value, (bool, np.bool_, str, bytes)):
+            raise TypeError(f"{name}: expected a number of {unit}, got {_short(value)}")
+        try:
+            float(value)
+        except OverflowError:
+            raise ValueError(f"{name}: must be a finite number of {unit} (got "
+                             f"{_short(value)}, too large for a float)") from None
+        except (TypeError, ValueError):
+            pass                        # _duration_rate names it
+    return _duration_rate(duration, rate)
 
 
 def _check_executor(executor):
@@ -74,7 +152,8 @@ def _check_chunk(chunk, n):
     if chunk is None:
         return default_chunk(n)
     if isinstance(chunk, bool) or not isinstance(chunk, (int, np.integer)) or chunk < 1:
-        raise ValueError(f"chunk: expected None or an int >= 1 (runs per task), got {chunk!r}")
+        raise ValueError(f"chunk: expected None or an int >= 1 (runs per task), got "
+                         f"{_short(chunk)}")
     return int(chunk)
 
 
@@ -116,7 +195,8 @@ def _run_chunk(configs, duration, rate):
 
 
 def simulate_many(configs, duration: float = 10.0, *, rate: float = 0.0, threads=None,
-                  executor=None, chunk=None, progress=True) -> list:
+                  executor=None, chunk=None, progress=True, max_runs=None,
+                  max_bytes=None) -> list:
     """Run many simulations; a list with each config's :class:`SimResult`, or the
     :class:`SimulationError` of a run that failed, in its slot (a failure never stops the
     batch; a configuration that cannot be set up gives a SimulationError with code
@@ -131,39 +211,68 @@ def simulate_many(configs, duration: float = 10.0, *, rate: float = 0.0, threads
       cluster's ``client.get_executor()``), given chunks of ``chunk`` runs per task (None:
       :func:`default_chunk`), each run on one thread of its worker.
 
+    Caps, checked before anything is allocated or run (ValueError stating the size and the
+    limit): at most ``max_runs`` configurations (None: :data:`MAX_RUNS`, 100,000), and at most
+    ``max_bytes`` of time series, runs x rows (``duration * rate + 1``) x channels x 8 bytes
+    (None: :data:`MAX_OUTPUT_BYTES`, 8 GiB).
+
     ``wall_time`` of each result is its batch's wall time times the threads used divided by
     the runs (the cost per run, not the run's own time). ``progress=True`` shows a bar with an
-    ETA on a terminal's stderr; Ctrl-C stops a threaded batch and raises KeyboardInterrupt.
+    ETA on a terminal's stderr; Ctrl-C stops a threaded batch and raises KeyboardInterrupt
+    (with an executor: the chunks not started are cancelled).
     """
-    configs = list(configs)
+    if isinstance(configs, SimConfig):
+        raise TypeError("configs: expected a sequence of SimConfig, got a single SimConfig; "
+                        "pass [config]")
+    try:
+        configs = list(configs)
+    except TypeError:
+        raise TypeError(f"configs: expected a sequence of SimConfig, got "
+                        f"{type(configs).__name__}") from None
     for i, c in enumerate(configs):
         if not isinstance(c, SimConfig):
             raise TypeError(f"configs[{i}]: expected a SimConfig (biobiped.experiment(n)), "
                             f"got {type(c).__name__}")
-    duration, rate = _duration_rate(duration, rate)
+    duration, rate = _seconds_rate(duration, rate)
     _check_executor(executor)
-    bar = _Progress(len(configs), "simulating", progress)
+    nthreads = _threads(threads) if executor is None else None
+    chunk = _check_chunk(chunk, len(configs)) if executor is not None else None
+    n = len(configs)
+    _check_runs(n, max_runs, "configs")
+    if rate > 0:
+        dr = duration * rate
+        rows = math.floor(dr + 1e-9) + 1 if math.isfinite(dr) else math.inf
+        _check_bytes(n * rows * len(CHANNELS) * 8, max_bytes,
+                     f"rate: {n} runs x {rows} rows ({duration:g} s at {rate:g} Hz) x "
+                     f"{len(CHANNELS)} channels x 8 bytes of time series",
+                     "lower the rate (0: the metrics only) or run fewer configurations")
+    else:
+        _limit(max_bytes, "max_bytes", MAX_OUTPUT_BYTES)
+    bar = _Progress(n, "simulating", progress)
     try:
         if executor is None:
-            nthreads = _threads(threads)
             return _run_items(configs, duration, rate, nthreads,
                               lambda done, n: bar.update(done))
-        chunk = _check_chunk(chunk, len(configs))
-        slots = [None] * len(configs)
+        slots = [None] * n
         futures = {}
-        for start in range(0, len(configs), chunk):
-            f = executor.submit(_run_chunk, configs[start:start + chunk], duration, rate)
-            futures[f] = start
-        done = 0
-        pending = set(futures)
-        while pending:
-            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for f in finished:
-                part = f.result()
-                start = futures[f]
-                slots[start:start + len(part)] = part
-                done += len(part)
-                bar.update(done)
+        try:
+            for start in range(0, n, chunk):
+                f = executor.submit(_run_chunk, configs[start:start + chunk], duration, rate)
+                futures[f] = start
+            done = 0
+            pending = set(futures)
+            while pending:
+                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for f in finished:
+                    part = f.result()
+                    start = futures[f]
+                    slots[start:start + len(part)] = part
+                    done += len(part)
+                    bar.update(done)
+        except BaseException:
+            for f in futures:           # Ctrl-C or a failed task: start nothing more
+                f.cancel()
+            raise
         return slots
     finally:
         bar.close()
@@ -249,10 +358,26 @@ def _apply(config, names, point):
     return out
 
 
-def _sweep_chunk(config, names, points, metrics, duration, threads=1):
+class _Cancelled(Exception):
+    """A chunk stopped because its sweep was interrupted (never seen by the caller)."""
+
+
+def _cancel_poll(cancel):
+    """A progress callback for the C batch that stops it once ``cancel`` is set."""
+    def poll(done, n):
+        if cancel.is_set():
+            raise _Cancelled("the sweep was interrupted")
+    return poll
+
+
+def _sweep_chunk(config, names, points, metrics, duration, threads=1, cancel=None):
     """One task of a sweep: the runs at ``points`` (rows of grid values), on ``threads``
     threads. Returns (values (k, len(metrics)), failed (k,), messages (k,)), small enough that
-    a cluster's result traffic stays a few hundred bytes per run."""
+    a cluster's result traffic stays a few hundred bytes per run. ``cancel``: a
+    threading.Event (a task on a thread of this process) that, once set, stops the chunk
+    before it starts or at the C batch's next poll (_Cancelled)."""
+    if cancel is not None and cancel.is_set():
+        raise _Cancelled("the sweep was interrupted")
     k = len(points)
     configs, errors = [], {}
     for i, p in enumerate(points):
@@ -262,7 +387,8 @@ def _sweep_chunk(config, names, points, metrics, duration, threads=1):
             errors[i] = f"BB_ERR_INVALID: {e}"
             configs.append(None)
     run = [i for i in range(k) if configs[i] is not None]
-    res = _run_items([configs[i] for i in run], duration, 0.0, threads, owned=True) if run else []
+    res = _run_items([configs[i] for i in run], duration, 0.0, threads,
+                     None if cancel is None else _cancel_poll(cancel), owned=True) if run else []
     values = np.full((k, len(metrics)), np.nan)
     failed = np.zeros(k, bool)
     messages = [""] * k
@@ -397,39 +523,181 @@ def _sweep_arrays(s: SweepResult, extra=None) -> dict:
     return arrays
 
 
+#: The member of a sweep's .npz that holds the SHA-256 of every other member (name, dtype,
+#: shape and bytes), checked when the file is read.
+_DIGEST = "values_digest"
+
+
+def _values_digest(arrays) -> str:
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        if name == _DIGEST:
+            continue
+        a = np.ascontiguousarray(arrays[name])
+        h.update(repr((name, a.dtype.str, a.shape)).encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def _file_path(path, what):
+    """``path`` (str or os.PathLike) as a str, or the error naming ``what``."""
+    try:
+        p = os.fspath(path)
+    except TypeError:
+        raise TypeError(f"{what}: expected a file path (str or os.PathLike), got "
+                        f"{type(path).__name__}") from None
+    if isinstance(p, bytes):
+        p = os.fsdecode(p)
+    if not p:
+        raise ValueError(f"{what}: expected a file path, got {path!r}")
+    return p
+
+
+def _tmp_path(path):
+    return f"{path}.tmp-{os.getpid()}"
+
+
+def _check_checkpoint(path):
+    """The checkpoint's path as a str, after checking that it can be written the way
+    _save_npz writes it (a temporary file beside it, renamed over it): ValueError naming the
+    path otherwise, before any run starts."""
+    p = _file_path(path, "checkpoint")
+    if os.path.isdir(p):
+        raise ValueError(f"checkpoint: {p} is a directory; name a file (.npz)")
+    folder = os.path.dirname(os.path.abspath(p))
+    if not os.path.isdir(folder):
+        raise ValueError(f"checkpoint: cannot write {p}: its folder {folder} does not exist")
+    tmp = _tmp_path(p)
+    try:
+        with open(tmp, "wb"):
+            pass
+        os.unlink(tmp)
+    except OSError as e:
+        raise ValueError(f"checkpoint: cannot write {p} ({e.strerror or e})") from None
+    return p
+
+
 def _save_npz(path, arrays) -> None:
     """Write an .npz atomically: into a temporary file beside it, then renamed over it, so a
-    kill at any moment leaves the old file or the new one, never half of one."""
-    path = os.fspath(path)
-    tmp = f"{path}.tmp-{os.getpid()}"
-    with open(tmp, "wb") as f:
-        np.savez(f, **arrays)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    kill at any moment leaves the old file or the new one, never half of one; an exception
+    (Ctrl-C included) on the way removes the temporary file. The arrays are saved with their
+    digest (_DIGEST)."""
+    path = _file_path(path, "path")
+    arrays = {k: np.asarray(v) for k, v in arrays.items() if k != _DIGEST}
+    arrays[_DIGEST] = np.array(_values_digest(arrays))
+    tmp = _tmp_path(path)
+    try:
+        with open(tmp, "wb") as f:
+            np.savez(f, **arrays)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+_NPZ_MAGIC = b"PK\x03\x04"     # a zip archive's first local header; np.savez writes one
+
+
+def _read_npz(path, what, need_digest):
+    """Every member of a sweep's .npz as a dict of arrays, checked: readable as an archive of
+    plain arrays (never pickles), holding a sweep's arrays with consistent shapes, and equal to
+    its digest (required if ``need_digest``; files written before the digest existed have
+    none). Else ValueError naming ``what`` and the path."""
+    p = _file_path(path, what)
+    bad = f"{what}: {p} is unreadable or is not a sweep checkpoint"
+    try:
+        with open(p, "rb") as f:
+            if f.read(len(_NPZ_MAGIC)) != _NPZ_MAGIC:
+                raise _NotSweep("not an .npz archive")
+            f.seek(0)
+            with np.load(f, allow_pickle=False) as z:
+                arrays = {k: z[k] for k in z.files}
+    except _NotSweep as e:
+        raise ValueError(f"{bad} ({e})") from None
+    except OSError as e:
+        raise ValueError(f"{what}: {p} is unreadable ({e.strerror or e})") from None
+    except Exception as e:       # a damaged archive: BadZipFile, zlib.error, ValueError, ...
+        raise ValueError(f"{bad} ({type(e).__name__}: {e})") from e
+    try:
+        _check_sweep_arrays(arrays)
+    except _NotSweep as e:
+        raise ValueError(f"{bad} ({e})") from None
+    if _DIGEST in arrays:
+        if str(arrays[_DIGEST]) != _values_digest(arrays):
+            raise ValueError(f"{what}: {p} holds values that do not match their digest (edited "
+                             f"or damaged since they were written); remove it or name another "
+                             f"file")
+    elif need_digest:
+        raise ValueError(f"{what}: {p} has no digest of its values (written by an older "
+                         f"biobiped?), so they cannot be trusted; remove it or name another file")
+    return arrays
+
+
+class _NotSweep(Exception):
+    """What makes a file no sweep's .npz (inside _read_npz)."""
+
+
+def _check_sweep_arrays(z):
+    def need(name, kinds, ndim=None):
+        if name not in z:
+            raise _NotSweep(f"no {name!r}")
+        a = z[name]
+        if not isinstance(a, np.ndarray) or a.dtype.kind not in kinds or \
+                (ndim is not None and a.ndim != ndim):
+            raise _NotSweep(f"{name!r} is not the array of a sweep")
+        return a
+    names = need("grid_names", "U", 1)
+    need("grid_units", "U", 1)
+    metric_names = need("metric_names", "U", 1)
+    need("metric_units", "U", 1)
+    if z["grid_units"].shape != names.shape or z["metric_units"].shape != metric_names.shape:
+        raise _NotSweep("names and units differ in number")
+    shape = tuple(need(f"grid_{i}", "f", 1).size for i in range(names.size))
+    for name, kinds in (("failed", "b"), ("flights", "iu"), ("messages", "U")):
+        if need(name, kinds).shape != shape:
+            raise _NotSweep(f"{name!r} has shape {z[name].shape}, the grid {shape}")
+    for m in metric_names:
+        if need(f"metric:{m}", "f").shape != shape:
+            raise _NotSweep(f"'metric:{m}' has shape {z[f'metric:{m}'].shape}, the grid {shape}")
+    need("duration", "f", 0)
+    if "min_flights" in z:
+        need("min_flights", "iu", 0)
+    if "chunk_done" in z:
+        need("chunk_done", "b", 1)
+    if "fingerprint" in z:
+        need("fingerprint", "U", 0)
+    if _DIGEST in z:
+        need(_DIGEST, "U", 0)
 
 
 def load_sweep(path) -> SweepResult:
-    """A :class:`SweepResult` from a file of :meth:`SweepResult.to_npz` (or a checkpoint)."""
-    with np.load(os.fspath(path), allow_pickle=False) as z:
-        names = [str(n) for n in z["grid_names"]]
-        units = [str(u) for u in z["grid_units"]]
-        axes = tuple(Axis(n, z[f"grid_{i}"], u) for i, (n, u) in enumerate(zip(names, units)))
-        failed = z["failed"]
-        metrics = {str(m): LabelledArray(str(m), str(u), SWEEP_METRICS.get(str(m), ("", m))[1],
-                                         axes, z[f"metric:{m}"])
-                   for m, u in zip(z["metric_names"], z["metric_units"])}
-        info = {"min_flights": int(z["min_flights"])} if "min_flights" in z else {}
-        if "chunk_done" in z:
-            info.update(chunks=int(z["chunk_done"].size),
-                        resumed_chunks=int(z["chunk_done"].sum()))
-        return SweepResult(axes, metrics, failed, z["messages"], z["flights"],
-                           float(z["duration"]), info)
+    """A :class:`SweepResult` from a file of :meth:`SweepResult.to_npz` (or a checkpoint).
+    ValueError naming the file if it is unreadable, not a sweep's, or its values do not match
+    the digest saved with them (docs/batch.md, "Checkpoints")."""
+    z = _read_npz(path, "load_sweep", need_digest=False)
+    names = [str(n) for n in z["grid_names"]]
+    units = [str(u) for u in z["grid_units"]]
+    axes = tuple(Axis(n, z[f"grid_{i}"], u) for i, (n, u) in enumerate(zip(names, units)))
+    failed = z["failed"]
+    metrics = {str(m): LabelledArray(str(m), str(u), SWEEP_METRICS.get(str(m), ("", m))[1],
+                                     axes, z[f"metric:{m}"])
+               for m, u in zip(z["metric_names"], z["metric_units"])}
+    info = {"min_flights": int(z["min_flights"])} if "min_flights" in z else {}
+    if "chunk_done" in z:
+        info.update(chunks=int(z["chunk_done"].size),
+                    resumed_chunks=int(z["chunk_done"].sum()))
+    return SweepResult(axes, metrics, failed, z["messages"], z["flights"],
+                       float(z["duration"]), info)
 
 
 def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.0, *,
               executor=None, threads=None, chunk=None, checkpoint=None,
-              progress=True) -> SweepResult:
+              progress=True, max_runs=None, max_bytes=None) -> SweepResult:
     """Simulate the hopper at every point of a design grid and return labelled arrays.
 
     Parameters
@@ -453,14 +721,24 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
     chunk : int, optional
         Runs per task and per checkpoint write (None: :func:`default_chunk`).
     checkpoint : path, optional
-        An .npz that receives every finished chunk as it arrives (written atomically). If
-        the file exists, the sweep resumes from it and recomputes nothing saved there; a file
-        of another sweep (other config, grid, metrics, duration or chunk) is refused.
+        An .npz that receives every finished chunk as it arrives (written atomically; checked
+        writable before any run). If the file exists, the sweep resumes from it and recomputes
+        nothing saved there; a file of another sweep (other config, grid, metrics, duration or
+        chunk), one whose values do not match the digest saved with them, or one that is no
+        sweep's checkpoint is refused (ValueError naming the file).
     progress : bool
         A bar with an ETA on a terminal's stderr.
+    max_runs, max_bytes : int, optional
+        Caps checked before anything is allocated or run: the grid's runs (None:
+        :data:`MAX_RUNS`, 100,000) and the bytes of the sweep's arrays over the grid (None:
+        :data:`MAX_OUTPUT_BYTES`, 8 GiB); a grid beyond either is a ValueError stating its
+        size and the limit.
 
     The values are the same, bit for bit, whatever the executor, the thread count, the chunk
-    size or a resume: every run is one ``bb_sim_run`` of its own model.
+    size or a resume: every run is one ``bb_sim_run`` of its own model. Ctrl-C
+    (KeyboardInterrupt) cancels the chunks not started, stops those running on this process's
+    threads at their next poll (waiting at most a second for them) and leaves the checkpoint
+    with every chunk stored before it.
     """
     from .design.hop_problem import _hop_config
     config = _hop_config(config)
@@ -476,13 +754,23 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
                              f"{', '.join(SWEEP_METRICS)}")
     if len(set(metrics)) != len(metrics):
         raise ValueError(f"metrics: {list(metrics)} names one twice")
-    duration, _ = _duration_rate(duration, 0.0)
+    duration, _ = _seconds_rate(duration, 0.0)
     _check_executor(executor)
     nthreads = _threads(threads)
     shape = tuple(len(v) for v in values)
     n = math.prod(shape)
+    _check_runs(n, max_runs, f"grid: {' x '.join(map(str, shape))}")
+    # What the arrays over the grid take: the points and their meshgrid (8 bytes per axis
+    # each), the values and the result's copy (8 bytes per metric each), the messages (an
+    # object and a str), the failure flags and flights (and their copies).
+    per_run = 16 * len(names) + 16 * (len(metrics) + 1) + 16 + 2 * (1 + 8)
+    _check_bytes(n * per_run, max_bytes,
+                 f"grid: {n} runs x about {per_run} bytes of the sweep's arrays",
+                 "sweep a coarser grid")
     chunk = _check_chunk(chunk, n)
-    nchunk = math.ceil(n / chunk)
+    if checkpoint is not None:
+        checkpoint = _check_checkpoint(checkpoint)
+    nchunk = -(-n // chunk)
     points = np.stack([g.ravel() for g in np.meshgrid(*values, indexing="ij")], axis=1)
     axes = tuple(Axis(nm, v, _grid_unit(nm)) for nm, v in zip(names, values))
     key = _fingerprint(config, duration, metrics, names, values, chunk)
@@ -532,44 +820,52 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
     # GIL: chunks finish independently (no barrier between them) and are stored as they come.
     own = None
     if executor is None and todo:
-        from concurrent.futures import ThreadPoolExecutor
         executor = own = ThreadPoolExecutor(max_workers=min(nthreads, len(todo)))
+    # Tasks on threads of this process watch `cancel`, set when the sweep stops early (Ctrl-C,
+    # a failed task): the C batch's poll raises in them, so they end within about 0.1 s.
+    cancel = threading.Event()
+    watch = (cancel,) if isinstance(executor, ThreadPoolExecutor) else ()
+    futures = {}
+    stopped = False
     try:
-        futures = {executor.submit(_sweep_chunk, config, names,
-                                   points[c * chunk:(c + 1) * chunk], want, duration): c
-                   for c in todo}
+        for c in todo:
+            futures[executor.submit(_sweep_chunk, config, names,
+                                    points[c * chunk:min(n, (c + 1) * chunk)], want, duration,
+                                    *((1,) + watch if watch else ()))] = c
         pending = set(futures)
-        try:
-            while pending:
-                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
-                for f in finished:
-                    store(futures[f], f.result())
-                    bar.update(int(min(n, done.sum() * chunk)))
-        finally:
-            for f in pending:
-                f.cancel()
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for f in finished:
+                store(futures[f], f.result())
+                bar.update(min(n, int(done.sum()) * chunk))
+    except BaseException:
+        stopped = True
+        cancel.set()
+        for f in futures:
+            f.cancel()
+        raise
     finally:
         bar.close()
         if own is not None:
-            own.shutdown(wait=True, cancel_futures=True)
+            if stopped:
+                wait(list(futures), timeout=_STOP_WAIT)
+            own.shutdown(wait=not stopped, cancel_futures=True)
     return result(time.perf_counter() - t0)
 
 
 def _resume(path, key, metrics, n, nchunk):
     """The arrays of a checkpoint of this very sweep, or ValueError naming the file."""
-    try:
-        with np.load(os.fspath(path), allow_pickle=False) as z:
-            if "fingerprint" not in z or str(z["fingerprint"]) != key:
-                raise ValueError(f"checkpoint: {os.fspath(path)} holds another sweep (other "
-                                 f"configuration, grid, metrics, duration or chunk); remove it "
-                                 f"or name another file")
-            vals = np.stack([z[f"metric:{m}"].ravel() for m in metrics], axis=1)
-            failed = z["failed"].ravel().copy()
-            messages = z["messages"].ravel().astype(object)
-            flights = z["flights"].ravel().astype(np.int64)
-            done = z["chunk_done"].astype(bool)
-    except (OSError, KeyError, EOFError) as e:
-        raise ValueError(f"checkpoint: cannot read {os.fspath(path)} ({e})") from None
-    if vals.shape[0] != n or done.size != nchunk:
-        raise ValueError(f"checkpoint: {os.fspath(path)} does not match this sweep's size")
+    z = _read_npz(path, "checkpoint", need_digest=True)
+    p = os.fspath(path)
+    if "fingerprint" not in z or str(z["fingerprint"]) != key:
+        raise ValueError(f"checkpoint: {p} holds another sweep (other configuration, grid, "
+                         f"metrics, duration or chunk); remove it or name another file")
+    if "chunk_done" not in z or any(f"metric:{m}" not in z for m in metrics) or \
+            z["failed"].size != n or z["chunk_done"].size != nchunk:
+        raise ValueError(f"checkpoint: {p} does not match this sweep's size")
+    vals = np.stack([z[f"metric:{m}"].ravel() for m in metrics], axis=1)
+    failed = z["failed"].ravel().copy()
+    messages = z["messages"].ravel().astype(object)
+    flights = z["flights"].ravel().astype(np.int64)
+    done = z["chunk_done"].astype(bool)
     return vals, failed, messages, flights, done
