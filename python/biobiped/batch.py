@@ -172,7 +172,9 @@ def _run_items(configs, duration, rate, threads, callback=None, owned=False):
             items.append(None)
     run = [i for i, it in enumerate(items) if it is not None]
     t0 = time.perf_counter()
-    outs = _core.sim_run_many([items[i] for i in run], duration, rate, threads, callback)
+    # The output's size was checked against max_bytes= by the caller: none again in C.
+    outs = _core.sim_run_many([items[i] for i in run], duration, rate, threads, callback,
+                              math.inf)
     wall = time.perf_counter() - t0
     per_run = wall * min(threads, max(1, len(run))) / max(1, len(run))
     for i, out in zip(run, outs):

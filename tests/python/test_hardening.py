@@ -133,11 +133,15 @@ def test_uninitialised_simulator_says_so():
 
 
 def test_output_memory_is_checked_before_allocating():
-    with pytest.raises(ValueError, match=r"duration: 9 s at rate = 5e\+06 Hz .*54.3 GiB of output, more than the limit of 8 GiB"):
+    with pytest.raises(ValueError, match=r"duration: 9 s at rate = 5e\+06 Hz .*54.3 GiB of "
+                                         r"output, more than the limit of 8 GiB"):
         Simulator(experiment(3), rate=5e6).step(9000)
     c = experiment(3)
-    with pytest.raises(ValueError, match=r"in every run .*GiB of output, more than the limit"):
+    with pytest.raises(ValueError, match=r"rate: 2 runs x .*GiB.*more than max_bytes"):
         biobiped.simulate_many([c] * 2, 3.0, rate=4e6, threads=1, progress=False)
+    # the binding's own check, for a caller of _core that skips the Python one
+    with pytest.raises(ValueError, match=r"in every run .*GiB of output, more than the limit"):
+        _core.sim_run_many([(c._c_fields(), c._leg_tuples())] * 2, 3.0, 4e6, 1)
     with pytest.raises(ValueError, match="GiB of output, more than the limit"):
         biobiped.simulate(c, 10.0, rate=1e6)
 
@@ -170,3 +174,30 @@ def test_ctrl_c_stops_a_batch_of_long_runs_within_a_second(threads):
     finally:
         timer.cancel()
     assert time.perf_counter() - w < 1.5
+
+
+@pytest.mark.parametrize("key, value", [("theta_desired", 1e308), ("thetadot_desired", 1e308),
+                                        ("theta_desired", -2e5), ("thetadot_desired", 1e6)])
+def test_demands_beyond_the_motor_range_are_refused(key, value):
+    # theta_desired = 1e308 recorded u_command = inf and max_command_voltage = inf;
+    # thetadot_desired = 1e308 ended in BB_ERR_STEPSIZE at t = 0.137 s without its cause
+    s = Simulator(experiment(3))
+    inputs = {"theta_desired": np.zeros((2, 3))}
+    inputs[key] = np.full((2, 3), value)
+    with pytest.raises(ValueError, match=rf"{key}\[0\]\[0\]: must lie within"):
+        s.set_control(**inputs)
+    s.step(20)                                   # the inputs are as they were: built-in
+    assert s.result().metrics["max_command_voltage"] < 1e3
+    with pytest.raises(biobiped.SimulationError, match=rf"controller raised ValueError.*{key}"):
+        biobiped.simulate(experiment(3), 0.05, controller=lambda t, o: inputs)
+
+
+def test_a_refused_set_control_changes_nothing():
+    s = Simulator(experiment(3))
+    s.set_control(theta_desired=np.full((2, 3), 0.1))
+    bad = np.full((2, 3), 0.2)
+    bad[1, 2] = np.inf
+    with pytest.raises(ValueError):
+        s.set_control(theta_desired=bad)
+    s.step(10)
+    assert np.all(s.observe()["theta_des"] == 0.1)
