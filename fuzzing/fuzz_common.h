@@ -177,4 +177,64 @@ static inline void fz_mutate_leg(fz_in *in, bb_leg *leg) {
   }
 }
 
+/* ---- simulator models (fuzz_sim.c, fuzz_step.c) ------------------------------------------ */
+
+/* The field to edit: a byte below 128 picks one by index; from 128 on, (byte - 128) % 32
+ * characters name it (the seeds do this, so that they keep their meaning when the field
+ * table grows; an unknown name picks the first field). */
+static inline const bb_sim_field *fz_pick_field(fz_in *in) {
+  const int b = fz_byte(in);
+  char name[33];
+  int i, n;
+  if (b < 128) return bb_sim_field_at(b % bb_sim_nfield());
+  n = (b - 128) % 32;
+  for (i = 0; i < n; i++) name[i] = (char)fz_byte(in);
+  name[n] = '\0';
+  return bb_sim_field_find(name) ? bb_sim_field_find(name) : bb_sim_field_at(0);
+}
+
+/* Edit one element of a field: doubles near their value, ints among small values. */
+static inline void fz_mutate_field(fz_in *in, bb_sim_model *m) {
+  const bb_sim_field *f = fz_pick_field(in);
+  const int e = fz_byte(in) % (f->rows * f->cols);
+  char *base = (char *)m + f->offset;
+  if (f->kind == 'i') {
+    int v;
+    memcpy(&v, base, sizeof v);
+    v = (fz_byte(in) & 3) ? (int)(int8_t)fz_byte(in) : (int)fz_u32(in);
+    memcpy(base, &v, sizeof v);
+  } else {
+    double v;
+    memcpy(&v, base + (size_t)e * sizeof(double), sizeof v);
+    v = fz_near(in, v, 1.0);
+    memcpy(base + (size_t)e * sizeof(double), &v, sizeof v);
+  }
+}
+
+/* A model from the input: an experiment (0..4), then up to five edits, each of a field (by
+ * index or name, any element) or of one structure of a leg; max_steps capped at max_steps so
+ * that every run is short. Returns bb_sim_setup's code (its message in msg); *nedit receives
+ * the number of edits (the unedited experiments are valid). */
+static inline int fz_model(fz_in *in, bb_sim_model *m, int max_steps, int *experiment,
+                           int *nedit, char *msg, size_t len) {
+  int rc, i, n;
+  *experiment = fz_byte(in) % (BB_NEXPERIMENT + 1);
+  rc = bb_sim_default(m, *experiment, NULL, msg, len);
+  FZ_CHECK(rc == BB_OK, "bb_sim_default(%d): %s", *experiment, msg);
+  n = fz_byte(in) % 6;
+  for (i = 0; i < n; i++) {
+    if (fz_byte(in) & 3)
+      fz_mutate_field(in, m);
+    else
+      fz_mutate_leg(in, &m->legs[fz_byte(in) & 1]);
+  }
+  *nedit = n;
+  if (m->max_steps > max_steps) m->max_steps = max_steps;
+  msg[0] = '\0';
+  rc = bb_sim_setup(m, msg, len);
+  FZ_CHECK(fz_known_code(rc) && (rc == BB_OK || msg[0]), "bb_sim_setup: code %d '%s'", rc, msg);
+  FZ_CHECK(n > 0 || rc == BB_OK, "experiment %d is refused: %s", *experiment, msg);
+  return rc;
+}
+
 #endif /* BB_FUZZ_COMMON_H */

@@ -37,38 +37,6 @@ static int progress(void *ctx, double t, double t_end) {
   return p->stop_after > 0 && p->calls >= p->stop_after;
 }
 
-/* The field to edit: a byte below 128 picks one by index; from 128 on, (byte - 128) % 32
- * characters name it (the seeds do this, so that they keep their meaning when the field table
- * grows; an unknown name picks the first field). */
-static const bb_sim_field *pick_field(fz_in *in) {
-  const int b = fz_byte(in);
-  char name[33];
-  int i, n;
-  if (b < 128) return bb_sim_field_at(b % bb_sim_nfield());
-  n = (b - 128) % 32;
-  for (i = 0; i < n; i++) name[i] = (char)fz_byte(in);
-  name[n] = '\0';
-  return bb_sim_field_find(name) ? bb_sim_field_find(name) : bb_sim_field_at(0);
-}
-
-/* Edit one element of a field: doubles near their value, ints among small values. */
-static void mutate_field(fz_in *in, bb_sim_model *m) {
-  const bb_sim_field *f = pick_field(in);
-  const int e = fz_byte(in) % (f->rows * f->cols);
-  char *base = (char *)m + f->offset;
-  if (f->kind == 'i') {
-    int v;
-    memcpy(&v, base, sizeof v);
-    v = (fz_byte(in) & 3) ? (int)(int8_t)fz_byte(in) : (int)fz_u32(in);
-    memcpy(base, &v, sizeof v);
-  } else {
-    double v;
-    memcpy(&v, base + (size_t)e * sizeof(double), sizeof v);
-    v = fz_near(in, v, 1.0);
-    memcpy(base + (size_t)e * sizeof(double), &v, sizeof v);
-  }
-}
-
 /* The run again with both legs evaluated (mirror_legs 0): the same code, and on success the
  * same metrics, samples and final state, bit for bit. */
 static void check_mirror(const bb_sim_model *mirrored, const double *x0, double duration,
@@ -120,21 +88,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
   int rc, experiment, i, n, use_x0, ns;
   in.p = data;
   in.n = size;
-  experiment = fz_byte(&in) % (BB_NEXPERIMENT + 1);
-  rc = bb_sim_default(&m, experiment, NULL, msg, sizeof msg);
-  FZ_CHECK(rc == BB_OK, "bb_sim_default(%d): %s", experiment, msg);
-  n = fz_byte(&in) % 6;
-  for (i = 0; i < n; i++) {
-    if (fz_byte(&in) & 3)
-      mutate_field(&in, &m);
-    else
-      fz_mutate_leg(&in, &m.legs[fz_byte(&in) & 1]);
-  }
-  if (m.max_steps > FZ_MAX_STEPS) m.max_steps = FZ_MAX_STEPS;
-  msg[0] = '\0';
-  rc = bb_sim_setup(&m, msg, sizeof msg);
-  FZ_CHECK(fz_known_code(rc) && (rc == BB_OK || msg[0]), "bb_sim_setup: code %d '%s'", rc, msg);
-  FZ_CHECK(n > 0 || rc == BB_OK, "experiment %d is refused: %s", experiment, msg);
+  rc = fz_model(&in, &m, FZ_MAX_STEPS, &experiment, &n, msg, sizeof msg);
   if (rc != BB_OK) return 0;
   ns = bb_sim_nstate(&m);
   FZ_CHECK(ns > 0 && ns <= BB_SIM_MAXSTATE, "nstate %d", ns);
