@@ -456,13 +456,17 @@ void bb_sim_trajectory_eval(const bb_sim_trajectory *tr, double t,
 
 /* The control inputs of a data block (the mjData ctrl role), written by the caller between
  * steps; bb_sim_step reads them at its start (an input changed since the last step restarts
- * the integrator there, so held inputs are exact zero-order holds). */
+ * the integrator there, so held inputs are exact zero-order holds). bb_sim_step and
+ * bb_sim_forward refuse bad inputs before the block moves, naming the input: a mode out of
+ * range (BB_ERR_RANGE), trajectory mode without a trajectory (BB_ERR_INVALID), a reference or
+ * voltage that is not finite (BB_ERR_NONFINITE), a reference beyond the structures' range of
+ * tendon.h, BB_MAX_ANGLE or BB_MAX_RATE (BB_ERR_RANGE). */
 typedef struct bb_sim_ctrl {
   int mode[BB_NLEG][BB_NJOINT];          /* bbtControl of each motor */
   double theta[BB_NLEG][BB_NJOINT];      /* BB_CTRL_SETPOINT, BB_CTRL_INTERPOLATED: reference
-                                            motor angle [rad] */
+                                            motor angle [rad], |theta| <= BB_MAX_ANGLE */
   double thetadot[BB_NLEG][BB_NJOINT];   /* the same: reference motor speed [rad/s] (0: a pure
-                                            set-point) */
+                                            set-point), |thetadot| <= BB_MAX_RATE */
   double voltage[BB_NLEG][BB_NJOINT];    /* BB_CTRL_VOLTAGE: demanded voltage [V] */
   const bb_sim_trajectory *trajectory;   /* BB_CTRL_TRAJECTORY: the table (the caller's; it
                                             must outlive its use) */

@@ -374,6 +374,97 @@ static void test_callback_is_held(void) {
   bb_sim_data_free(d);
 }
 
+/* Issue 19: bb_sim_builtin_reference(nan) returned BB_OK with NaN arrays, and so did a finite
+ * time whose phase overflows (1.7e308 s). A time that is not finite is BB_ERR_NONFINITE, one
+ * beyond bb_sim_max_duration BB_ERR_RANGE, the arrays left as they were; up to it the
+ * reference is finite. */
+static void test_builtin_reference_time(void) {
+  const bb_sim_model m = model(3);
+  bb_sim_model skew = model(3);
+  const double tmax = bb_sim_max_duration(&m);
+  const double bad[] = {NAN, INFINITY, -INFINITY, 1.7e308, -1.7e308, 1.0000001 * tmax};
+  const double good[] = {0.0, 0.3, -5.0, 1e3, tmax, -tmax};
+  double th[BB_NLEG][BB_NJOINT], thd[BB_NLEG][BB_NJOINT];
+  char msg[256];
+  size_t i;
+  int k;
+  skew.trajectory_skew = 0.3;
+  BB_CHECK_MSG(bb_sim_setup(&skew, msg, sizeof msg) == BB_OK, "%s", msg);
+  for (k = 0; k < 2; k++) {
+    const bb_sim_model *mk = k ? &skew : &m;
+    for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+      int rc;
+      th[1][2] = thd[0][0] = 7.0;
+      rc = bb_sim_builtin_reference(mk, bad[i], th, thd);
+      BB_CHECK_MSG(rc == (isfinite(bad[i]) ? BB_ERR_RANGE : BB_ERR_NONFINITE),
+                   "t = %g: code %d", bad[i], rc);
+      BB_CHECK(th[1][2] == 7.0 && thd[0][0] == 7.0);
+    }
+    for (i = 0; i < sizeof good / sizeof good[0]; i++) {
+      int l, j, finite = 1;
+      BB_CHECK(bb_sim_builtin_reference(mk, good[i], th, thd) == BB_OK);
+      for (l = 0; l < BB_NLEG; l++)
+        for (j = 0; j < BB_NJOINT; j++) finite &= isfinite(th[l][j]) && isfinite(thd[l][j]);
+      BB_CHECK_MSG(finite, "t = %g (skew %g): not finite", good[i], mk->trajectory_skew);
+    }
+  }
+}
+
+/* Issue 19: set-points of 1e308 rad (or rad/s) were accepted and recorded an infinite demand
+ * (u_command and max_command_voltage = inf); thetadot = 1e308 ended in BB_ERR_STEPSIZE later
+ * without its cause. A reference beyond the structures' range (|theta| <= BB_MAX_ANGLE,
+ * |thetadot| <= BB_MAX_RATE, tendon.h) is refused with BB_ERR_RANGE naming it, before the
+ * block moves; at the range's edge the demand is finite. */
+static void test_demand_finite(void) {
+  const bb_sim_model m = model(3);
+  const struct {
+    int mode;
+    double theta, thetadot;
+    int ok;
+  } cases[] = {
+      {BB_CTRL_SETPOINT, 1e308, 0.0, 0},
+      {BB_CTRL_SETPOINT, 0.0, 1e308, 0},
+      {BB_CTRL_INTERPOLATED, -1e308, 0.0, 0},
+      {BB_CTRL_INTERPOLATED, 0.0, -1e308, 0},
+      {BB_CTRL_SETPOINT, 1.0000001 * BB_MAX_ANGLE, 0.0, 0},
+      {BB_CTRL_SETPOINT, 0.0, -1.0000001 * BB_MAX_RATE, 0},
+      {BB_CTRL_SETPOINT, BB_MAX_ANGLE, 0.0, 1},
+      {BB_CTRL_INTERPOLATED, -BB_MAX_ANGLE, BB_MAX_RATE, 1},
+  };
+  size_t i;
+  char msg[256];
+  for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    bb_sim_data *d = bb_sim_data_create(&m, msg, sizeof msg);
+    bb_sim_ctrl *c = bb_sim_data_ctrl(d);
+    bb_sim_metrics me;
+    double row[1024];
+    int l, j, rc, k, finite = 1;
+    for (l = 0; l < BB_NLEG; l++)
+      for (j = 0; j < BB_NJOINT; j++) {
+        c->mode[l][j] = cases[i].mode;
+        c->theta[l][j] = cases[i].theta;
+        c->thetadot[l][j] = cases[i].thetadot;
+      }
+    rc = bb_sim_step(&m, d, 1e-3);
+    BB_CHECK(bb_sim_data_metrics(&m, d, &me) == BB_OK && bb_sim_read(&m, d, row) == BB_OK);
+    for (k = 0; k < bb_sim_nchannel(); k++) finite &= isfinite(row[k]) != 0;
+    if (cases[i].ok) {
+      BB_CHECK_MSG(rc == BB_OK, "case %zu: code %d (%s)", i, rc, bb_sim_data_error(d));
+    } else {
+      BB_CHECK_MSG(rc == BB_ERR_RANGE && bb_sim_data_time(d) == 0.0 &&
+                       strstr(bb_sim_data_error(d), cases[i].theta != 0.0 ? "ctrl.theta[0][0]"
+                                                                           : "ctrl.thetadot[0][0]"),
+                   "case %zu: code %d at t = %g: '%s'", i, rc, bb_sim_data_time(d),
+                   bb_sim_data_error(d));
+      BB_CHECK(bb_sim_forward(&m, d) == BB_ERR_RANGE);
+    }
+    BB_CHECK_MSG(finite && isfinite(me.max_command_voltage),
+                 "case %zu: max_command_voltage %g, a channel not finite: %d", i,
+                 me.max_command_voltage, !finite);
+    bb_sim_data_free(d);
+  }
+}
+
 int main(void) {
   BB_RUN(test_spline_identities);
   BB_RUN(test_spline_small_and_refused);
@@ -382,5 +473,7 @@ int main(void) {
   BB_RUN(test_standing_on_setpoints);
   BB_RUN(test_voltage_input);
   BB_RUN(test_callback_is_held);
+  BB_RUN(test_builtin_reference_time);
+  BB_RUN(test_demand_finite);
   return tst_summary("test_sim_control");
 }
