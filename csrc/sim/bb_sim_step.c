@@ -460,16 +460,19 @@ bb_sim_data *bb_sim_data_create(const bb_sim_model *m, char *errbuf, size_t errl
 void bb_sim_data_free(bb_sim_data *d) { free(d); }
 
 int bb_sim_reset(const bb_sim_model *m, bb_sim_data *d, const double *x0) {
+  double x[MAXS];
   int rc;
   if ((rc = check_data(m, d, d ? d->msg : NULL, BBS_MSGLEN)) != BB_OK) return rc;
   d->msg[0] = '\0';
-  /* Inputs that the restart below would refuse are refused before anything changes. */
+  /* Everything that can refuse the reset is checked before the block changes, so that a
+   * failed reset leaves it as it was (the state, the inputs). */
   if ((rc = bbs_control_check(&d->ctrl, d->msg, BBS_MSGLEN)) != BB_OK) return rc;
   if (x0)
-    memcpy(d->x, x0, (size_t)m->nstate * sizeof(double));
-  else if ((rc = bb_sim_initial_state(m, d->x, d->msg, BBS_MSGLEN)) != BB_OK)
+    memcpy(x, x0, (size_t)m->nstate * sizeof(double));
+  else if ((rc = bb_sim_initial_state(m, x, d->msg, BBS_MSGLEN)) != BB_OK)
     return rc;
-  if ((rc = bbs_diverged(m, 0.0, d->x, d->msg, BBS_MSGLEN)) != BB_OK) return rc;
+  if ((rc = bbs_diverged(m, 0.0, x, d->msg, BBS_MSGLEN)) != BB_OK) return rc;
+  memcpy(d->x, x, (size_t)m->nstate * sizeof(double));
   d->t = 0.0;
   d->nsteps = d->nrejected = d->nrhs = d->npass = 0;
   d->next_progress = 0.0;
@@ -488,7 +491,15 @@ int bb_sim_reset(const bb_sim_model *m, bb_sim_data *d, const double *x0) {
   d->step.h = bbs_integrator_adaptive(m) ? fmin(m->h_max, 1e-4) : m->h_fixed;
   d->step.err_prev = 1.0;
   d->step.last_rejected = 0;
-  if ((rc = restart(m, d, m->control_period)) != BB_OK) return rc;
+  /* No front to continue: restart evaluates afresh (it fails only for a singular mass matrix;
+   * then the next step tries again from the reset state). */
+  d->have_step = 0;
+  d->t0 = d->t1 = 0.0;
+  memcpy(d->x1, d->x, (size_t)m->nstate * sizeof(double));
+  if ((rc = restart(m, d, m->control_period)) != BB_OK) {
+    d->force_restart = 1;
+    return rc;
+  }
   /* Interpolated points reach their values at the end of the first step, which is not known
    * yet: the first step starts their segments anew. */
   d->force_restart = bbs_control_held(&d->in);

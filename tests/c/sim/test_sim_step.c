@@ -233,6 +233,56 @@ static void test_no_subnormal_state(void) {
   bb_sim_data_free(d);
 }
 
+/* A failed reset leaves the block as it was (found by fuzzing/fuzz_step.c): with inputs that
+ * the step refuses (trajectory mode without a trajectory) bb_sim_reset returned BB_ERR_INVALID
+ * after it had set the time to 0 and cleared the metrics, leaving the old front in place, and
+ * a state that is not finite was copied into the block before it was refused. Now both leave
+ * time, state, metrics and front untouched: once the inputs are fixed the block goes on bit for
+ * bit like a twin that never saw the failed reset. */
+static void test_failed_reset_keeps_block(void) {
+  const bb_sim_model m = model(3);
+  char msg[256];
+  bb_sim_data *d = bb_sim_data_create(&m, msg, sizeof msg);
+  bb_sim_data *twin = bb_sim_data_create(&m, msg, sizeof msg);
+  const int ns = bb_sim_nstate(&m);
+  double x[BB_SIM_MAXSTATE], x0[BB_SIM_MAXSTATE];
+  bb_sim_metrics me, me_twin;
+  int k, l, j;
+  BB_CHECK(bb_sim_step(&m, d, 4.8e-3) == BB_OK && bb_sim_step(&m, twin, 4.8e-3) == BB_OK);
+  for (k = 0; k < 2; k++) {
+    bb_sim_ctrl *c = bb_sim_data_ctrl(d);
+    const double t = bb_sim_data_time(d);
+    int rc;
+    memcpy(x, bb_sim_data_state(d), (size_t)ns * sizeof(double));
+    if (k == 0) {
+      for (l = 0; l < BB_NLEG; l++)
+        for (j = 0; j < BB_NJOINT; j++) c->mode[l][j] = BB_CTRL_TRAJECTORY;
+      rc = bb_sim_reset(&m, d, NULL);
+      BB_CHECK_MSG(rc == BB_ERR_INVALID && strstr(bb_sim_data_error(d), "ctrl.trajectory"),
+                   "code %d: %s", rc, bb_sim_data_error(d));
+      for (l = 0; l < BB_NLEG; l++)
+        for (j = 0; j < BB_NJOINT; j++) c->mode[l][j] = BB_CTRL_BUILTIN;
+    } else {
+      BB_CHECK(bb_sim_initial_state(&m, x0, msg, sizeof msg) == BB_OK);
+      x0[3] = NAN;
+      rc = bb_sim_reset(&m, d, x0);
+      BB_CHECK_MSG(rc == BB_ERR_DIVERGED, "code %d: %s", rc, bb_sim_data_error(d));
+    }
+    BB_CHECK(bb_sim_data_time(d) == t);
+    BB_CHECK(memcmp(x, bb_sim_data_state(d), (size_t)ns * sizeof(double)) == 0);
+    BB_CHECK(bb_sim_step(&m, d, 1.1e-3) == BB_OK && bb_sim_step(&m, twin, 1.1e-3) == BB_OK);
+  }
+  memset(&me, 0, sizeof me);
+  memset(&me_twin, 0, sizeof me_twin);
+  BB_CHECK(bb_sim_data_metrics(&m, d, &me) == BB_OK);
+  BB_CHECK(bb_sim_data_metrics(&m, twin, &me_twin) == BB_OK);
+  BB_CHECK(memcmp(&me, &me_twin, sizeof me) == 0);
+  BB_CHECK(memcmp(bb_sim_data_state(d), bb_sim_data_state(twin), (size_t)ns * sizeof(double)) ==
+           0);
+  bb_sim_data_free(d);
+  bb_sim_data_free(twin);
+}
+
 int main(void) {
   BB_RUN(test_data_api);
   BB_RUN(test_duration_limit);
@@ -240,5 +290,6 @@ int main(void) {
   BB_RUN(test_copy_and_resume);
   BB_RUN(test_interrupt_and_continue);
   BB_RUN(test_no_subnormal_state);
+  BB_RUN(test_failed_reset_keeps_block);
   return tst_summary("test_sim_step");
 }
