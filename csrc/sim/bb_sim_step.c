@@ -113,7 +113,7 @@ static int sample_due(const bbs_sampler *sp, double t_end_step, double *tau) {
 
 /* The last sample index of the outputs: none beyond t_stop, none beyond the buffer. */
 static void output_limit(bb_sim_data *d) {
-  const double big = 9e15; /* beyond any sample index a run within its step budget reaches */
+  const double big = BB_SIM_MAX_SAMPLE; /* beyond any sample index a run reaches */
   d->so.rate = d->have_out ? d->out.rate : 0.0;
   d->so.last = -1;
   if (d->so.rate > 0.0) {
@@ -125,7 +125,7 @@ static void output_limit(bb_sim_data *d) {
 /* The last sample index of each stream. */
 static void sampler_limits(const bb_sim_model *m, bb_sim_data *d) {
   d->sm.rate = m->metrics_rate;
-  d->sm.last = (long)fmin(9e15, floor(d->t_end * d->sm.rate + 1e-9));
+  d->sm.last = (long)fmin(BB_SIM_MAX_SAMPLE, floor(d->t_end * d->sm.rate + 1e-9));
   output_limit(d);
 }
 
@@ -606,9 +606,13 @@ int bb_sim_set_output(bb_sim_data *d, const bb_sim_output *out) {
   if (out->buffer == NULL || out->nwritten == NULL || *out->nwritten > out->capacity)
     return BB_ERR_INVALID;
   /* The next sample: the same stream continues at the same rate; a new one starts at the
-   * first sample time not yet passed. */
-  if (!(d->have_out && d->out.rate == out->rate))
-    d->so.next = (long)ceil(d->t * out->rate - 1e-9);
+   * first sample time not yet passed, an index that must fit a long (a rate of 1e213 Hz at
+   * t = 6 ms was converted unchecked: undefined behaviour). */
+  if (!(d->have_out && d->out.rate == out->rate)) {
+    const double next = ceil(d->t * out->rate - 1e-9);
+    if (!(next <= BB_SIM_MAX_SAMPLE)) return BB_ERR_RANGE;
+    d->so.next = (long)next;
+  }
   d->out = *out;
   d->have_out = 1;
   d->nout = *out->nwritten;

@@ -547,7 +547,12 @@ int bb_sim_data_metrics(const bb_sim_model *m, const bb_sim_data *d, bb_sim_metr
 
 /* Install (fn NULL: remove) the control callback, the progress callback, or the output
  * buffer (out NULL: none). Outputs are sampled at k / out->rate from time 0 on, written from
- * row *out->nwritten on (the caller sets it, 0 to start) while rows are left. */
+ * row *out->nwritten on (the caller sets it, 0 to start) while rows are left. The output's
+ * codes: BB_ERR_RANGE for a rate that is negative or not finite, or so high that the index k
+ * of the first sample not yet passed, ceil(t rate), exceeds BB_SIM_MAX_SAMPLE; BB_ERR_INVALID
+ * for a missing buffer or nwritten, or *nwritten > capacity; the block's output is then
+ * unchanged. */
+#define BB_SIM_MAX_SAMPLE 9e15 /* the largest sample index (beyond any a run reaches) */
 int bb_sim_set_control(bb_sim_data *d, bb_sim_control_fn fn, void *user);
 int bb_sim_set_progress(bb_sim_data *d, bb_sim_progress_fn fn, void *ctx);
 int bb_sim_set_output(bb_sim_data *d, const bb_sim_output *out);

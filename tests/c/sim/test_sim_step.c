@@ -283,6 +283,37 @@ static void test_failed_reset_keeps_block(void) {
   bb_sim_data_free(twin);
 }
 
+/* An output buffer installed at time t > 0 with a huge rate (found by fuzzing/fuzz_step.c):
+ * bb_sim_set_output converted t * rate to long unchecked (undefined behaviour at 6.5e210, a
+ * sample index of LONG_MIN on x86 and BB_OK). A rate whose first sample index would pass
+ * BB_SIM_MAX_SAMPLE is refused with BB_ERR_RANGE, the block's output unchanged; up to it the
+ * samples are written at their times. */
+static void test_output_rate_limit(void) {
+  const bb_sim_model m = model(3);
+  char msg[256];
+  bb_sim_data *d = bb_sim_data_create(&m, msg, sizeof msg);
+  const int nch = bb_sim_nchannel();
+  double *buf = malloc(4 * (size_t)nch * sizeof(double));
+  size_t nw = 0;
+  bb_sim_output out;
+  const double t = 1e-3;
+  BB_CHECK(buf != NULL && bb_sim_step(&m, d, t) == BB_OK);
+  out.buffer = buf;
+  out.capacity = 4;
+  out.nwritten = &nw;
+  out.rate = 6.5e210 / t;
+  BB_CHECK(bb_sim_set_output(d, &out) == BB_ERR_RANGE);
+  out.rate = 1.0001 * BB_SIM_MAX_SAMPLE / t;
+  BB_CHECK(bb_sim_set_output(d, &out) == BB_ERR_RANGE);
+  BB_CHECK(bb_sim_step(&m, d, 1e-3) == BB_OK && nw == 0);
+  out.rate = 1e14; /* sample 2e11 at t = 2 ms, the next every 1e-14 s */
+  BB_CHECK(bb_sim_set_output(d, &out) == BB_OK);
+  BB_CHECK(bb_sim_step(&m, d, 1e-3) == BB_OK && nw == 4);
+  BB_CHECK(fabs(buf[0] - 2e-3) < 1e-15 && fabs(buf[3 * (size_t)nch] - (2e-3 + 3e-14)) < 1e-15);
+  free(buf);
+  bb_sim_data_free(d);
+}
+
 int main(void) {
   BB_RUN(test_data_api);
   BB_RUN(test_duration_limit);
@@ -291,5 +322,6 @@ int main(void) {
   BB_RUN(test_interrupt_and_continue);
   BB_RUN(test_no_subnormal_state);
   BB_RUN(test_failed_reset_keeps_block);
+  BB_RUN(test_output_rate_limit);
   return tst_summary("test_sim_step");
 }
