@@ -150,12 +150,17 @@ static int check_table(int n, const double *t, const double *theta, double perio
   if (n < 2)
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "n: a trajectory needs at least 2 knots (got %d)",
                      n);
-  if (!bbu_finite(period) || period < 0.0)
-    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "period: must be finite and >= 0 (got %g)",
-                     period);
+  if (!bbu_finite(period) || period < 0.0 || period > BB_SIM_MAX_TIME)
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen,
+                     "period: must be finite, >= 0 and <= %g s (got %g)", BB_SIM_MAX_TIME, period);
   for (i = 0; i < n; i++) {
     if (!bbu_finite(t[i]))
       return bbu_error(BB_ERR_NONFINITE, errbuf, errlen, "t[%d]: must be finite (got %g)", i, t[i]);
+    /* Far apart knots overflow the spline's h^2 (NaN between them). */
+    if (fabs(t[i]) > BB_SIM_MAX_TIME)
+      return bbu_error(BB_ERR_RANGE, errbuf, errlen,
+                       "t[%d]: must be within +-%g s (BB_SIM_MAX_TIME; got %g)", i,
+                       BB_SIM_MAX_TIME, t[i]);
     if (i > 0 && !(t[i] > t[i - 1]))
       return bbu_error(BB_ERR_RANGE, errbuf, errlen, "t[%d]: must be > t[%d] (%g <= %g)", i,
                        i - 1, t[i], t[i - 1]);
@@ -164,12 +169,35 @@ static int check_table(int n, const double *t, const double *theta, double perio
         return bbu_error(BB_ERR_NONFINITE, errbuf, errlen,
                          "theta[%d][%d][%d]: must be finite (got %g)", i, k / BB_NJOINT,
                          k % BB_NJOINT, theta[i * BB_NMOTOR + k]);
+      else if (fabs(theta[i * BB_NMOTOR + k]) > BB_MAX_ANGLE)
+        return bbu_error(BB_ERR_RANGE, errbuf, errlen,
+                         "theta[%d][%d][%d]: must be within +-%g rad (BB_MAX_ANGLE; got %g)", i,
+                         k / BB_NJOINT, k % BB_NJOINT, BB_MAX_ANGLE, theta[i * BB_NMOTOR + k]);
   }
   if (period > 0.0 && !(t[n - 1] - t[0] < period))
     return bbu_error(BB_ERR_RANGE, errbuf, errlen,
                      "period: must be > t[n-1] - t[0] = %g for a periodic trajectory (got %g)",
                      t[n - 1] - t[0], period);
   return BB_OK;
+}
+
+/* The largest |speed| of the spline's motor k on segment i (t[i], t[i + 1]): at its ends and
+ * where the acceleration, linear in between, changes sign. NaN or inf when not finite. */
+static double segment_speed(const bb_sim_trajectory *tr, int i, int k) {
+  const double h = tr->t[i + 1] - tr->t[i];
+  const double y0 = tr->y[i * BB_NMOTOR + k], y1 = tr->y[(i + 1) * BB_NMOTOR + k];
+  const double m0 = tr->m2[i * BB_NMOTOR + k], m1 = tr->m2[(i + 1) * BB_NMOTOR + k];
+  const double slope = (y1 - y0) / h;
+  double v = fmax(fabs(slope - h * m0 / 3.0 - h * m1 / 6.0),
+                  fabs(slope + h * m0 / 6.0 + h * m1 / 3.0));
+  /* With A = (t[i+1] - t) / h the acceleration A m0 + (1 - A) m1 vanishes at m1 / (m1 - m0). */
+  if (m0 != m1) {
+    const double A = m1 / (m1 - m0), B = 1.0 - A;
+    if (A > 0.0 && A < 1.0)
+      v = fmax(v, fabs(slope - (3.0 * A * A - 1.0) / 6.0 * h * m0 +
+                       (3.0 * B * B - 1.0) / 6.0 * h * m1));
+  }
+  return bbu_finite(v) ? v : INFINITY;
 }
 
 bb_sim_trajectory *bb_sim_trajectory_create(int n, const double *t, const double *theta,
@@ -203,6 +231,23 @@ bb_sim_trajectory *bb_sim_trajectory_create(int n, const double *t, const double
   spline_solve(n, period > 0.0, h, tr->y, tr->m2, work);
   if (period > 0.0) memcpy(tr->m2 + (size_t)n * BB_NMOTOR, tr->m2, BB_NMOTOR * sizeof(double));
   free(work);
+  /* Knots too close for their angles give a speed beyond the structures' range (1e-300 s
+   * apart: infinite), and the PD law an overflowing demand. */
+  for (i = 0; i < nk - 1; i++) {
+    int k;
+    for (k = 0; k < BB_NMOTOR; k++) {
+      const double v = segment_speed(tr, i, k);
+      if (!(v <= BB_MAX_RATE)) {
+        bbu_error(BB_ERR_RANGE, errbuf, errlen,
+                  "theta: the spline of motor [%d][%d] reaches a speed of %g rad/s between "
+                  "t = %g and %g s, beyond BB_MAX_RATE = %g rad/s (knots too close for their "
+                  "angles)", k / BB_NJOINT, k % BB_NJOINT, v, tr->t[i], tr->t[i + 1],
+                  BB_MAX_RATE);
+        free(tr);
+        return NULL;
+      }
+    }
+  }
   if (errbuf && errlen) errbuf[0] = '\0';
   return tr;
 }

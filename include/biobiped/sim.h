@@ -444,9 +444,12 @@ int bb_sim_builtin_reference(const bb_sim_model *m, double t, double theta[BB_NL
  * it can overshoot between widely spaced knots of a steep step: tabulate such steps densely.
  * bb_sim_trajectory_create copies the table (the caller keeps its arrays) and returns NULL
  * with a message for a bad table (fewer than 2 knots, non-increasing or non-finite times or
- * angles, a period too short) or when out of memory; bb_sim_trajectory_free releases it. A
+ * angles, a period too short; times or a period beyond BB_SIM_MAX_TIME, angles beyond
+ * BB_MAX_ANGLE, knots so close for their angles that the spline's speed passes BB_MAX_RATE)
+ * or when out of memory; bb_sim_trajectory_free releases it. A
  * trajectory is read-only once created: any number of data blocks may share it. */
 typedef struct bb_sim_trajectory bb_sim_trajectory;
+#define BB_SIM_MAX_TIME 1e12 /* the largest |knot time| and period of a table [s] */
 bb_sim_trajectory *bb_sim_trajectory_create(int n, const double *t, const double *theta,
                                             double period, char *errbuf, size_t errlen);
 void bb_sim_trajectory_free(bb_sim_trajectory *tr);

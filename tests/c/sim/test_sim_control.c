@@ -150,6 +150,39 @@ static void test_spline_small_and_refused(void) {
   BB_CHECK(bb_sim_trajectory_create(2, NULL, y2, 0.0, msg, sizeof msg) == NULL);
 }
 
+/* Tables whose spline is not finite (found by fuzzing/fuzz_step.c): knots 1e300 s apart gave
+ * NaN between them (h^2 overflows), knots 1e-300 s apart an infinite speed, and angles of
+ * 1e308 rad were taken. Knot times beyond BB_SIM_MAX_TIME, angles beyond BB_MAX_ANGLE and
+ * splines whose speed passes BB_MAX_RATE are refused with BB_ERR_RANGE; a steep but feasible
+ * table is kept and finite. */
+static void test_spline_ranges(void) {
+  const double far[2] = {0.0, 1e300}, close[2] = {0.0, 1e-300}, steep[2] = {0.0, 1e-4};
+  double y[2 * BB_NMOTOR], th[BB_NLEG][BB_NJOINT], thd[BB_NLEG][BB_NJOINT];
+  char msg[256];
+  bb_sim_trajectory *tr;
+  int k, p;
+  for (p = 0; p < 2; p++) {
+    const double period = p ? 2e300 : 0.0;
+    for (k = 0; k < 2 * BB_NMOTOR; k++) y[k] = k < BB_NMOTOR ? 0.0 : 1.0;
+    tr = bb_sim_trajectory_create(2, far, y, period, msg, sizeof msg);
+    BB_CHECK_MSG(tr == NULL && strstr(msg, p ? "period" : "t[1]"), "period %g: '%s'", period, msg);
+    bb_sim_trajectory_free(tr);
+    tr = bb_sim_trajectory_create(2, close, y, p ? 1.0 : 0.0, msg, sizeof msg);
+    BB_CHECK_MSG(tr == NULL && strstr(msg, "speed"), "'%s'", msg);
+    bb_sim_trajectory_free(tr);
+    y[BB_NMOTOR + 4] = 1e308;
+    tr = bb_sim_trajectory_create(2, steep, y, p ? 1.0 : 0.0, msg, sizeof msg);
+    BB_CHECK_MSG(tr == NULL && strstr(msg, "theta[1][1][1]"), "'%s'", msg);
+    bb_sim_trajectory_free(tr);
+    y[BB_NMOTOR + 4] = 1.0;
+    tr = bb_sim_trajectory_create(2, steep, y, p ? 1.0 : 0.0, msg, sizeof msg);
+    BB_CHECK_MSG(tr != NULL, "%s", msg);
+    bb_sim_trajectory_eval(tr, 0.5e-4, th, thd);
+    BB_CHECK(isfinite(th[1][2]) && thd[1][2] > 1e3 && thd[1][2] <= BB_MAX_RATE);
+    bb_sim_trajectory_free(tr);
+  }
+}
+
 /* ---- the built-in reference through the other modes -------------------------------------- */
 
 static bb_sim_metrics run_builtin(const bb_sim_model *m, double duration) {
@@ -468,6 +501,7 @@ static void test_demand_finite(void) {
 int main(void) {
   BB_RUN(test_spline_identities);
   BB_RUN(test_spline_small_and_refused);
+  BB_RUN(test_spline_ranges);
   BB_RUN(test_builtin_as_trajectory);
   BB_RUN(test_builtin_as_points);
   BB_RUN(test_standing_on_setpoints);
