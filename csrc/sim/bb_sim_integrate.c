@@ -377,19 +377,26 @@ int bbs_diverged(const bb_sim_model *m, double t, const double *x, char *errbuf,
   int i;
   /* The state's blocks (bbs_is_speed): positions, speeds, motor angles, motor speeds,
    * deflections; the search below runs only to name the culprit. */
-  if (within(x, 0, nq, DBL_MAX) && within(x, nq, 2 * nq, m->max_speed) &&
-      within(x, th, th + BB_NMOTOR, DBL_MAX) && within(x, thd, thd + BB_NMOTOR, m->max_speed) &&
-      within(x, slip, m->nstate, DBL_MAX) &&
+  /* Joint and motor angles within the structures' range (tendon.h: BB_MAX_ANGLE; beyond it
+   * a b-SEA's torque may overflow: a reset to 1e306 rad gave -inf), speeds within max_speed. */
+  if (within(x, 0, nq, BB_MAX_ANGLE) && within(x, nq, 2 * nq, m->max_speed) &&
+      within(x, th, th + BB_NMOTOR, BB_MAX_ANGLE) &&
+      within(x, thd, thd + BB_NMOTOR, m->max_speed) && within(x, slip, m->nstate, DBL_MAX) &&
       (m->trunk_mode != BB_TRUNK_VERTICAL || (x[0] >= -1.0 && x[0] <= 100.0)))
     return BB_OK;
   for (i = 0; i < m->nstate; i++) {
+    const int height = i == 0 && m->trunk_mode == BB_TRUNK_VERTICAL;
     const int speed = bbs_is_speed(m, i);
-    if (!bbu_finite(x[i]) || (speed && fabs(x[i]) > m->max_speed)) {
+    const int angle = (i < nq && !height) || (i >= th && i < th + BB_NMOTOR);
+    if (!bbu_finite(x[i]) || (speed && fabs(x[i]) > m->max_speed) ||
+        (angle && fabs(x[i]) > BB_MAX_ANGLE)) {
       char name[64];
       bb_sim_state_name(m, i, name, sizeof name);
       return bbu_error(BB_ERR_DIVERGED, errbuf, errlen,
                        "diverged at t = %.6f s: %s = %g%s", t, name, x[i],
-                       speed && bbu_finite(x[i]) ? " (beyond max_speed)" : "");
+                       !bbu_finite(x[i]) ? ""
+                       : speed           ? " (beyond max_speed)"
+                                         : " (beyond BB_MAX_ANGLE)");
     }
   }
   if (m->trunk_mode == BB_TRUNK_VERTICAL && (x[0] < -1.0 || x[0] > 100.0))

@@ -408,7 +408,8 @@ static inline int bbs_is_speed(const bb_sim_model *m, int i) {
 }
 
 /* BB_OK, or BB_ERR_DIVERGED with a message naming the time and the state, for a non-finite
- * state, a speed beyond max_speed or a hip height outside [-1, 100] m. */
+ * state, a joint or motor angle beyond BB_MAX_ANGLE, a speed beyond max_speed or a hip height
+ * outside [-1, 100] m. */
 int bbs_diverged(const bb_sim_model *m, double t, const double *x, char *errbuf, size_t errlen);
 
 /* The cubic Hermite interpolant of a step of size h from (x0, f0) to (x1, f1) at fraction s. */

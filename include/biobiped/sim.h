@@ -514,8 +514,9 @@ void bb_sim_data_free(bb_sim_data *d);
 /* Start over at time 0 from the initial state (x0 NULL) or from x0 (bb_sim_nstate values):
  * clears the integrator's memory, the metrics and the outputs written; the control inputs,
  * the callbacks and the output buffer stay as set. Evaluates the model there (bb_sim_forward).
- * BB_ERR_DIVERGED for a state that is not finite or out of range, the codes of bb_sim_step
- * for control inputs it would refuse; such a failure leaves the block as it was. */
+ * BB_ERR_DIVERGED for a state that is not finite or out of range (a speed beyond max_speed, a
+ * joint or motor angle beyond BB_MAX_ANGLE, the hip height outside [-1, 100] m), the codes of
+ * bb_sim_step for control inputs it would refuse; such a failure leaves the block as it was. */
 int bb_sim_reset(const bb_sim_model *m, bb_sim_data *d, const double *x0);
 
 /* Advance the simulation by dt > 0 seconds (at most bb_sim_max_duration minus the time

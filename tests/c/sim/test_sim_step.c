@@ -314,6 +314,41 @@ static void test_output_rate_limit(void) {
   bb_sim_data_free(d);
 }
 
+/* A reset to motor angles of 1e306 rad was accepted (found by fuzzing/fuzz_step.c), and the
+ * b-SEA's torque k (theta - q) was -inf in the channels. Angles beyond the structures' range
+ * BB_MAX_ANGLE (tendon.h) are out of range, like a speed beyond max_speed: BB_ERR_DIVERGED,
+ * naming the state; at the range's edge every channel is finite. */
+static void test_reset_angle_range(void) {
+  const bb_sim_model m = model(3);
+  char msg[256], name[64];
+  bb_sim_data *d = bb_sim_data_create(&m, msg, sizeof msg);
+  double x0[BB_SIM_MAXSTATE], row[512];
+  const int idx[2] = {bbs_th(&m, 0, BB_HIP), bbs_q(&m, 1, BB_KNEE)};
+  int k, i, c;
+  for (k = 0; k < 2; k++) {
+    BB_CHECK(bb_sim_state_name(&m, idx[k], name, sizeof name) == BB_OK);
+    for (i = 0; i < 2; i++) {
+      int rc, finite = 1;
+      BB_CHECK(bb_sim_initial_state(&m, x0, msg, sizeof msg) == BB_OK);
+      x0[idx[k]] = i ? -BB_MAX_ANGLE : -9.4e306;
+      rc = bb_sim_reset(&m, d, x0);
+      if (i == 0) {
+        BB_CHECK_MSG(rc == BB_ERR_DIVERGED && strstr(bb_sim_data_error(d), name),
+                     "%s = %g: code %d '%s'", name, x0[idx[k]], rc, bb_sim_data_error(d));
+        BB_CHECK(bb_sim_run(&m, x0, 1e-3, NULL, NULL, NULL, NULL, NULL, msg, sizeof msg) ==
+                 BB_ERR_DIVERGED);
+      } else {
+        BB_CHECK_MSG(rc == BB_OK, "%s = %g: code %d '%s'", name, x0[idx[k]], rc,
+                     bb_sim_data_error(d));
+        BB_CHECK(bb_sim_read(&m, d, row) == BB_OK);
+        for (c = 0; c < bb_sim_nchannel(); c++) finite &= isfinite(row[c]) != 0;
+        BB_CHECK_MSG(finite, "%s = %g: a channel is not finite", name, x0[idx[k]]);
+      }
+    }
+  }
+  bb_sim_data_free(d);
+}
+
 int main(void) {
   BB_RUN(test_data_api);
   BB_RUN(test_duration_limit);
@@ -323,5 +358,6 @@ int main(void) {
   BB_RUN(test_no_subnormal_state);
   BB_RUN(test_failed_reset_keeps_block);
   BB_RUN(test_output_rate_limit);
+  BB_RUN(test_reset_angle_range);
   return tst_summary("test_sim_step");
 }
