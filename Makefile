@@ -182,7 +182,7 @@ bench-batch: python
 #                               libFuzzer (fuzzing/replay.c), for machines without clang
 #   make fuzz-seeds             rewrite the seed corpus fuzzing/corpus/NAME/seed-* (fuzzing/seeds.c)
 FUZZ_CC ?= clang
-FUZZ_NAMES := structures leg sim fit
+FUZZ_NAMES := structures leg sim fit step
 FUZZ_BIN := $(patsubst %,$(BUILD)/fuzz/fuzz_%,$(FUZZ_NAMES))
 FUZZ_OBJ := $(patsubst csrc/%.c,$(BUILD)/fuzz/obj/%.o,$(LIB_SRC))
 FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
@@ -194,6 +194,8 @@ FUZZ_TIMEOUT ?= 10
 FUZZ_OPTS ?=
 
 .PHONY: fuzz fuzz-run fuzz-replay fuzz-seeds
+# The instrumented objects are kept (not removed as intermediates), so a harness rebuilds alone.
+.SECONDARY: $(FUZZ_OBJ)
 
 fuzz: $(FUZZ_BIN)
 
