@@ -7,8 +7,10 @@
  * issue 10 whose length underflowed (refused now); structures at the limits of tendon.h; the
  * simulator inputs of issue 10's endless loop (experiment 3 with the left knee stretched to
  * -1.4 rad, which never returned before the fix) and of its motor chattering at theta = 0; the
- * fit problems of the test suite.
+ * fit problems of the test suite; operation sequences on the step API and the reproducers of
+ * what fuzz_step.c found.
  */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -219,6 +221,84 @@ static void sim_seeds(const char *dir) {
   }
 }
 
+/* ---- step API (fuzz_step.c) ---------------------------------------------------------------- */
+
+/* Its operations (fuzz_step.c: OP_*, decode_op); each opcode byte is the operation's index. */
+enum { S_STEP, S_CTRL, S_TRAJ, S_STOP, S_RESET, S_OUTPUT, S_FORWARD, S_REFERENCE, S_CALLBACK,
+       S_PROGRESS };
+
+static void step_model(int e) { byte(e), byte(0); } /* experiment e, no edits */
+static void op_step(double dt) { byte(S_STEP), byte(0), real(dt); }           /* exactly dt */
+static void op_step_ms(int b) { byte(S_STEP), byte(1), byte(b); } /* 0.05 + 5 b / 255 ms */
+/* Motor `motor` (6: all) in mode `mode` with theta, thetadot and voltage written. */
+static void op_ctrl(int motor, int mode, double theta, double thetadot, double voltage) {
+  byte(S_CTRL), byte(motor), byte(mode), byte(7), real(theta), real(thetadot), real(voltage);
+}
+static void op_output(double rate, int capacity) {
+  byte(S_OUTPUT), byte(1), byte(0), real(rate), byte(capacity), byte(1);
+}
+/* A trajectory of two knots t0, t1 (all motors 0 then v), clamped, every motor following it. */
+static void op_traj2(double t0, double t1, double v) {
+  byte(S_TRAJ), byte(1), byte(1), byte(0), real(t0), byte(0), real(t1 - t0);
+  byte(0), real(0.0), byte(0), real(v), byte(0), byte(1);
+}
+
+static void step_seeds(const char *dir) {
+  int e, i;
+  char name[32];
+  /* Every experiment stepped in pieces, with outputs, a set-point, a voltage and a reset. */
+  for (e = 0; e <= BB_NEXPERIMENT; e++) {
+    step_model(e);
+    op_output(1000.0, 24);
+    for (i = 0; i < 4; i++) op_step_ms(40 + 60 * i);
+    op_ctrl(6, BB_CTRL_INTERPOLATED, 0.3, 0.0, 0.0);
+    op_step_ms(200);
+    op_ctrl(1, BB_CTRL_VOLTAGE, 0.0, 0.0, 5.0);
+    op_step_ms(255);
+    byte(S_FORWARD), byte(S_RESET), byte(0);
+    op_step_ms(128);
+    snprintf(name, sizeof name, "exp%d", e);
+    save(dir, name);
+  }
+  /* A control callback at 1 kHz writing voltages, a progress callback, a stop time. */
+  step_model(3);
+  op_ctrl(6, BB_CTRL_VOLTAGE, 0.0, 0.0, 2.0);
+  byte(S_CALLBACK), byte(1), byte(1);
+  for (i = 0; i < 8; i++) real(1.5 * i - 5.0);
+  byte(S_PROGRESS), byte(1), byte(1);
+  byte(S_STOP), byte(0), real(0.0075);
+  for (i = 0; i < 3; i++) op_step_ms(255);
+  save(dir, "exp3-callback-stop");
+  /* A trajectory followed by every motor, then the built-in reference at its time. */
+  step_model(3);
+  op_traj2(0.0, 0.05, 0.2);
+  for (i = 0; i < 4; i++) op_step_ms(255);
+  byte(S_REFERENCE), byte(1), byte(100), byte(1);
+  save(dir, "exp3-trajectory");
+  /* The findings of fuzz_step.c (fuzzing/README.md, F6 to F11), as minimal reproducers. */
+  step_model(0), byte(S_REFERENCE), byte(0), real(NAN), byte(0);
+  save(dir, "F6-reference-nan");
+  step_model(3), op_ctrl(6, BB_CTRL_SETPOINT, 1e308, 0.0, 0.0), op_step(1e-3);
+  save(dir, "F7-setpoint-1e308");
+  step_model(3), op_ctrl(6, BB_CTRL_SETPOINT, 0.0, 1e308, 0.0), op_step(1e-3);
+  save(dir, "F7-setpoint-speed-1e308");
+  step_model(0), op_step_ms(244), byte(S_TRAJ), byte(0), byte(0), byte(1), byte(S_RESET),
+      byte(0);
+  save(dir, "F8-reset-without-trajectory");
+  step_model(3), op_step_ms(100), byte(S_RESET), byte(1), byte(1), byte(3), near(NAN);
+  op_step(1e-3);
+  save(dir, "F8-reset-nan-state");
+  step_model(3), op_step(6e-3), op_output(1e213, 4), op_step(1e-3);
+  save(dir, "F9-output-rate-1e213");
+  step_model(3), op_traj2(0.0, 1e300, 1.0), op_step(1e-3);
+  save(dir, "F10-trajectory-knots-1e300");
+  step_model(3), op_traj2(0.0, 1e-300, 1.0), op_step(1e-3);
+  save(dir, "F10-trajectory-knots-1e-300");
+  /* Experiment 3 (trunk on the guide: 7 link coordinates), state 14 = theta[0][hip]. */
+  step_model(3), byte(S_RESET), byte(1), byte(1), byte(14), near(-9.4e306), op_step(1e-3);
+  save(dir, "F11-reset-motor-angle-1e306");
+}
+
 /* ---- fit ---------------------------------------------------------------------------------- */
 
 /* One fit: kind, quantity, npoint sample points, the varied parameters and their bounds
@@ -281,6 +361,8 @@ int main(int argc, char **argv) {
   sim_seeds(dir);
   snprintf(dir, sizeof dir, "%s/fit", root);
   fit_seeds(dir);
+  snprintf(dir, sizeof dir, "%s/step", root);
+  step_seeds(dir);
   printf("seeds written under %s\n", root);
   return 0;
 }
