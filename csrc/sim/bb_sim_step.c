@@ -113,7 +113,7 @@ static int sample_due(const bbs_sampler *sp, double t_end_step, double *tau) {
 
 /* The last sample index of the outputs: none beyond t_stop, none beyond the buffer. */
 static void output_limit(bb_sim_data *d) {
-  const double big = 9e15; /* beyond any sample index a run within its step budget reaches */
+  const double big = BB_SIM_MAX_SAMPLE; /* beyond any sample index a run reaches */
   d->so.rate = d->have_out ? d->out.rate : 0.0;
   d->so.last = -1;
   if (d->so.rate > 0.0) {
@@ -125,7 +125,7 @@ static void output_limit(bb_sim_data *d) {
 /* The last sample index of each stream. */
 static void sampler_limits(const bb_sim_model *m, bb_sim_data *d) {
   d->sm.rate = m->metrics_rate;
-  d->sm.last = (long)fmin(9e15, floor(d->t_end * d->sm.rate + 1e-9));
+  d->sm.last = (long)fmin(BB_SIM_MAX_SAMPLE, floor(d->t_end * d->sm.rate + 1e-9));
   output_limit(d);
 }
 
@@ -460,16 +460,19 @@ bb_sim_data *bb_sim_data_create(const bb_sim_model *m, char *errbuf, size_t errl
 void bb_sim_data_free(bb_sim_data *d) { free(d); }
 
 int bb_sim_reset(const bb_sim_model *m, bb_sim_data *d, const double *x0) {
+  double x[MAXS];
   int rc;
   if ((rc = check_data(m, d, d ? d->msg : NULL, BBS_MSGLEN)) != BB_OK) return rc;
   d->msg[0] = '\0';
-  /* Inputs that the restart below would refuse are refused before anything changes. */
+  /* Everything that can refuse the reset is checked before the block changes, so that a
+   * failed reset leaves it as it was (the state, the inputs). */
   if ((rc = bbs_control_check(&d->ctrl, d->msg, BBS_MSGLEN)) != BB_OK) return rc;
   if (x0)
-    memcpy(d->x, x0, (size_t)m->nstate * sizeof(double));
-  else if ((rc = bb_sim_initial_state(m, d->x, d->msg, BBS_MSGLEN)) != BB_OK)
+    memcpy(x, x0, (size_t)m->nstate * sizeof(double));
+  else if ((rc = bb_sim_initial_state(m, x, d->msg, BBS_MSGLEN)) != BB_OK)
     return rc;
-  if ((rc = bbs_diverged(m, 0.0, d->x, d->msg, BBS_MSGLEN)) != BB_OK) return rc;
+  if ((rc = bbs_diverged(m, 0.0, x, d->msg, BBS_MSGLEN)) != BB_OK) return rc;
+  memcpy(d->x, x, (size_t)m->nstate * sizeof(double));
   d->t = 0.0;
   d->nsteps = d->nrejected = d->nrhs = d->npass = 0;
   d->next_progress = 0.0;
@@ -488,7 +491,15 @@ int bb_sim_reset(const bb_sim_model *m, bb_sim_data *d, const double *x0) {
   d->step.h = bbs_integrator_adaptive(m) ? fmin(m->h_max, 1e-4) : m->h_fixed;
   d->step.err_prev = 1.0;
   d->step.last_rejected = 0;
-  if ((rc = restart(m, d, m->control_period)) != BB_OK) return rc;
+  /* No front to continue: restart evaluates afresh (it fails only for a singular mass matrix;
+   * then the next step tries again from the reset state). */
+  d->have_step = 0;
+  d->t0 = d->t1 = 0.0;
+  memcpy(d->x1, d->x, (size_t)m->nstate * sizeof(double));
+  if ((rc = restart(m, d, m->control_period)) != BB_OK) {
+    d->force_restart = 1;
+    return rc;
+  }
   /* Interpolated points reach their values at the end of the first step, which is not known
    * yet: the first step starts their segments anew. */
   d->force_restart = bbs_control_held(&d->in);
@@ -595,9 +606,13 @@ int bb_sim_set_output(bb_sim_data *d, const bb_sim_output *out) {
   if (out->buffer == NULL || out->nwritten == NULL || *out->nwritten > out->capacity)
     return BB_ERR_INVALID;
   /* The next sample: the same stream continues at the same rate; a new one starts at the
-   * first sample time not yet passed. */
-  if (!(d->have_out && d->out.rate == out->rate))
-    d->so.next = (long)ceil(d->t * out->rate - 1e-9);
+   * first sample time not yet passed, an index that must fit a long (a rate of 1e213 Hz at
+   * t = 6 ms was converted unchecked: undefined behaviour). */
+  if (!(d->have_out && d->out.rate == out->rate)) {
+    const double next = ceil(d->t * out->rate - 1e-9);
+    if (!(next <= BB_SIM_MAX_SAMPLE)) return BB_ERR_RANGE;
+    d->so.next = (long)next;
+  }
   d->out = *out;
   d->have_out = 1;
   d->nout = *out->nwritten;

@@ -444,9 +444,12 @@ int bb_sim_builtin_reference(const bb_sim_model *m, double t, double theta[BB_NL
  * it can overshoot between widely spaced knots of a steep step: tabulate such steps densely.
  * bb_sim_trajectory_create copies the table (the caller keeps its arrays) and returns NULL
  * with a message for a bad table (fewer than 2 knots, non-increasing or non-finite times or
- * angles, a period too short) or when out of memory; bb_sim_trajectory_free releases it. A
+ * angles, a period too short; times or a period beyond BB_SIM_MAX_TIME, angles beyond
+ * BB_MAX_ANGLE, knots so close for their angles that the spline's speed passes BB_MAX_RATE)
+ * or when out of memory; bb_sim_trajectory_free releases it. A
  * trajectory is read-only once created: any number of data blocks may share it. */
 typedef struct bb_sim_trajectory bb_sim_trajectory;
+#define BB_SIM_MAX_TIME 1e12 /* the largest |knot time| and period of a table [s] */
 bb_sim_trajectory *bb_sim_trajectory_create(int n, const double *t, const double *theta,
                                             double period, char *errbuf, size_t errlen);
 void bb_sim_trajectory_free(bb_sim_trajectory *tr);
@@ -456,13 +459,17 @@ void bb_sim_trajectory_eval(const bb_sim_trajectory *tr, double t,
 
 /* The control inputs of a data block (the mjData ctrl role), written by the caller between
  * steps; bb_sim_step reads them at its start (an input changed since the last step restarts
- * the integrator there, so held inputs are exact zero-order holds). */
+ * the integrator there, so held inputs are exact zero-order holds). bb_sim_step and
+ * bb_sim_forward refuse bad inputs before the block moves, naming the input: a mode out of
+ * range (BB_ERR_RANGE), trajectory mode without a trajectory (BB_ERR_INVALID), a reference or
+ * voltage that is not finite (BB_ERR_NONFINITE), a reference beyond the structures' range of
+ * tendon.h, BB_MAX_ANGLE or BB_MAX_RATE (BB_ERR_RANGE). */
 typedef struct bb_sim_ctrl {
   int mode[BB_NLEG][BB_NJOINT];          /* bbtControl of each motor */
   double theta[BB_NLEG][BB_NJOINT];      /* BB_CTRL_SETPOINT, BB_CTRL_INTERPOLATED: reference
-                                            motor angle [rad] */
+                                            motor angle [rad], |theta| <= BB_MAX_ANGLE */
   double thetadot[BB_NLEG][BB_NJOINT];   /* the same: reference motor speed [rad/s] (0: a pure
-                                            set-point) */
+                                            set-point), |thetadot| <= BB_MAX_RATE */
   double voltage[BB_NLEG][BB_NJOINT];    /* BB_CTRL_VOLTAGE: demanded voltage [V] */
   const bb_sim_trajectory *trajectory;   /* BB_CTRL_TRAJECTORY: the table (the caller's; it
                                             must outlive its use) */
@@ -507,7 +514,9 @@ void bb_sim_data_free(bb_sim_data *d);
 /* Start over at time 0 from the initial state (x0 NULL) or from x0 (bb_sim_nstate values):
  * clears the integrator's memory, the metrics and the outputs written; the control inputs,
  * the callbacks and the output buffer stay as set. Evaluates the model there (bb_sim_forward).
- * BB_ERR_DIVERGED for a state that is not finite or out of range. */
+ * BB_ERR_DIVERGED for a state that is not finite or out of range (a speed beyond max_speed, a
+ * joint or motor angle beyond BB_MAX_ANGLE, the hip height outside [-1, 100] m), the codes of
+ * bb_sim_step for control inputs it would refuse; such a failure leaves the block as it was. */
 int bb_sim_reset(const bb_sim_model *m, bb_sim_data *d, const double *x0);
 
 /* Advance the simulation by dt > 0 seconds (at most bb_sim_max_duration minus the time
@@ -542,7 +551,12 @@ int bb_sim_data_metrics(const bb_sim_model *m, const bb_sim_data *d, bb_sim_metr
 
 /* Install (fn NULL: remove) the control callback, the progress callback, or the output
  * buffer (out NULL: none). Outputs are sampled at k / out->rate from time 0 on, written from
- * row *out->nwritten on (the caller sets it, 0 to start) while rows are left. */
+ * row *out->nwritten on (the caller sets it, 0 to start) while rows are left. The output's
+ * codes: BB_ERR_RANGE for a rate that is negative or not finite, or so high that the index k
+ * of the first sample not yet passed, ceil(t rate), exceeds BB_SIM_MAX_SAMPLE; BB_ERR_INVALID
+ * for a missing buffer or nwritten, or *nwritten > capacity; the block's output is then
+ * unchanged. */
+#define BB_SIM_MAX_SAMPLE 9e15 /* the largest sample index (beyond any a run reaches) */
 int bb_sim_set_control(bb_sim_data *d, bb_sim_control_fn fn, void *user);
 int bb_sim_set_progress(bb_sim_data *d, bb_sim_progress_fn fn, void *ctx);
 int bb_sim_set_output(bb_sim_data *d, const bb_sim_output *out);

@@ -233,6 +233,122 @@ static void test_no_subnormal_state(void) {
   bb_sim_data_free(d);
 }
 
+/* A failed reset leaves the block as it was (found by fuzzing/fuzz_step.c): with inputs that
+ * the step refuses (trajectory mode without a trajectory) bb_sim_reset returned BB_ERR_INVALID
+ * after it had set the time to 0 and cleared the metrics, leaving the old front in place, and
+ * a state that is not finite was copied into the block before it was refused. Now both leave
+ * time, state, metrics and front untouched: once the inputs are fixed the block goes on bit for
+ * bit like a twin that never saw the failed reset. */
+static void test_failed_reset_keeps_block(void) {
+  const bb_sim_model m = model(3);
+  char msg[256];
+  bb_sim_data *d = bb_sim_data_create(&m, msg, sizeof msg);
+  bb_sim_data *twin = bb_sim_data_create(&m, msg, sizeof msg);
+  const int ns = bb_sim_nstate(&m);
+  double x[BB_SIM_MAXSTATE], x0[BB_SIM_MAXSTATE];
+  bb_sim_metrics me, me_twin;
+  int k, l, j;
+  BB_CHECK(bb_sim_step(&m, d, 4.8e-3) == BB_OK && bb_sim_step(&m, twin, 4.8e-3) == BB_OK);
+  for (k = 0; k < 2; k++) {
+    bb_sim_ctrl *c = bb_sim_data_ctrl(d);
+    const double t = bb_sim_data_time(d);
+    int rc;
+    memcpy(x, bb_sim_data_state(d), (size_t)ns * sizeof(double));
+    if (k == 0) {
+      for (l = 0; l < BB_NLEG; l++)
+        for (j = 0; j < BB_NJOINT; j++) c->mode[l][j] = BB_CTRL_TRAJECTORY;
+      rc = bb_sim_reset(&m, d, NULL);
+      BB_CHECK_MSG(rc == BB_ERR_INVALID && strstr(bb_sim_data_error(d), "ctrl.trajectory"),
+                   "code %d: %s", rc, bb_sim_data_error(d));
+      for (l = 0; l < BB_NLEG; l++)
+        for (j = 0; j < BB_NJOINT; j++) c->mode[l][j] = BB_CTRL_BUILTIN;
+    } else {
+      BB_CHECK(bb_sim_initial_state(&m, x0, msg, sizeof msg) == BB_OK);
+      x0[3] = NAN;
+      rc = bb_sim_reset(&m, d, x0);
+      BB_CHECK_MSG(rc == BB_ERR_DIVERGED, "code %d: %s", rc, bb_sim_data_error(d));
+    }
+    BB_CHECK(bb_sim_data_time(d) == t);
+    BB_CHECK(memcmp(x, bb_sim_data_state(d), (size_t)ns * sizeof(double)) == 0);
+    BB_CHECK(bb_sim_step(&m, d, 1.1e-3) == BB_OK && bb_sim_step(&m, twin, 1.1e-3) == BB_OK);
+  }
+  memset(&me, 0, sizeof me);
+  memset(&me_twin, 0, sizeof me_twin);
+  BB_CHECK(bb_sim_data_metrics(&m, d, &me) == BB_OK);
+  BB_CHECK(bb_sim_data_metrics(&m, twin, &me_twin) == BB_OK);
+  BB_CHECK(memcmp(&me, &me_twin, sizeof me) == 0);
+  BB_CHECK(memcmp(bb_sim_data_state(d), bb_sim_data_state(twin), (size_t)ns * sizeof(double)) ==
+           0);
+  bb_sim_data_free(d);
+  bb_sim_data_free(twin);
+}
+
+/* An output buffer installed at time t > 0 with a huge rate (found by fuzzing/fuzz_step.c):
+ * bb_sim_set_output converted t * rate to long unchecked (undefined behaviour at 6.5e210, a
+ * sample index of LONG_MIN on x86 and BB_OK). A rate whose first sample index would pass
+ * BB_SIM_MAX_SAMPLE is refused with BB_ERR_RANGE, the block's output unchanged; up to it the
+ * samples are written at their times. */
+static void test_output_rate_limit(void) {
+  const bb_sim_model m = model(3);
+  char msg[256];
+  bb_sim_data *d = bb_sim_data_create(&m, msg, sizeof msg);
+  const int nch = bb_sim_nchannel();
+  double *buf = malloc(4 * (size_t)nch * sizeof(double));
+  size_t nw = 0;
+  bb_sim_output out;
+  const double t = 1e-3;
+  BB_CHECK(buf != NULL && bb_sim_step(&m, d, t) == BB_OK);
+  out.buffer = buf;
+  out.capacity = 4;
+  out.nwritten = &nw;
+  out.rate = 6.5e210 / t;
+  BB_CHECK(bb_sim_set_output(d, &out) == BB_ERR_RANGE);
+  out.rate = 1.0001 * BB_SIM_MAX_SAMPLE / t;
+  BB_CHECK(bb_sim_set_output(d, &out) == BB_ERR_RANGE);
+  BB_CHECK(bb_sim_step(&m, d, 1e-3) == BB_OK && nw == 0);
+  out.rate = 1e14; /* sample 2e11 at t = 2 ms, the next every 1e-14 s */
+  BB_CHECK(bb_sim_set_output(d, &out) == BB_OK);
+  BB_CHECK(bb_sim_step(&m, d, 1e-3) == BB_OK && nw == 4);
+  BB_CHECK(fabs(buf[0] - 2e-3) < 1e-15 && fabs(buf[3 * (size_t)nch] - (2e-3 + 3e-14)) < 1e-15);
+  free(buf);
+  bb_sim_data_free(d);
+}
+
+/* A reset to motor angles of 1e306 rad was accepted (found by fuzzing/fuzz_step.c), and the
+ * b-SEA's torque k (theta - q) was -inf in the channels. Angles beyond the structures' range
+ * BB_MAX_ANGLE (tendon.h) are out of range, like a speed beyond max_speed: BB_ERR_DIVERGED,
+ * naming the state; at the range's edge every channel is finite. */
+static void test_reset_angle_range(void) {
+  const bb_sim_model m = model(3);
+  char msg[256], name[64];
+  bb_sim_data *d = bb_sim_data_create(&m, msg, sizeof msg);
+  double x0[BB_SIM_MAXSTATE], row[512];
+  const int idx[2] = {bbs_th(&m, 0, BB_HIP), bbs_q(&m, 1, BB_KNEE)};
+  int k, i, c;
+  for (k = 0; k < 2; k++) {
+    BB_CHECK(bb_sim_state_name(&m, idx[k], name, sizeof name) == BB_OK);
+    for (i = 0; i < 2; i++) {
+      int rc, finite = 1;
+      BB_CHECK(bb_sim_initial_state(&m, x0, msg, sizeof msg) == BB_OK);
+      x0[idx[k]] = i ? -BB_MAX_ANGLE : -9.4e306;
+      rc = bb_sim_reset(&m, d, x0);
+      if (i == 0) {
+        BB_CHECK_MSG(rc == BB_ERR_DIVERGED && strstr(bb_sim_data_error(d), name),
+                     "%s = %g: code %d '%s'", name, x0[idx[k]], rc, bb_sim_data_error(d));
+        BB_CHECK(bb_sim_run(&m, x0, 1e-3, NULL, NULL, NULL, NULL, NULL, msg, sizeof msg) ==
+                 BB_ERR_DIVERGED);
+      } else {
+        BB_CHECK_MSG(rc == BB_OK, "%s = %g: code %d '%s'", name, x0[idx[k]], rc,
+                     bb_sim_data_error(d));
+        BB_CHECK(bb_sim_read(&m, d, row) == BB_OK);
+        for (c = 0; c < bb_sim_nchannel(); c++) finite &= isfinite(row[c]) != 0;
+        BB_CHECK_MSG(finite, "%s = %g: a channel is not finite", name, x0[idx[k]]);
+      }
+    }
+  }
+  bb_sim_data_free(d);
+}
+
 int main(void) {
   BB_RUN(test_data_api);
   BB_RUN(test_duration_limit);
@@ -240,5 +356,8 @@ int main(void) {
   BB_RUN(test_copy_and_resume);
   BB_RUN(test_interrupt_and_continue);
   BB_RUN(test_no_subnormal_state);
+  BB_RUN(test_failed_reset_keeps_block);
+  BB_RUN(test_output_rate_limit);
+  BB_RUN(test_reset_angle_range);
   return tst_summary("test_sim_step");
 }
