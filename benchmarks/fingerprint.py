@@ -4,8 +4,8 @@
 
 Runs experiments 0-4 with mirrored legs on and off under all four integrators (the explicit
 ones for 2 s, and not on the hopping runs without mirroring), a Python controller, a
-trajectory and the alternate gait, and hashes every metric but the right-hand-side count and
-every output channel at 500 Hz. One line per case: its name, the hash (12 hex digits) and the
+trajectory and the alternate gait, and hashes every metric but the right-hand-side count,
+the final state and every output channel at 500 Hz (``--exclude`` leaves named ones out). One line per case: its name, the hash (12 hex digits) and the
 accepted steps. ``--compare`` exits 1 and names the cases whose hash differs from a file that
 ``--save`` wrote. Used for the exact shortcuts of docs/simulator.md, "Cost of a step": a
 rewrite of the arithmetic that keeps every hash is bit for bit the same simulator. It takes a
@@ -22,16 +22,25 @@ import numpy as np
 import biobiped
 
 
+#: Output channels and metrics left out of the hashes (``--exclude``): those added since the
+#: file compared with was saved, so that a build with more channels compares with an older one.
+EXCLUDE = set()
+
+
 def _hash(r, metrics=True) -> str:
     h = hashlib.sha1()
     if metrics:
-        for k in sorted(set(r.metrics) - {"nrhs"}):
+        for k in sorted(set(r.metrics) - {"nrhs"} - EXCLUDE):
             h.update(repr(r.metrics[k]).encode())
     for name in sorted(dir(r)):
         v = getattr(r, name, None)
         if isinstance(v, np.ndarray):
             h.update(name.encode())
             h.update(np.ascontiguousarray(v).tobytes())
+    # The output channels live in r.series (SimResult's __getattr__), which dir() does not list.
+    for name in sorted(set(r.series) - EXCLUDE):
+        h.update(name.encode())
+        h.update(np.ascontiguousarray(r.series[name]).tobytes())
     return h.hexdigest()[:12]
 
 
@@ -75,7 +84,11 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--save", help="write the lines to this file")
     ap.add_argument("--compare", help="compare with the lines of this file")
+    ap.add_argument("--exclude", default="",
+                    help="comma-separated output channels and metrics to leave out of the "
+                         "hashes (those added since the compared file was saved)")
     a = ap.parse_args(argv)
+    EXCLUDE.update(n for n in a.exclude.split(",") if n)
     lines = []
     for name, h, steps in cases():
         lines.append(f"{name}: {h} {steps}")

@@ -380,7 +380,7 @@ int bbs_diverged(const bb_sim_model *m, double t, const double *x, char *errbuf,
   if (within(x, 0, nq, DBL_MAX) && within(x, nq, 2 * nq, m->max_speed) &&
       within(x, th, th + BB_NMOTOR, DBL_MAX) && within(x, thd, thd + BB_NMOTOR, m->max_speed) &&
       within(x, slip, m->nstate, DBL_MAX) &&
-      (m->trunk_mode != BB_TRUNK_VERTICAL || (x[0] >= -1.0 && x[0] <= 100.0)))
+      (m->trunk_mode == BB_TRUNK_FIXED || (x[0] >= -1.0 && x[0] <= 100.0)))
     return BB_OK;
   for (i = 0; i < m->nstate; i++) {
     const int speed = bbs_is_speed(m, i);
@@ -392,7 +392,7 @@ int bbs_diverged(const bb_sim_model *m, double t, const double *x, char *errbuf,
                        speed && bbu_finite(x[i]) ? " (beyond max_speed)" : "");
     }
   }
-  if (m->trunk_mode == BB_TRUNK_VERTICAL && (x[0] < -1.0 || x[0] > 100.0))
+  if (m->trunk_mode != BB_TRUNK_FIXED && (x[0] < -1.0 || x[0] > 100.0))
     return bbu_error(BB_ERR_DIVERGED, errbuf, errlen,
                      "diverged at t = %.6f s: hip height %g m is out of [-1, 100] m", t, x[0]);
   return BB_OK;

@@ -14,8 +14,10 @@
  *   bb_sim_output.c     the output channels, declared once (BBS_CHANNELS)
  *   bb_sim_step.c       bb_sim_data, reset, step, run
  *
- * State vector of a set-up model (nq = 6 with the trunk fixed, 7 on the guide):
- *   [0, nq)            link positions: the hip height z (guide only), then leg l joint j
+ * State vector of a set-up model (nq = 6 + the trunk's coordinates: 6 with the trunk fixed, 7
+ * on the guide, 8 on the boom, 9 planar):
+ *   [0, nq)            link positions: the trunk's (the hip height z on the guide; z, x on the
+ *                      boom; z, x, pitch planar: BBS_TRUNK_Z, _X, _PITCH), then leg l joint j
  *   [nq, 2 nq)         link velocities, same order
  *   [2 nq, +6)         motor angles theta, leg l joint j at 3 l + j
  *   [2 nq + 6, +6)     motor speeds
@@ -35,8 +37,15 @@
 
 #include "biobiped/biobiped.h"
 
-enum { BBS_NCONTACT = 4, BBS_NBODY = 7, BBS_MAXQ = 7 };
+enum { BBS_NCONTACT = 4, BBS_NBODY = 7, BBS_MAXTRUNK = 3, BBS_MAXQ = 6 + BBS_MAXTRUNK };
 #define BBS_MAXS BB_SIM_MAXSTATE
+
+/* The trunk's coordinates, where the trunk mode has them: the hip height (guide, boom, planar),
+ * the hip's forward position (boom, planar) and the pitch (planar). */
+enum { BBS_TRUNK_Z = 0, BBS_TRUNK_X = 1, BBS_TRUNK_PITCH = 2 };
+
+/* The number of the trunk's coordinates, 0 to 3 (the first nq - 6 link positions). */
+static inline int bbs_ntrunk(const bb_sim_model *m) { return m->nq - 6; }
 
 static inline int bbs_q(const bb_sim_model *m, int l, int j) { return (m->nq - 6) + 3 * l + j; }
 static inline int bbs_qd(const bb_sim_model *m, int l, int j) { return m->nq + bbs_q(m, l, j); }
@@ -223,9 +232,16 @@ typedef struct bbs_inertia {
   double m, hx, hy, io;
 } bbs_inertia;
 
-/* The tree of a model at one configuration: bodies 0 (trunk), 1 + 3 l + s (leg l, segment s). */
+/* The tree of a model at one configuration: bodies 0 (trunk), 1 + 3 l + s (leg l, segment s).
+ * The trunk's coordinates are a chain of joints in front of it: prismatic along the world's y
+ * (z), prismatic along x (x), then revolute (pitch), with massless bodies between them; X[0]
+ * is the last one's transform (the pitch's rotation, planar; else the height on the guide and
+ * the boom, as when fixed). */
 typedef struct bbs_tree {
-  int trunk_dof;                           /* the trunk's degree of freedom (0), -1 if fixed */
+  int trunk_dof;                           /* the trunk's last degree of freedom, the legs'
+                                              parent: -1 fixed, BBS_TRUNK_Z on the guide,
+                                              BBS_TRUNK_X on the boom, BBS_TRUNK_PITCH planar
+                                              (so the trunk has trunk_dof + 1 of them) */
   bbs_plnr X[BBS_NBODY];                   /* parent -> body */
   bbs_inertia I[BBS_NBODY];
   double cphi[BBS_NBODY], sphi[BBS_NBODY]; /* cosine and sine of the world orientation */

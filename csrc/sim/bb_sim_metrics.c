@@ -23,9 +23,9 @@ void bbs_meter_init(const bb_sim_model *m, bbs_meter *mt, bb_sim_metrics *out) {
     for (j = 0; j < BB_NSEG; j++) mt->weight += m->seg_mass[l][j];
   mt->weight *= m->gravity > 0.0 ? m->gravity : 9.81;
   /* Reference of the hop height: standing in the stretched posture, lowest point on the
-   * ground (with the trunk on the guide). */
+   * ground (with the trunk free: on the guide, the boom or planar, upright). */
   out->standing_height = 0.0;
-  if (m->trunk_mode == BB_TRUNK_VERTICAL) {
+  if (m->trunk_mode != BB_TRUNK_FIXED) {
     bb_sim_model stand = *m;
     stand.trunk_height = 0.0;
     for (l = 0; l < BB_NLEG; l++) stand.phase[l] = 0.0;

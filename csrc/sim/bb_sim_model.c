@@ -42,6 +42,9 @@ const bb_sim_field *bb_sim_field_find(const char *name) {
 #define BBS_OPTIONS(X)                                                                         \
   X(trunk_mode, BB_TRUNK_FIXED, "fixed", "held fixed in the air (runs 1-2)")                   \
   X(trunk_mode, BB_TRUNK_VERTICAL, "guide", "free on the vertical guide (runs 3-4)")           \
+  X(trunk_mode, BB_TRUNK_PLANAR, "planar", "free in the plane: height, forward position and "  \
+    "pitch")                                                                                   \
+  X(trunk_mode, BB_TRUNK_BOOM, "boom", "on a boom: height and forward position free, upright") \
   X(gear_model, BB_GEAR_PAPER, "paper", "eq. (2) as printed: mu times the load both ways")     \
   X(gear_model, BB_GEAR_PHYSICAL, "physical",                                                  \
     "four-quadrant: load / mu when the motor drives, mu load when back-driven")                \
@@ -485,7 +488,9 @@ int bb_sim_setup(bb_sim_model *m, char *errbuf, size_t errlen) {
                         "posture_bent", errbuf, errlen)))
       return rc;
   }
-  m->nq = m->trunk_mode == BB_TRUNK_VERTICAL ? 7 : 6;
+  m->nq = 6 + (m->trunk_mode == BB_TRUNK_VERTICAL ? 1
+                : m->trunk_mode == BB_TRUNK_BOOM ? 2
+                : m->trunk_mode == BB_TRUNK_PLANAR ? 3 : 0);
   m->nstate = 2 * m->nq + 16;
   m->legs_identical = legs_identical(m);
   m->ready = 1;
@@ -503,6 +508,12 @@ double bb_sim_max_duration(const bb_sim_model *m) {
 
 static const char *const contact_names[2] = {"heel", "toe"};
 
+/* The trunk's coordinates and speeds, in state order (BBS_TRUNK_Z, _X, _PITCH). */
+static const char *const trunk_names[BBS_MAXTRUNK][2] = {
+    {"z (hip height)", "zdot (hip speed)"},
+    {"x (hip forward position)", "xdot (hip forward speed)"},
+    {"pitch (trunk pitch)", "pitchdot (trunk pitch rate)"}};
+
 int bb_sim_state_name(const bb_sim_model *m, int i, char *buf, size_t len) {
   int nq, base, k;
   if (m == NULL) return BB_ERR_NULL;
@@ -511,11 +522,13 @@ int bb_sim_state_name(const bb_sim_model *m, int i, char *buf, size_t len) {
   nq = m->nq;
   base = nq - 6;
   if (i < nq) {
-    if (i < base) return snprintf(buf, len, "z (hip height)") < 0 ? BB_ERR_RANGE : BB_OK;
+    if (i < base)
+      return snprintf(buf, len, "%s", trunk_names[i][0]) < 0 ? BB_ERR_RANGE : BB_OK;
     k = i - base;
     snprintf(buf, len, "q[%d][%d] (%s angle)", k / 3, k % 3, bbu_joint_name(k % 3));
   } else if (i < 2 * nq) {
-    if (i - nq < base) return snprintf(buf, len, "zdot (hip speed)") < 0 ? BB_ERR_RANGE : BB_OK;
+    if (i - nq < base)
+      return snprintf(buf, len, "%s", trunk_names[i - nq][1]) < 0 ? BB_ERR_RANGE : BB_OK;
     k = i - nq - base;
     snprintf(buf, len, "qdot[%d][%d] (%s speed)", k / 3, k % 3, bbu_joint_name(k % 3));
   } else if ((k = i - 2 * nq) < 6) {

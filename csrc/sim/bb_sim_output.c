@@ -30,11 +30,17 @@ static inline double grf_total(const bbs_eval *e) {
   return total;
 }
 
+/* The trunk's coordinate k (BBS_TRUNK_X, BBS_TRUNK_PITCH) of state x, or its speed, 0 for a
+ * trunk mode that holds it. */
+static inline double trunk_coordinate(const bb_sim_model *m, const double *x, int k, int speed) {
+  return bbs_ntrunk(m) > k ? x[speed ? m->nq + k : k] : 0.0;
+}
+
 #define BBS_CHANNELS(X)                                                                        \
   X(t, "", "s", SCALAR, "time", t)                                                             \
   X(z, "", "m", SCALAR, "hip height", e->hip_height)                                           \
   X(zdot, "", "m/s", SCALAR, "hip speed (0 with the trunk held fixed)",                        \
-    m->trunk_mode == BB_TRUNK_VERTICAL ? x[m->nq] : 0.0)                                       \
+    m->trunk_mode != BB_TRUNK_FIXED ? x[m->nq] : 0.0)                                          \
   X(q, "", "rad", JOINT, "joint angle", x[bbs_q(m, l, i)])                                     \
   X(qdot, "", "rad/s", JOINT, "joint speed", x[bbs_qd(m, l, i)])                               \
   X(theta, "", "rad", JOINT, "motor angle (joint side)", x[bbs_th(m, l, i)])                   \
@@ -69,7 +75,15 @@ static inline double grf_total(const bbs_eval *e) {
   X(u_command, "", "V", JOINT, "the voltage the control demands, before saturation",           \
     e->u_command[l][i])                                                                        \
   X(thetadot_des, "", "rad/s", JOINT, "reference motor speed of the PD law (NaN: voltage "     \
-    "input)", e->thetadot_des[l][i])
+    "input)", e->thetadot_des[l][i])                                                           \
+  X(x, "", "m", SCALAR, "forward position of the hip axis (0 unless planar or on the boom)",   \
+    trunk_coordinate(m, x, BBS_TRUNK_X, 0))                                                    \
+  X(xdot, "", "m/s", SCALAR, "forward speed of the hip axis (0 unless planar or on the boom)", \
+    trunk_coordinate(m, x, BBS_TRUNK_X, 1))                                                    \
+  X(pitch, "", "rad", SCALAR, "trunk pitch, counter-clockwise about +z: > 0 leans back (0 "    \
+    "unless planar)", trunk_coordinate(m, x, BBS_TRUNK_PITCH, 0))                              \
+  X(pitchdot, "", "rad/s", SCALAR, "trunk pitch rate (0 unless planar)",                       \
+    trunk_coordinate(m, x, BBS_TRUNK_PITCH, 1))
 
 /* Rows and columns of each shape. */
 #define ROWS_SCALAR 1

@@ -46,7 +46,7 @@ int bb_sim_initial_state(const bb_sim_model *m, double *x, char *errbuf, size_t 
       x[bbs_thd(m, l, j)] = thd[j];
     }
   }
-  if (m->trunk_mode == BB_TRUNK_VERTICAL) {
+  if (m->trunk_mode != BB_TRUNK_FIXED) { /* x and the pitch stay 0 */
     if (m->trunk_height > 0.0) {
       x[0] = m->trunk_height;
     } else {

@@ -7,14 +7,19 @@
  * motion vectors (omega, vx, vy) and force vectors (n, fx, fy) in body coordinates. The
  * recursive Newton-Euler algorithm gives the bias forces (gravity, velocity products and
  * contact forces), the composite-rigid-body algorithm the mass matrix; M qdd = tau - bias is
- * solved by the mass matrix's tree-structured LTDL factorisation (below). A trunk joint is
- * "fixed" (held in the air) or prismatic along y (the vertical guide). The passes are written
- * for this topology (revolute leg joints, the trunk's joint the only one of another type)
- * rather than driven by tables of parents and joint types: the same arithmetic in the same
- * order without the tables' loads and branches (6 % fewer instructions per hop, bit for bit
- * the same results, December 2026). A planar floating trunk would be a chain x -> y ->
- * rotation in front of the legs: two more trunk bodies in the passes, and a prismatic joint
- * along x, whose transform needs the x offset that bbs_plnr no longer carries.
+ * solved by the mass matrix's tree-structured LTDL factorisation (below). The trunk is
+ * "fixed" (held in the air), prismatic along y (the vertical guide), or on a chain of joints
+ * in front of it: prismatic along y (z), prismatic along x (x) and, planar, revolute (the
+ * pitch), with massless bodies between them. The passes are written for this topology
+ * (revolute leg joints, the trunk's joints the only ones of other types) rather than driven
+ * by tables of parents and joint types: the same arithmetic in the same order without the
+ * tables' loads and branches (6 % fewer instructions per hop, bit for bit the same results,
+ * December 2026). The chain's massless bodies are not bodies of the passes: both prismatic
+ * joints keep the world's orientation, so the bodies between them have zero velocity
+ * products and the base's acceleration (gravity), and the trunk's force reaches them
+ * unchanged but for the pitch's rotation. So the trunk's bias forces and mass-matrix entries
+ * are the world components of its force (and composite inertia), and the pitch's its moment
+ * about the hip axis (trunk_force, trunk_coupling).
  */
 #include <string.h>
 
@@ -65,34 +70,25 @@ static inline bbs_inertia body_inertia(double m, double cx, double cy, double ic
 
 /* The tree's topology is fixed, so the passes below are written for it rather than read
  * from tables: body 0 is the trunk, on the vertical guide (a prismatic joint along y, degree
- * of freedom 0) or fixed (none); body 1 + 3 l + b is segment b of leg l, on a revolute joint
- * (degree of freedom bbs_q(m, l, b)) to the trunk (b = 0) or to the segment above it. */
+ * of freedom 0), fixed (none), on the boom (z, x: degrees of freedom 0, 1) or planar (z, x,
+ * pitch: 0, 1, 2); body 1 + 3 l + b is segment b of leg l, on a revolute joint (degree of
+ * freedom bbs_q(m, l, b)) to the trunk (b = 0) or to the segment above it. */
 static inline int body(int l, int b) { return 1 + BB_NSEG * l + b; }
+
+/* The boom's and the planar trunk's passes are kept out of line, so that the fixed trunk's
+ * and the guide's keep the code they had before those existed (bit for bit their results, and
+ * their instruction count: docs/simulator.md, "The trunk"). */
+#if defined(__GNUC__)
+#define BBS_NOINLINE __attribute__((noinline))
+#else
+#define BBS_NOINLINE
+#endif
 static inline int parent_body(int i) { return (i - 1) % BB_NSEG == 0 ? 0 : i - 1; }
 
-void bbs_tree_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_tree *t) {
+/* The legs' kinematics below the trunk's pose and velocity. */
+BB_INLINE void legs_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_tree *t) {
   const double *q = x, *qd = x + m->nq;
   int l, b;
-  t->nleg = nleg;
-  /* Trunk. */
-  t->I[0] = body_inertia(m->trunk_mass, m->trunk_com[0], m->trunk_com[1], m->trunk_inertia);
-  t->X[0].c = 1.0;
-  t->X[0].s = 0.0;
-  if (m->trunk_mode == BB_TRUNK_VERTICAL) {
-    t->trunk_dof = 0;
-    t->X[0].y = q[0];
-    t->v[0][0] = 0.0;
-    t->v[0][1] = 0.0;
-    t->v[0][2] = qd[0];
-  } else {
-    t->trunk_dof = -1;
-    t->X[0].y = m->trunk_height;
-    t->v[0][0] = t->v[0][1] = t->v[0][2] = 0.0;
-  }
-  t->cphi[0] = 1.0;
-  t->sphi[0] = 0.0;
-  t->o[0][0] = 0.0;
-  t->o[0][1] = t->X[0].y;
   /* Legs: thigh at the hip, shank at the knee, foot at the ankle. */
   for (l = 0; l < nleg; l++) {
     for (b = 0; b < BB_NSEG; b++) {
@@ -115,6 +111,72 @@ void bbs_tree_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_t
       memcpy(t->v[i], vj, sizeof vj);
     }
   }
+}
+
+/* The trunk on the boom or planar: its pose (the hip axis at (x, z), rotated by the pitch)
+ * and its velocity in its own coordinates, the world velocity (xdot, zdot) of the hip axis
+ * rotated into the trunk frame. X[0] is the pitch's rotation (on the boom the identity at
+ * height z, as on the guide: the leg passes read X[0] only as the trunk's joint). */
+static BBS_NOINLINE void kinematics_free_root(const bb_sim_model *m, const double *xs, int nleg,
+                                              bbs_tree *t) {
+  const double *q = xs, *qd = xs + m->nq;
+  const double z = q[BBS_TRUNK_Z], x = q[BBS_TRUNK_X];
+  const double zd = qd[BBS_TRUNK_Z], xd = qd[BBS_TRUNK_X];
+  t->nleg = nleg;
+  t->I[0] = body_inertia(m->trunk_mass, m->trunk_com[0], m->trunk_com[1], m->trunk_inertia);
+  if (m->trunk_mode == BB_TRUNK_PLANAR) {
+    double s, c;
+    bbu_sincos_fast(q[BBS_TRUNK_PITCH], &s, &c);
+    t->trunk_dof = BBS_TRUNK_PITCH;
+    t->X[0].c = c;
+    t->X[0].s = s;
+    t->X[0].y = 0.0;
+    t->v[0][0] = qd[BBS_TRUNK_PITCH];
+    t->v[0][1] = c * xd + s * zd;
+    t->v[0][2] = -s * xd + c * zd;
+  } else {
+    t->trunk_dof = BBS_TRUNK_X;
+    t->X[0].c = 1.0;
+    t->X[0].s = 0.0;
+    t->X[0].y = z;
+    t->v[0][0] = 0.0;
+    t->v[0][1] = xd;
+    t->v[0][2] = zd;
+  }
+  t->cphi[0] = t->X[0].c;
+  t->sphi[0] = t->X[0].s;
+  t->o[0][0] = x;
+  t->o[0][1] = z;
+  legs_kinematics(m, xs, nleg, t);
+}
+
+void bbs_tree_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_tree *t) {
+  const double *q = x, *qd = x + m->nq;
+  if (m->trunk_mode >= BB_TRUNK_PLANAR) { /* the boom or planar, apart: see tree_dynamics */
+    kinematics_free_root(m, x, nleg, t);
+    return;
+  }
+  t->nleg = nleg;
+  /* Trunk. */
+  t->I[0] = body_inertia(m->trunk_mass, m->trunk_com[0], m->trunk_com[1], m->trunk_inertia);
+  t->X[0].c = 1.0;
+  t->X[0].s = 0.0;
+  if (m->trunk_mode == BB_TRUNK_VERTICAL) {
+    t->trunk_dof = 0;
+    t->X[0].y = q[0];
+    t->v[0][0] = 0.0;
+    t->v[0][1] = 0.0;
+    t->v[0][2] = qd[0];
+  } else {
+    t->trunk_dof = -1;
+    t->X[0].y = m->trunk_height;
+    t->v[0][0] = t->v[0][1] = t->v[0][2] = 0.0;
+  }
+  t->cphi[0] = 1.0;
+  t->sphi[0] = 0.0;
+  t->o[0][0] = 0.0;
+  t->o[0][1] = t->X[0].y;
+  legs_kinematics(m, x, nleg, t);
 }
 
 void bbs_contact_points(const bb_sim_model *m, const double *x, double pos[BBS_NCONTACT][2]) {
@@ -173,16 +235,69 @@ static void mirror_mass(const bb_sim_model *m, double mass[BBS_MAXQ][BBS_MAXQ]) 
   }
 }
 
-void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t,
-                       double fext[BBS_NBODY][3], double *bias, double mass[BBS_MAXQ][BBS_MAXQ]) {
+/* The trunk's bias forces on the boom or planar from its force f (trunk coordinates): the
+ * force's world components on the prismatic joints, the moment about the hip axis on the
+ * pitch (S^T X^T f, X the pitch's rotation). */
+static inline void trunk_force(const bbs_tree *t, const double f[3], double *bias) {
+  if (t->trunk_dof == BBS_TRUNK_PITCH) {
+    const double c = t->X[0].c, s = t->X[0].s;
+    bias[BBS_TRUNK_Z] = s * f[1] + c * f[2];
+    bias[BBS_TRUNK_X] = c * f[1] - s * f[2];
+    bias[BBS_TRUNK_PITCH] = f[0];
+  } else {
+    bias[BBS_TRUNK_Z] = f[2];
+    bias[BBS_TRUNK_X] = f[1];
+  }
+}
+
+/* The mass matrix's entries between degree of freedom d and the trunk's on the boom or planar,
+ * from F = Ic S_d in trunk coordinates: S^T X^T F for each of the trunk's joints. */
+static inline void trunk_coupling(const bbs_tree *t, const double F[3], int d,
+                                  double mass[BBS_MAXQ][BBS_MAXQ]) {
+  double fz, fx;
+  if (t->trunk_dof == BBS_TRUNK_PITCH) {
+    const double c = t->X[0].c, s = t->X[0].s;
+    fz = s * F[1] + c * F[2];
+    fx = c * F[1] - s * F[2];
+    mass[d][BBS_TRUNK_PITCH] = mass[BBS_TRUNK_PITCH][d] = F[0];
+  } else {
+    fz = F[2];
+    fx = F[1];
+  }
+  mass[d][BBS_TRUNK_Z] = mass[BBS_TRUNK_Z][d] = fz;
+  mass[d][BBS_TRUNK_X] = mass[BBS_TRUNK_X][d] = fx;
+}
+
+/* The trunk's own block of the mass matrix on the boom or planar from the whole tree's
+ * composite inertia Ic (trunk coordinates): the total mass on both translations (which do not
+ * couple), and the pitch's S^T Ic S and coupling (minus the first moment's world y, and its x). */
+static inline void trunk_block(const bbs_tree *t, const bbs_inertia *Ic,
+                               double mass[BBS_MAXQ][BBS_MAXQ]) {
+  mass[BBS_TRUNK_Z][BBS_TRUNK_Z] = mass[BBS_TRUNK_X][BBS_TRUNK_X] = Ic->m;
+  mass[BBS_TRUNK_Z][BBS_TRUNK_X] = mass[BBS_TRUNK_X][BBS_TRUNK_Z] = 0.0;
+  if (t->trunk_dof == BBS_TRUNK_PITCH) {
+    const double F[3] = {Ic->io, -Ic->hy, Ic->hx};
+    trunk_coupling(t, F, BBS_TRUNK_PITCH, mass);
+  }
+}
+
+/* bbs_tree_dynamics for a trunk fixed or on the guide (free_root 0: one degree of freedom at
+ * most, prismatic along y) or on the boom or planar (1): inlined for each, so that the former
+ * runs the arithmetic it ran before the free roots existed, with no test of theirs. */
+BB_INLINE void tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t,
+                             double fext[BBS_NBODY][3], double *bias,
+                             double mass[BBS_MAXQ][BBS_MAXQ], const int free_root) {
   const double *qd = x + m->nq;
   const double a0[3] = {0.0, 0.0, m->gravity}; /* gravity as an upward base acceleration */
   const int trunk = t->trunk_dof, nleg = t->nleg;
   double a[BBS_NBODY][3], f[BBS_NBODY][3];
   bbs_inertia Ic[BBS_NBODY];
   int i, j, l, b;
-  /* Parents before children. */
-  forward(t, 0, a0, trunk >= 0 ? qd[trunk] : 0.0, 0, a, f, fext);
+  /* Parents before children; the trunk's joint is the pitch (planar) or prismatic. */
+  if (free_root && trunk == BBS_TRUNK_PITCH)
+    forward(t, 0, a0, qd[BBS_TRUNK_PITCH], 1, a, f, fext);
+  else
+    forward(t, 0, a0, trunk >= 0 ? qd[trunk] : 0.0, 0, a, f, fext);
   Ic[0] = t->I[0];
   for (l = 0; l < nleg; l++)
     for (b = 0; b < BB_NSEG; b++) {
@@ -207,7 +322,10 @@ void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t
     backward(t, body(0, 0), 0, bbs_q(m, 1, 0), f, Ic, bias);
     backward(t, body(0, 0), 0, bbs_q(m, 0, 0), f, Ic, bias);
   }
-  if (trunk >= 0) bias[trunk] = f[0][2]; /* S^T f of the prismatic joint along y */
+  if (free_root)
+    trunk_force(t, f[0], bias);
+  else if (trunk >= 0)
+    bias[trunk] = f[0][2]; /* S^T f of the prismatic joint along y */
   /* Mass matrix: the entries of unrelated branches (left and right leg) are zero; every
    * other entry of the nq x nq matrix is written below (of a mirrored tree's: leg 0's block,
    * the trunk's diagonal and its coupling to leg 0, leg 1's diagonal). */
@@ -215,7 +333,10 @@ void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t
     for (i = 0; i < BB_NJOINT; i++)
       for (j = 0; j < BB_NJOINT; j++)
         mass[bbs_q(m, 0, i)][bbs_q(m, 1, j)] = mass[bbs_q(m, 1, j)][bbs_q(m, 0, i)] = 0.0;
-  if (trunk >= 0) mass[trunk][trunk] = Ic[0].m; /* S^T Ic S of the prismatic joint */
+  if (free_root)
+    trunk_block(t, &Ic[0], mass);
+  else if (trunk >= 0)
+    mass[trunk][trunk] = Ic[0].m; /* S^T Ic S of the prismatic joint */
   for (l = 0; l < nleg; l++)
     for (b = 0; b < BB_NSEG; b++) {
       const int di = bbs_q(m, l, b);
@@ -234,12 +355,29 @@ void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t
         if (k > 0) {
           const int dj = bbs_q(m, l, k - 1);
           mass[di][dj] = mass[dj][di] = F[0];
+        } else if (free_root) {
+          trunk_coupling(t, F, di, mass);
         } else if (trunk >= 0) {
           mass[di][trunk] = mass[trunk][di] = F[2];
         }
       }
     }
   if (nleg == 1) mirror_mass(m, mass);
+}
+
+static BBS_NOINLINE void dynamics_free_root(const bb_sim_model *m, const double *x,
+                                            const bbs_tree *t, double fext[BBS_NBODY][3],
+                                            double *bias, double mass[BBS_MAXQ][BBS_MAXQ]) {
+  tree_dynamics(m, x, t, fext, bias, mass, 1);
+}
+
+void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t,
+                       double fext[BBS_NBODY][3], double *bias, double mass[BBS_MAXQ][BBS_MAXQ]) {
+  if (t->trunk_dof > 0) {
+    dynamics_free_root(m, x, t, fext, bias, mass);
+    return;
+  }
+  tree_dynamics(m, x, t, fext, bias, mass, 0);
 }
 
 /* ---- the mass matrix's tree-structured factorisation ------------------------------------- */
@@ -336,6 +474,77 @@ static void ltdl_solve_mirrored(double l[BBS_MAXQ][BBS_MAXQ], int leg0, int leg1
   memcpy(x + leg1, x + leg0, BB_NJOINT * sizeof(double));
 }
 
+/* The same for a trunk of nt >= 2 degrees of freedom (the boom, planar), a chain 0 <- 1 <- ...
+ * <- nt - 1 above both legs: leg 0's rows are worked as bbs_ltdl_factor works them, their
+ * updates of the trunk's block recorded (row r = foot, shank, thigh) and applied twice, as
+ * leg 1's rows and then leg 0's would apply them; then the trunk's rows. */
+static int ltdl_factor_mirrored_chain(double h[BBS_MAXQ][BBS_MAXQ], int leg0, int nt) {
+  double d[BB_NJOINT][BBS_MAXTRUNK][BBS_MAXTRUNK];
+  int kk, ii, i, j, r, k;
+  for (kk = BB_NJOINT - 1; kk >= 0; kk--) {
+    double inv;
+    r = BB_NJOINT - 1 - kk;
+    k = leg0 + kk;
+    if (!(h[k][k] > 0.0)) return -1;
+    inv = 1.0 / h[k][k];
+    for (ii = kk - 1; ii >= 0; ii--) { /* the joints above, nearest first */
+      const double a = h[k][leg0 + ii] * inv;
+      i = leg0 + ii;
+      for (j = i; j >= leg0; j--) h[i][j] -= a * h[k][j];
+      for (j = nt - 1; j >= 0; j--) h[i][j] -= a * h[k][j];
+      h[k][i] = a;
+    }
+    for (i = nt - 1; i >= 0; i--) { /* then the trunk's, nearest first */
+      const double a = h[k][i] * inv;
+      for (j = i; j >= 0; j--) d[r][i][j] = a * h[k][j];
+      h[k][i] = a;
+    }
+    h[k][k] = inv;
+  }
+  for (ii = 0; ii < 2; ii++)
+    for (r = 0; r < BB_NJOINT; r++)
+      for (i = nt - 1; i >= 0; i--)
+        for (j = i; j >= 0; j--) h[i][j] -= d[r][i][j];
+  for (k = nt - 1; k >= 0; k--) { /* the trunk's chain, as bbs_ltdl_factor */
+    double inv;
+    if (!(h[k][k] > 0.0)) return -1;
+    inv = 1.0 / h[k][k];
+    for (i = k - 1; i >= 0; i--) {
+      const double a = h[k][i] * inv;
+      for (j = i; j >= 0; j--) h[i][j] -= a * h[k][j];
+      h[k][i] = a;
+    }
+    h[k][k] = inv;
+  }
+  return 0;
+}
+
+static void ltdl_solve_mirrored_chain(double l[BBS_MAXQ][BBS_MAXQ], int leg0, int leg1, int nt,
+                                      double *x) {
+  double d[BB_NJOINT][BBS_MAXTRUNK];
+  int ii, jj, i, j, r;
+  for (ii = BB_NJOINT - 1; ii >= 0; ii--) { /* L^T y = b */
+    i = leg0 + ii;
+    for (jj = ii - 1; jj >= 0; jj--) x[leg0 + jj] -= l[i][leg0 + jj] * x[i];
+    for (j = nt - 1; j >= 0; j--) d[BB_NJOINT - 1 - ii][j] = l[i][j] * x[i];
+  }
+  for (ii = 0; ii < 2; ii++)
+    for (r = 0; r < BB_NJOINT; r++)
+      for (j = nt - 1; j >= 0; j--) x[j] -= d[r][j];
+  for (i = nt - 1; i >= 0; i--)
+    for (j = i - 1; j >= 0; j--) x[j] -= l[i][j] * x[i];
+  for (i = 0; i < nt; i++) x[i] *= l[i][i]; /* D z = y */
+  for (ii = 0; ii < BB_NJOINT; ii++) x[leg0 + ii] *= l[leg0 + ii][leg0 + ii];
+  for (i = 0; i < nt; i++) /* L x = z */
+    for (j = i - 1; j >= 0; j--) x[i] -= l[i][j] * x[j];
+  for (ii = 0; ii < BB_NJOINT; ii++) {
+    i = leg0 + ii;
+    for (jj = ii - 1; jj >= 0; jj--) x[i] -= l[i][leg0 + jj] * x[leg0 + jj];
+    for (j = nt - 1; j >= 0; j--) x[i] -= l[i][j] * x[j];
+  }
+  memcpy(x + leg1, x + leg0, BB_NJOINT * sizeof(double));
+}
+
 int bbs_link_accelerations(const bb_sim_model *m, const double *x, const bbs_tree *t,
                            double fext[BBS_NBODY][3], const double *tau, double *mass_diag,
                            double *qdd) {
@@ -349,12 +558,20 @@ int bbs_link_accelerations(const bb_sim_model *m, const double *x, const bbs_tre
   }
   if (t->nleg == 1) {
     const int leg0 = bbs_q(m, 0, 0), leg1 = bbs_q(m, 1, 0);
+    if (t->trunk_dof > 0) {
+      const int nt = t->trunk_dof + 1;
+      if (ltdl_factor_mirrored_chain(ltdl, leg0, nt) != 0) return BB_ERR_DIVERGED;
+      ltdl_solve_mirrored_chain(ltdl, leg0, leg1, nt, qdd);
+      return BB_OK;
+    }
     if (ltdl_factor_mirrored(ltdl, leg0, t->trunk_dof) != 0) return BB_ERR_DIVERGED;
     ltdl_solve_mirrored(ltdl, leg0, leg1, t->trunk_dof, qdd);
     return BB_OK;
   }
-  /* The parent degree of freedom of each one (-1 for a root): the trunk's, or the joint above. */
-  if (t->trunk_dof >= 0) lambda[t->trunk_dof] = -1;
+  /* The parent degree of freedom of each one (-1 for a root): the trunk's chain (each joint
+   * the one before it), the trunk's last joint for a thigh, or the joint above. */
+  if (t->trunk_dof >= 0) lambda[t->trunk_dof] = t->trunk_dof - 1;
+  for (i = 0; i < t->trunk_dof; i++) lambda[i] = i - 1;
   for (i = 0; i < BB_NLEG * BB_NJOINT; i++) /* the legs' joints, leg by leg */
     lambda[bbs_q(m, 0, 0) + i] = i % BB_NJOINT == 0 ? t->trunk_dof : bbs_q(m, 0, 0) + i - 1;
   if (bbs_ltdl_factor(ltdl, nq, lambda) != 0) return BB_ERR_DIVERGED;

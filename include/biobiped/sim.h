@@ -3,7 +3,7 @@
  *
  * Part of the public API; include <biobiped/biobiped.h> rather than this file.
  *
- * Model: a trunk on a vertical guide (or held fixed), two three-segmented legs (thigh, shank,
+ * Model: a trunk on a vertical guide, free in the plane, on a boom or held fixed, two three-segmented legs (thigh, shank,
  * foot with heel and toe contact points) with hip, knee and ankle joints, and per joint a
  * geared DC motor with its own rotor degree of freedom (reduced model: the rotor's kinetic
  * energy is I_m thetadot^2 / 2 about its own axis, coupled to the links only through the
@@ -41,9 +41,16 @@ extern "C" {
 enum { BB_NLEG = 2, BB_NMOTOR = BB_NLEG * BB_NJOINT };
 enum { BB_THIGH = 0, BB_SHANK = 1, BB_FOOT = 2, BB_NSEG = 3 };
 
+/* How the trunk (the root of the tree) is held. Its coordinates, in this order in the state
+ * (docs/simulator.md, "The trunk"): the hip axis's height z (the plane's y), its forward
+ * position x and the trunk's pitch, the angle of the trunk frame from upright,
+ * counter-clockwise about +z (docs/conventions.md): pitch > 0 tilts the trunk backwards (its
+ * top moves towards -x), pitch < 0 forwards. The hip angles stay relative to the trunk. */
 typedef enum bbtTrunk {
-  BB_TRUNK_FIXED = 0,    /* held in the air at trunk_height (runs 1 and 2) */
-  BB_TRUNK_VERTICAL = 1  /* free on a vertical guide (runs 3 and 4) */
+  BB_TRUNK_FIXED = 0,    /* held in the air at trunk_height (runs 1 and 2): no coordinate */
+  BB_TRUNK_VERTICAL = 1, /* free on a vertical guide (runs 3 and 4): z */
+  BB_TRUNK_PLANAR = 2,   /* free in the plane: z, x and pitch */
+  BB_TRUNK_BOOM = 3      /* on a boom that keeps it upright: z and x free, the pitch held at 0 */
 } bbtTrunk;
 
 /* The gearhead's efficiency mu in eq. (2) (docs/simulator.md, "Motors"). */
@@ -104,9 +111,10 @@ typedef enum bbtIntegrator {
  *   BB_M(name, n, m, unit, doc)             double[n][m] */
 #define BB_SIM_FIELDS(BB_I, BB_S, BB_V, BB_M)                                                  \
   /* trunk */                                                                                  \
-  BB_I(trunk_mode, "0: held fixed in the air (runs 1-2), 1: on a vertical guide (runs 3-4)")   \
+  BB_I(trunk_mode, "bbtTrunk: 0 held fixed in the air (runs 1-2), 1 on a vertical guide "     \
+       "(runs 3-4), 2 planar (x, z and pitch free), 3 boom (x and z free, upright)")          \
   BB_S(trunk_height, "m", "height of the hip axis: constant when fixed; the initial height "   \
-       "on the guide, or <= 0 to start with the lowest contact point on the ground")           \
+       "when free, or <= 0 to start with the lowest contact point on the ground")              \
   BB_S(trunk_mass, "kg", "trunk mass, hip motors included")                                    \
   BB_V(trunk_com, 2, "m", "trunk centre of mass in the trunk frame (origin on the hip axis)")  \
   BB_S(trunk_inertia, "kg m^2", "trunk inertia about its centre of mass")                     \
@@ -204,7 +212,7 @@ typedef struct bb_sim_model {
    * joint the way the tendon would) and the set-point is the tendon just unloaded instead. */
   int clamped_stretched[BB_NLEG][BB_NJOINT], clamped_bent[BB_NLEG][BB_NJOINT];
   int legs_identical; /* 1: the legs' parameters are equal bit for bit (mirror_legs can act) */
-  int nq;      /* link degrees of freedom: 6 (trunk fixed) or 7 */
+  int nq;      /* link degrees of freedom: 6 (trunk fixed), 7 (guide), 8 (boom), 9 (planar) */
   int nstate;  /* length of the state vector */
   int ready;   /* set by a successful bb_sim_setup */
 } bb_sim_model;
@@ -357,12 +365,12 @@ typedef int (*bb_sim_progress_fn)(void *ctx, double t, double t_end);
 int bb_sim_nstate(const bb_sim_model *m);
 
 /* The initial state: the stretched posture (each leg at its phase of the built-in motion),
- * motors at the built-in motion's set-points, at rest; on the guide with trunk_height <= 0,
- * the lowest contact point on the ground. */
+ * motors at the built-in motion's set-points, at rest; a free trunk (guide, planar, boom) with
+ * trunk_height <= 0 has the lowest contact point on the ground, x = 0 and pitch = 0. */
 int bb_sim_initial_state(const bb_sim_model *m, double *x, char *errbuf, size_t errlen);
 
 /* Name of state i of the model, for messages ("q[1][0]" = right hip angle, "z" = hip height,
- * "theta[0][2]", "qdot...", "slip[1][heel]"). Returns BB_ERR_RANGE for a bad index and
+ * "x" = hip forward position, "pitch" = trunk pitch, "theta[0][2]", "qdot...", "slip[1][heel]"). Returns BB_ERR_RANGE for a bad index and
  * BB_ERR_INVALID for a model that is not set up. */
 int bb_sim_state_name(const bb_sim_model *m, int i, char *buf, size_t len);
 
