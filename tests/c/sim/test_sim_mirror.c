@@ -2,7 +2,8 @@
  * Tests of the simulator's shortcuts, which must change no result:
  *  - mirrored legs (mirror_legs, bbs_mirrored): while both legs, their states and their inputs
  *    are identical, leg 1 is copied from leg 0; every output and metric is bit for bit that
- *    of evaluating both, in synchronous hopping, and in a run whose inputs part the legs;
+ *    of evaluating both, in synchronous hopping (on the guide, the planar root and the boom),
+ *    and in a run whose inputs part the legs;
  *  - the legs count as identical only when every per-leg field is (each one perturbed);
  *  - the integrators' inner stages (bbs_derivative, the derivative alone) give bit for bit
  *    the derivative of the whole evaluation, mirrored or not; the leg's evaluation without
@@ -84,21 +85,28 @@ static bb_sim_metrics run(bb_sim_model m, double duration, double **buf, size_t 
   return me;
 }
 
-/* Mirrored and full evaluation give the same runs, bit for bit, in every experiment. */
+/* Mirrored and full evaluation give the same runs, bit for bit, in every experiment, and in
+ * run 3 on the planar root (the pitch free: both legs still move alike) and on the boom. */
 static void test_mirror_is_exact(void) {
-  int e;
-  for (e = 1; e <= 4; e++) {
-    bb_sim_model m = model(e), full = m;
+  int k;
+  for (k = 0; k < 6; k++) {
+    const int e = k < 4 ? k + 1 : 3;
+    bb_sim_model m = model(e), full;
     double *a, *b, x[BB_SIM_MAXSTATE];
     size_t na = 0, nb = 0;
     bb_sim_metrics ma, mb;
     char msg[512];
+    if (k >= 4) m.trunk_mode = k == 4 ? BB_TRUNK_PLANAR : BB_TRUNK_BOOM;
+    full = m;
     full.mirror_legs = 0;
     BB_CHECK(setup(&m) == BB_OK && bb_sim_initial_state(&m, x, msg, sizeof msg) == BB_OK);
     BB_CHECK_MSG(bbs_mirrored(&m, NULL, x), "experiment %d starts unmirrored", e);
     ma = run(m, 3.0, &a, &na);
     mb = run(full, 3.0, &b, &nb);
     BB_CHECK(na == nb && na > 1000);
+    /* On the planar root the trunk does pitch (the mirrored trunk chain is exercised). */
+    if (k == 4)
+      BB_CHECK(fabs(a[(na - 1) * (size_t)bb_sim_nchannel() + (size_t)bb_sim_channel_find("pitch")]) > 0.01);
     BB_CHECK_MSG(memcmp(a, b, na * (size_t)bb_sim_nchannel() * sizeof(double)) == 0,
                  "experiment %d: outputs differ", e);
     BB_CHECK_MSG(memcmp(ma.energy, mb.energy, sizeof ma.energy) == 0 &&
@@ -216,10 +224,10 @@ static void test_rotor_jacobian(void) {
 static void test_derivative_alone(void) {
   static const double times[3] = {0.41, 1.13, 2.07};
   int e, k, v, checked = 0;
-  for (e = 0; e <= 4; e++)
+  for (e = 0; e <= 6; e++) /* 5, 6: run 3 on the planar root and on the boom */
     for (k = 0; k < 3; k++)
       for (v = 0; v < 3; v++) {
-        bb_sim_model m = model(e);
+        bb_sim_model m = model(e <= 4 ? e : 3);
         bbs_inputs in;
         bb_sim_ctrl c;
         bbs_eval full, work;
@@ -227,6 +235,7 @@ static void test_derivative_alone(void) {
         char msg[512];
         int l, j;
         m.mirror_legs = v != 1;
+        if (e > 4) m.trunk_mode = e == 5 ? BB_TRUNK_PLANAR : BB_TRUNK_BOOM;
         BB_CHECK(setup(&m) == BB_OK);
         BB_CHECK_MSG(bb_sim_run(&m, NULL, times[k], NULL, NULL, x, NULL, NULL, msg,
                                 sizeof msg) == BB_OK, "%s", msg);
