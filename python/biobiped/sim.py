@@ -7,8 +7,8 @@
 >>> res = biobiped.simulate(cfg, duration=10.0)
 >>> res.energy["leg"], res.duty_factor, res.ground_clearance
 
-The model (docs/simulator.md): a trunk on a vertical guide (runs 3-4) or held in the air (runs
-1-2); two three-segmented legs, each joint driven by a geared DC motor with its own rotor,
+The model (docs/simulator.md): a trunk on a vertical guide (runs 3-4), held in the air (runs
+1-2), free in the plane (``trunk_mode = "planar"``) or on a boom (``"boom"``: upright); two three-segmented legs, each joint driven by a geared DC motor with its own rotor,
 electrical dynamics eq. (1) and PD control on the motor angle with the voltage saturated at
 24 V; the structures of each leg as in the core kernel; compliant ground at heel and toe.
 """
@@ -223,7 +223,8 @@ class SimConfig:
 
     def __repr__(self):
         exp = f"experiment {self.experiment}, " if self.experiment is not None else ""
-        mode = "vertical guide" if self.trunk_mode == 1 else "held fixed"
+        mode = {0: "held fixed", 1: "vertical guide", 2: "planar", 3: "on a boom"}.get(
+            self.trunk_mode, f"mode {self.trunk_mode}")
         ground = "ground" if self.ground_enabled else "no ground"
         s = ", ".join(self.legs[0].structures)
         return f"SimConfig({exp}trunk {mode}, {ground}, structures {s})"
