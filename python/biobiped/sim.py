@@ -300,7 +300,8 @@ class SimResult:
     ``tau_distal`` (distal joint), ``tau_structure_motor`` (on its motor) and ``force`` with
     shape (n, 2, len(STRUCTURES)); per leg and contact point (heel, toe) ``grf_x``, ``grf_y``, ``foot_x``,
     ``foot_y`` with shape (n, 2, 2); ``grf`` the total vertical ground force (n,) [N]; ``z``
-    the hip height [m]. The former names ``tau_m``, ``tau``, ``tau2`` and ``taum`` still
+    the hip height [m]; ``x``, ``xdot``, ``pitch``, ``pitchdot`` the trunk's forward position,
+    speed, pitch (> 0 leaning back) and its rate (0 unless the trunk mode frees them). The former names ``tau_m``, ``tau``, ``tau2`` and ``taum`` still
     work (:data:`CHANNEL_ALIASES`).
 
     Metrics: ``energy`` (J, one leg as in Table V: keys "hip", "knee", "ankle", "leg"; the mean
