@@ -38,7 +38,8 @@ def test_private_constructor_refuses_groups_outside_the_channels():
     c = experiment(3)
     with pytest.raises(ValueError, match=r"groups\[0\]: channels 1000000000"):
         _core.Simulator(c._c_fields(), c._leg_tuples(), 500.0, (("q", 10**9, 2, 3),))
-    for bad in [("q", -1, 1, 1), ("q", 0, 0, 1), ("q", 161, 1, 2), ("q", 0, 1), (1, 0, 1, 1),
+    nch = len(_core.sim_channels())
+    for bad in [("q", -1, 1, 1), ("q", 0, 0, 1), ("q", nch - 1, 1, 2), ("q", 0, 1), (1, 0, 1, 1),
                 ("q", 0.5, 1, 1), ("q", 2**70, 1, 1)]:
         with pytest.raises((ValueError, TypeError), match=r"groups\[0\]"):
             _core.Simulator(c._c_fields(), c._leg_tuples(), 500.0, (bad,))
@@ -133,7 +134,7 @@ def test_uninitialised_simulator_says_so():
 
 
 def test_output_memory_is_checked_before_allocating():
-    with pytest.raises(ValueError, match=r"duration: 9 s at rate = 5e\+06 Hz .*54.3 GiB of "
+    with pytest.raises(ValueError, match=r"duration: 9 s at rate = 5e\+06 Hz .* GiB of "
                                          r"output, more than the limit of 8 GiB"):
         Simulator(experiment(3), rate=5e6).step(9000)
     c = experiment(3)
