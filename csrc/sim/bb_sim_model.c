@@ -2,6 +2,7 @@
  * The simulator's model: the field table, validation (bb_sim_setup) and the names of the
  * state's entries. BioBiped1's defaults are in bb_sim_defaults.c.
  */
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -13,10 +14,14 @@
 
 /* ---- field table ------------------------------------------------------------------------- */
 
-#define BB_TAB_I(name, doc) {#name, "", doc, 'i', 1, 1, offsetof(bb_sim_model, name)},
-#define BB_TAB_S(name, unit, doc) {#name, unit, doc, 'd', 1, 1, offsetof(bb_sim_model, name)},
-#define BB_TAB_V(name, n, unit, doc) {#name, unit, doc, 'd', 1, n, offsetof(bb_sim_model, name)},
-#define BB_TAB_M(name, n, m, unit, doc) {#name, unit, doc, 'd', n, m, offsetof(bb_sim_model, name)},
+#define BB_TAB_I(name, lo, hi, json, doc)                                                     \
+  {#name, "", doc, 'i', 1, 1, offsetof(bb_sim_model, name), BB_RULE_ANY, lo, hi, json},
+#define BB_TAB_S(name, unit, rule, lo, hi, json, doc)                                         \
+  {#name, unit, doc, 'd', 1, 1, offsetof(bb_sim_model, name), rule, lo, hi, json},
+#define BB_TAB_V(name, n, unit, rule, lo, hi, json, doc)                                      \
+  {#name, unit, doc, 'd', 1, n, offsetof(bb_sim_model, name), rule, lo, hi, json},
+#define BB_TAB_M(name, n, m, unit, rule, lo, hi, json, doc)                                   \
+  {#name, unit, doc, 'd', n, m, offsetof(bb_sim_model, name), rule, lo, hi, json},
 static const bb_sim_field fields[] = {BB_SIM_FIELDS(BB_TAB_I, BB_TAB_S, BB_TAB_V, BB_TAB_M)};
 #undef BB_TAB_I
 #undef BB_TAB_S
@@ -132,52 +137,48 @@ static int check_option_fields(const bb_sim_model *m, char *errbuf, size_t errle
 
 /* ---- validation -------------------------------------------------------------------------- */
 
-/* Rules per field: the sign every element must have, and its range of magnitudes. */
-typedef enum { R_ANY, R_POS, R_NONNEG, R_UNIT } rule_t;
-
-typedef struct field_rule {
-  const char *name;
-  rule_t rule;
-  double lo; /* R_POS and R_UNIT: the smallest value (0: any value > 0); R_NONNEG: 0 or at
-                least lo */
-  double hi; /* the largest |value| */
-} field_rule;
-
-static int check_field(const bb_sim_model *m, const field_rule *fr, char *errbuf,
-                       size_t errlen) {
-  const bb_sim_field *f = bb_sim_field_find(fr->name);
-  const double *v = (const double *)((const char *)m + f->offset);
+int bb_sim_field_check(const bb_sim_field *f, double x, const char *where, char *errbuf,
+                      size_t errlen) {
   /* A limit with its unit, none for a dimensionless field (unit "1"): "<= 1", not "<= 1 1". */
   const char *unit = strcmp(f->unit, "1") != 0 ? f->unit : "";
   const char *sp = unit[0] != '\0' ? " " : "";
-  int r, c;
+  const int rule = f->rule;
+  if (!bbu_finite(x))
+    return bbu_error(BB_ERR_NONFINITE, errbuf, errlen, "%s: must be finite (got %g)", where, x);
+  if (rule == BB_RULE_POS && !(x > 0.0))
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be > 0 (got %g)", where, x);
+  if (rule == BB_RULE_NONNEG && x < 0.0)
+    return bbu_error(BB_ERR_NEGATIVE, errbuf, errlen, "%s: must be >= 0 (got %g)", where, x);
+  if (rule == BB_RULE_UNIT && !(x > 0.0 && x <= 1.0))
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be in (0, 1] (got %g)", where, x);
+  if ((rule == BB_RULE_POS || rule == BB_RULE_UNIT) && x < f->lo)
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be >= %g%s%s (got %g)", where,
+                     f->lo, sp, unit, x);
+  if (rule == BB_RULE_NONNEG && x != 0.0 && x < f->lo)
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be 0 or >= %g%s%s (got %g)", where,
+                     f->lo, sp, unit, x);
+  if (fabs(x) > f->hi)
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be %s %g%s%s (got %g)", where,
+                     rule == BB_RULE_ANY ? "within +-" : "<=", f->hi, sp, unit, x);
+  return BB_OK;
+}
+
+/* Every element of double field f in its range (the field's columns of BB_SIM_FIELDS); the
+ * message names the element, "seg_mass[1][2]: must be > 0 (got 0)". */
+static int check_field(const bb_sim_model *m, const bb_sim_field *f, char *errbuf,
+                       size_t errlen) {
+  const double *v = (const double *)((const char *)m + f->offset);
+  int r, c, rc;
   for (r = 0; r < f->rows; r++)
     for (c = 0; c < f->cols; c++) {
-      const double x = v[r * f->cols + c];
       char where[64];
       if (f->rows > 1)
-        snprintf(where, sizeof where, "%s[%d][%d]", fr->name, r, c);
+        snprintf(where, sizeof where, "%s[%d][%d]", f->name, r, c);
       else if (f->cols > 1)
-        snprintf(where, sizeof where, "%s[%d]", fr->name, c);
+        snprintf(where, sizeof where, "%s[%d]", f->name, c);
       else
-        snprintf(where, sizeof where, "%s", fr->name);
-      if (!bbu_finite(x))
-        return bbu_error(BB_ERR_NONFINITE, errbuf, errlen, "%s: must be finite (got %g)", where, x);
-      if (fr->rule == R_POS && !(x > 0.0))
-        return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be > 0 (got %g)", where, x);
-      if (fr->rule == R_NONNEG && x < 0.0)
-        return bbu_error(BB_ERR_NEGATIVE, errbuf, errlen, "%s: must be >= 0 (got %g)", where, x);
-      if (fr->rule == R_UNIT && !(x > 0.0 && x <= 1.0))
-        return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be in (0, 1] (got %g)", where, x);
-      if ((fr->rule == R_POS || fr->rule == R_UNIT) && x < fr->lo)
-        return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be >= %g%s%s (got %g)", where,
-                         fr->lo, sp, unit, x);
-      if (fr->rule == R_NONNEG && x != 0.0 && x < fr->lo)
-        return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be 0 or >= %g%s%s (got %g)",
-                         where, fr->lo, sp, unit, x);
-      if (fabs(x) > fr->hi)
-        return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be %s %g%s%s (got %g)", where,
-                         fr->rule == R_ANY ? "within +-" : "<=", fr->hi, sp, unit, x);
+        snprintf(where, sizeof where, "%s", f->name);
+      if ((rc = bb_sim_field_check(f, v[r * f->cols + c], where, errbuf, errlen))) return rc;
     }
   return BB_OK;
 }
@@ -349,56 +350,33 @@ static int setpoints(const bb_sim_model *m, int l, const double q[BB_NJOINT],
   return BB_OK;
 }
 
-/* The value range of every double field (each element). The magnitudes are physical limits
- * for a legged robot of up to human scale with room to spare (docs/parameters.md, "Valid
- * ranges"), and they keep every quantity of a run finite: a motor resistance near 0, say,
- * would make the electrical power overflow. */
+/* The value range of every double field (each element), from its columns of BB_SIM_FIELDS.
+ * The magnitudes are physical limits for a legged robot of up to human scale with room to
+ * spare (docs/parameters.md, "Valid ranges"), and they keep every quantity of a run finite: a
+ * motor resistance near 0, say, would make the electrical power overflow. */
 static int check_ranges(const bb_sim_model *m, char *errbuf, size_t errlen) {
-  static const field_rule rules[] = {
-      {"trunk_height", R_ANY, 0, 10},          {"trunk_mass", R_POS, 1e-3, 1e4},
-      {"trunk_com", R_ANY, 0, 10},             {"trunk_inertia", R_POS, 1e-9, 1e4},
-      {"gravity", R_NONNEG, 1e-3, 100},           {"seg_mass", R_POS, 1e-4, 1e3},
-      {"seg_com_x", R_ANY, 0, 10},             {"seg_com_y", R_ANY, 0, 10},
-      {"seg_inertia", R_POS, 1e-12, 1e3},      {"thigh_length", R_POS, 1e-3, 10},
-      {"shank_length", R_POS, 1e-3, 10},       {"heel", R_ANY, 0, 10},
-      {"toe", R_ANY, 0, 10},                   {"motor_resistance", R_POS, 1e-4, 1e6},
-      {"motor_kt", R_POS, 1e-6, 1e4},          {"motor_kv", R_NONNEG, 0, 1e4},
-      {"motor_inertia", R_POS, 1e-9, 1e3},     {"motor_damping", R_NONNEG, 0, 1e4},
-      {"motor_coulomb", R_NONNEG, 0, 1e4},     {"motor_efficiency", R_UNIT, 0.01, 1},
-      {"winding_band", R_NONNEG, 0, 0.5},      {"voltage_limit", R_POS, 1e-3, 1e4},
-      {"joint_damping", R_NONNEG, 0, 1e4},     {"joint_coulomb", R_NONNEG, 0, 1e4},
-      {"friction_speed", R_POS, 1e-6, 1e3},    {"limit_lo", R_ANY, 0, 100},
-      {"limit_hi", R_ANY, 0, 100},             {"limit_stiffness", R_NONNEG, 0, 1e9},
-      {"limit_damping", R_NONNEG, 0, 1e6},     {"kp", R_NONNEG, 0, 1e6},
-      {"kd", R_NONNEG, 0, 1e6},                {"period", R_POS, 1e-3, 1e12},
-      {"control_period", R_POS, 1e-6, 10},     {"phase", R_ANY, 0, 1e3},
-      {"posture_stretched", R_ANY, 0, 6.3},    {"posture_bent", R_ANY, 0, 6.3},
-      {"trajectory_skew", R_POS, 0.05, 0.95},  {"stance_load", R_NONNEG, 0, 100},
-      {"ground_stiffness", R_POS, 1, 1e12},    {"ground_exponent", R_POS, 0, 3},
-      {"ground_alpha", R_NONNEG, 0, 1e3},      {"ground_friction", R_NONNEG, 0, 10},
-      {"ground_tangent_stiffness", R_POS, 1e-3, 1e9},
-      {"ground_tangent_damping", R_POS, 1e-3, 1e7},
-      {"rtol", R_POS, 1e-14, 1},               {"atol", R_POS, 1e-15, 1},
-      {"atol_rate", R_POS, 1e-3, 1e6},
-      {"h_fixed", R_POS, 1e-9, 1},             {"h_max", R_POS, 1e-9, 1},
-      {"h_min", R_NONNEG, 0, 1},               {"metrics_rate", R_POS, 1e-3, 1e7},
-      {"metrics_skip", R_NONNEG, 0, 1e6},      {"max_speed", R_POS, 1e-3, 1e7},
-  };
-  size_t i;
   int rc, k;
-  /* Every double field has its rule (a new field without one is refused, not ignored). */
+  for (k = 0; k < bb_sim_nfield(); k++)
+    if (fields[k].kind == 'd' && (rc = check_field(m, &fields[k], errbuf, errlen))) return rc;
+  return BB_OK;
+}
+
+/* The int fields that are not options (flags and counts) in their range [lo, hi]. */
+static int check_int_fields(const bb_sim_model *m, char *errbuf, size_t errlen) {
+  char list[256];
+  int k, v;
   for (k = 0; k < bb_sim_nfield(); k++) {
-    const bb_sim_field *f = bb_sim_field_at(k);
-    int found = 0;
-    if (f->kind != 'd') continue;
-    for (i = 0; i < sizeof rules / sizeof rules[0] && !found; i++)
-      found = strcmp(rules[i].name, f->name) == 0;
-    if (!found)
-      return bbu_error(BB_ERR_INVALID, errbuf, errlen, "%s: no validation rule (a library bug)",
-                       f->name);
+    const bb_sim_field *f = &fields[k];
+    if (f->kind != 'i' || option_list(f->name, list, sizeof list)[0] != '\0') continue;
+    memcpy(&v, (const char *)m + f->offset, sizeof v);
+    if ((double)v >= f->lo && (double)v <= f->hi) continue;
+    if (f->lo == 0.0 && f->hi == 1.0)
+      return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be 0 or 1", f->name);
+    if (f->hi >= (double)INT_MAX)
+      return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be > %d", f->name, (int)f->lo - 1);
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be %d..%d (got %d)", f->name,
+                     (int)f->lo, (int)f->hi, v);
   }
-  for (i = 0; i < sizeof rules / sizeof rules[0]; i++)
-    if ((rc = check_field(m, &rules[i], errbuf, errlen))) return rc;
   return BB_OK;
 }
 
@@ -409,12 +387,7 @@ static int check_options(const bb_sim_model *m, char *errbuf, size_t errlen) {
   if (m->trunk_mode == BB_TRUNK_FIXED && !(m->trunk_height > 0.0))
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "trunk_height: a fixed trunk needs a "
                      "height > 0 (got %g)", m->trunk_height);
-  if (m->ground_enabled != 0 && m->ground_enabled != 1)
-    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "ground_enabled: must be 0 or 1");
-  if (m->limits_enabled != 0 && m->limits_enabled != 1)
-    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "limits_enabled: must be 0 or 1");
-  if (m->mirror_legs != 0 && m->mirror_legs != 1)
-    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "mirror_legs: must be 0 or 1");
+  if ((rc = check_int_fields(m, errbuf, errlen)) != BB_OK) return rc;
   if (m->ground_exponent < 1.0)
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "ground_exponent: must be >= 1 (got %g)",
                      m->ground_exponent);
@@ -423,8 +396,6 @@ static int check_options(const bb_sim_model *m, char *errbuf, size_t errlen) {
   if (!(m->h_min < m->h_max))
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "h_min: must be < h_max (%g >= %g)", m->h_min,
                      m->h_max);
-  if (m->max_steps <= 0)
-    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "max_steps: must be > 0");
   if (m->limits_enabled)
     for (l = 0; l < BB_NLEG; l++)
       for (j = 0; j < BB_NJOINT; j++)

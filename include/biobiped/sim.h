@@ -31,6 +31,8 @@
 #ifndef BIOBIPED_SIM_H
 #define BIOBIPED_SIM_H
 
+#include <limits.h>
+
 #include "leg.h"
 #include "preset.h"
 
@@ -96,101 +98,180 @@ typedef enum bbtIntegrator {
   BB_INT_RK4 = 3         /* classical Runge-Kutta 4 with the fixed step h_fixed */
 } bbtIntegrator;
 
-/* Every parameter of the model, once: type, name, shape, unit and meaning. The struct below,
- * the field table (bb_sim_field) and the Python configuration are all generated from it.
- *   BB_I(name, doc)                         int
- *   BB_S(name, unit, doc)                   double
- *   BB_V(name, n, unit, doc)                double[n]
- *   BB_M(name, n, m, unit, doc)             double[n][m] */
+/* The valid range of a double field, element by element (docs/parameters.md, "Valid
+ * ranges"): the sign every element must have, with lo and hi the range of its magnitude. */
+typedef enum bbtRule {
+  BB_RULE_ANY = 0,    /* any sign, |x| <= hi */
+  BB_RULE_POS = 1,    /* x > 0 and lo <= x <= hi (lo 0: any x > 0) */
+  BB_RULE_NONNEG = 2, /* x = 0, or lo <= x <= hi */
+  BB_RULE_UNIT = 3    /* 0 < x <= 1 and lo <= x <= hi */
+} bbtRule;
+
+/* Every parameter of the model, once: type, name, shape, unit, valid range, place in a model
+ * file and meaning. The struct below, the field table (bb_sim_field), set-up's range checks,
+ * the Python configuration, the model file's loader and writer, its JSON Schema
+ * (models/schema.json) and its reference (docs/model-format.md) are all generated from it.
+ *   BB_I(name, lo, hi, json, doc)                   int in [lo, hi] (option fields: one of
+ *                                                   their named values, bb_sim_option)
+ *   BB_S(name, unit, rule, lo, hi, json, doc)       double
+ *   BB_V(name, n, unit, rule, lo, hi, json, doc)    double[n]
+ *   BB_M(name, n, m, unit, rule, lo, hi, json, doc) double[n][m]
+ * rule is a bbtRule. json is the field's place in a model file (docs/model-format.md): a path
+ * from the document's root in which each "[]" (or "<joint>", a key named after the joint)
+ * takes the next index of the element, the leg first; an index left over selects an element
+ * of the number array found there. " x gear_ratio" (or "^2") says that the file holds the
+ * motor's own value and the field is that times the motor's gear ratio (squared). */
 #define BB_SIM_FIELDS(BB_I, BB_S, BB_V, BB_M)                                                  \
   /* trunk */                                                                                  \
-  BB_I(trunk_mode, "0: held fixed in the air (runs 1-2), 1: on a vertical guide (runs 3-4)")   \
-  BB_S(trunk_height, "m", "height of the hip axis: constant when fixed; the initial height "   \
-       "on the guide, or <= 0 to start with the lowest contact point on the ground")           \
-  BB_S(trunk_mass, "kg", "trunk mass, hip motors included")                                    \
-  BB_V(trunk_com, 2, "m", "trunk centre of mass in the trunk frame (origin on the hip axis)")  \
-  BB_S(trunk_inertia, "kg m^2", "trunk inertia about its centre of mass")                     \
-  BB_S(gravity, "m/s^2", "gravitational acceleration")                                         \
+  BB_I(trunk_mode, 0, 1, "root.type",                                                          \
+       "0: held fixed in the air (runs 1-2), 1: on a vertical guide (runs 3-4)")               \
+  BB_S(trunk_height, "m", BB_RULE_ANY, 0, 10, "root.height",                                   \
+       "height of the hip axis: constant when fixed; the initial height on the guide, or <= "  \
+       "0 to start with the lowest contact point on the ground")                               \
+  BB_S(trunk_mass, "kg", BB_RULE_POS, 1e-3, 1e4, "root.mass",                                  \
+       "trunk mass, hip motors included")                                                      \
+  BB_V(trunk_com, 2, "m", BB_RULE_ANY, 0, 10, "root.com",                                      \
+       "trunk centre of mass in the trunk frame (origin on the hip axis)")                     \
+  BB_S(trunk_inertia, "kg m^2", BB_RULE_POS, 1e-9, 1e4, "root.inertia",                        \
+       "trunk inertia about its centre of mass")                                               \
+  BB_S(gravity, "m/s^2", BB_RULE_NONNEG, 1e-3, 100, "gravity",                                 \
+       "gravitational acceleration")                                                           \
   /* segments */                                                                               \
-  BB_M(seg_mass, 2, 3, "kg", "mass of thigh, shank, foot (motors they carry included)")        \
-  BB_M(seg_com_x, 2, 3, "m", "centre of mass x in the segment's proximal joint frame")         \
-  BB_M(seg_com_y, 2, 3, "m", "centre of mass y in the segment's proximal joint frame")         \
-  BB_M(seg_inertia, 2, 3, "kg m^2", "segment inertia about its centre of mass")               \
-  BB_V(thigh_length, 2, "m", "hip to knee; must match the RF/BF offsets")                      \
-  BB_V(shank_length, 2, "m", "knee to ankle; must match the GAS offset")                       \
-  BB_M(heel, 2, 2, "m", "heel contact point (x, y) in the ankle frame of the foot")            \
-  BB_M(toe, 2, 2, "m", "toe contact point (x, y) in the ankle frame of the foot")              \
+  BB_M(seg_mass, 2, 3, "kg", BB_RULE_POS, 1e-4, 1e3, "legs[].segments[].mass",                 \
+       "mass of thigh, shank, foot (motors they carry included)")                              \
+  BB_M(seg_com_x, 2, 3, "m", BB_RULE_ANY, 0, 10, "legs[].segments[].com[0]",                   \
+       "centre of mass x in the segment's proximal joint frame")                               \
+  BB_M(seg_com_y, 2, 3, "m", BB_RULE_ANY, 0, 10, "legs[].segments[].com[1]",                   \
+       "centre of mass y in the segment's proximal joint frame")                               \
+  BB_M(seg_inertia, 2, 3, "kg m^2", BB_RULE_POS, 1e-12, 1e3, "legs[].segments[].inertia",      \
+       "segment inertia about its centre of mass")                                             \
+  BB_V(thigh_length, 2, "m", BB_RULE_POS, 1e-3, 10, "legs[].segments[0].length",               \
+       "hip to knee; must match the RF/BF offsets")                                            \
+  BB_V(shank_length, 2, "m", BB_RULE_POS, 1e-3, 10, "legs[].segments[1].length",               \
+       "knee to ankle; must match the GAS offset")                                             \
+  BB_M(heel, 2, 2, "m", BB_RULE_ANY, 0, 10, "legs[].segments[2].contacts.heel",                \
+       "heel contact point (x, y) in the ankle frame of the foot")                             \
+  BB_M(toe, 2, 2, "m", BB_RULE_ANY, 0, 10, "legs[].segments[2].contacts.toe",                  \
+       "toe contact point (x, y) in the ankle frame of the foot")                              \
   /* motors, reflected to the joint side */                                                    \
-  BB_M(motor_resistance, 2, 3, "Ohm", "armature resistance R_a")                               \
-  BB_M(motor_kt, 2, 3, "N m/A", "torque constant times the gear ratio")                        \
-  BB_M(motor_kv, 2, 3, "V s/rad", "speed (back-EMF) constant times the gear ratio")            \
-  BB_M(motor_inertia, 2, 3, "kg m^2", "rotor and gearhead inertia times the gear ratio^2")     \
-  BB_M(motor_damping, 2, 3, "N m s/rad", "viscous friction d_m of the rotor")                  \
-  BB_M(motor_coulomb, 2, 3, "N m", "Coulomb friction of the rotor (smoothed)")                 \
-  BB_M(motor_efficiency, 2, 3, "1", "gearhead efficiency mu, in (0, 1]")                       \
-  BB_I(gear_model, "bbtGear: 0 paper (eq. (2) as printed), 1 physical (four-quadrant)")       \
-  BB_S(winding_band, "rad", "half-width of the band about theta = 0 over which a u-SEA's "      \
-       "tendon reverses its winding: eq. (4)'s |theta| is a C2 polynomial inside it (0: exact)")  \
-  BB_S(voltage_limit, "V", "supply voltage: |u| is saturated here")                            \
+  BB_M(motor_resistance, 2, 3, "Ohm", BB_RULE_POS, 1e-4, 1e6, "legs[].motors[].resistance",    \
+       "armature resistance R_a")                                                              \
+  BB_M(motor_kt, 2, 3, "N m/A", BB_RULE_POS, 1e-6, 1e4, "legs[].motors[].kt x gear_ratio",     \
+       "torque constant times the gear ratio")                                                 \
+  BB_M(motor_kv, 2, 3, "V s/rad", BB_RULE_NONNEG, 0, 1e4, "legs[].motors[].kv x gear_ratio",   \
+       "speed (back-EMF) constant times the gear ratio")                                       \
+  BB_M(motor_inertia, 2, 3, "kg m^2", BB_RULE_POS, 1e-9, 1e3,                                  \
+       "legs[].motors[].rotor_inertia x gear_ratio^2",                                         \
+       "rotor and gearhead inertia times the gear ratio^2")                                    \
+  BB_M(motor_damping, 2, 3, "N m s/rad", BB_RULE_NONNEG, 0, 1e4,                               \
+       "legs[].motors[].damping x gear_ratio^2",                                               \
+       "viscous friction d_m of the rotor")                                                    \
+  BB_M(motor_coulomb, 2, 3, "N m", BB_RULE_NONNEG, 0, 1e4, "legs[].motors[].coulomb x gear_ratio", \
+       "Coulomb friction of the rotor (smoothed)")                                             \
+  BB_M(motor_efficiency, 2, 3, "1", BB_RULE_UNIT, 0.01, 1, "legs[].motors[].efficiency",       \
+       "gearhead efficiency mu, in (0, 1]")                                                    \
+  BB_I(gear_model, 0, 1, "actuation.gear_model",                                               \
+       "bbtGear: 0 paper (eq. (2) as printed), 1 physical (four-quadrant)")                    \
+  BB_S(winding_band, "rad", BB_RULE_NONNEG, 0, 0.5, "actuation.winding_band",                  \
+       "half-width of the band about theta = 0 over which a u-SEA's tendon reverses its "      \
+       "winding: eq. (4)'s |theta| is a C2 polynomial inside it (0: exact)")                   \
+  BB_S(voltage_limit, "V", BB_RULE_POS, 1e-3, 1e4, "actuation.voltage_limit",                  \
+       "supply voltage: |u| is saturated here")                                                \
   /* joint friction and limits */                                                              \
-  BB_M(joint_damping, 2, 3, "N m s/rad", "viscous friction in the joint")                      \
-  BB_M(joint_coulomb, 2, 3, "N m", "Coulomb friction in the joint (smoothed)")                 \
-  BB_S(friction_speed, "rad/s", "Coulomb friction is c tanh(v / friction_speed)")              \
-  BB_I(limits_enabled, "1: joint limits act as stiff one-sided spring-dampers (off: paper)")   \
-  BB_M(limit_lo, 2, 3, "rad", "lower joint limit")                                             \
-  BB_M(limit_hi, 2, 3, "rad", "upper joint limit")                                             \
-  BB_S(limit_stiffness, "N m/rad", "stiffness of a joint limit")                               \
-  BB_S(limit_damping, "N m s/rad", "damping of a joint limit (only while it is penetrated)")   \
+  BB_M(joint_damping, 2, 3, "N m s/rad", BB_RULE_NONNEG, 0, 1e4,                              \
+       "legs[].segments[].joint.damping",                                                      \
+       "viscous friction in the joint")                                                        \
+  BB_M(joint_coulomb, 2, 3, "N m", BB_RULE_NONNEG, 0, 1e4, "legs[].segments[].joint.coulomb",  \
+       "Coulomb friction in the joint (smoothed)")                                             \
+  BB_S(friction_speed, "rad/s", BB_RULE_POS, 1e-6, 1e3, "joints.friction_speed",               \
+       "Coulomb friction is c tanh(v / friction_speed)")                                       \
+  BB_I(limits_enabled, 0, 1, "joints.limits_enabled",                                          \
+       "1: joint limits act as stiff one-sided spring-dampers (off: paper)")                   \
+  BB_M(limit_lo, 2, 3, "rad", BB_RULE_ANY, 0, 100, "legs[].segments[].joint.limits[0]",        \
+       "lower joint limit")                                                                    \
+  BB_M(limit_hi, 2, 3, "rad", BB_RULE_ANY, 0, 100, "legs[].segments[].joint.limits[1]",        \
+       "upper joint limit")                                                                    \
+  BB_S(limit_stiffness, "N m/rad", BB_RULE_NONNEG, 0, 1e9, "joints.limit_stiffness",           \
+       "stiffness of a joint limit")                                                           \
+  BB_S(limit_damping, "N m s/rad", BB_RULE_NONNEG, 0, 1e6, "joints.limit_damping",             \
+       "damping of a joint limit (only while it is penetrated)")                               \
   /* control */                                                                                \
-  BB_M(kp, 2, 3, "V/rad", "P gain of the motor-angle PD controller (Table IV; N m/rad with "  \
-       "gain_unit torque)")                                                                    \
-  BB_M(kd, 2, 3, "V s/rad", "D gain (Table IV; N m s/rad with gain_unit torque)")              \
-  BB_I(gain_unit, "bbtGainUnit: 0 voltage (kp, kd in V/rad), 1 torque (N m/rad of a torque "   \
-       "loop)")                                                                                \
-  BB_S(period, "s", "cycle time of the desired motor trajectories")                            \
-  BB_S(control_period, "s", "period of a control callback (or a Python controller): its "      \
-       "output is held for one period (zero-order hold)")                                      \
-  BB_V(phase, 2, "1", "phase offset of each leg, in cycles (0, 0: synchronous; 0, 0.5: "       \
-       "alternate)")                                                                           \
-  BB_M(posture_stretched, 2, 3, "rad", "joint angles of the stretched posture (hip, knee, "    \
-       "ankle)")                                                                               \
-  BB_M(posture_bent, 2, 3, "rad", "joint angles of the bent posture")                          \
-  BB_S(trajectory_skew, "1", "phase of the cycle at which the built-in motion reaches the "     \
-       "bent posture (0.5: the raised cosine; else two half cosines)")                        \
-  BB_I(setpoint_rule, "bbtSetpoint: 0 balance (all structures), 1 own (each motor's own "      \
-       "structure at rest), 2 stance (own structure against stance_load)")                    \
-  BB_S(stance_load, "1", "setpoint_rule stance: the vertical force on each leg's lowest "       \
-       "contact point, in body weights")                                                       \
+  BB_M(kp, 2, 3, "V/rad", BB_RULE_NONNEG, 0, 1e6, "legs[].motors[].kp",                        \
+       "P gain of the motor-angle PD controller (Table IV; N m/rad with gain_unit torque)")    \
+  BB_M(kd, 2, 3, "V s/rad", BB_RULE_NONNEG, 0, 1e6, "legs[].motors[].kd",                      \
+       "D gain (Table IV; N m s/rad with gain_unit torque)")                                   \
+  BB_I(gain_unit, 0, 1, "control.gain_unit",                                                   \
+       "bbtGainUnit: 0 voltage (kp, kd in V/rad), 1 torque (N m/rad of a torque loop)")        \
+  BB_S(period, "s", BB_RULE_POS, 1e-3, 1e12, "control.period",                                 \
+       "cycle time of the desired motor trajectories")                                         \
+  BB_S(control_period, "s", BB_RULE_POS, 1e-6, 10, "control.control_period",                   \
+       "period of a control callback (or a Python controller): its output is held for one "    \
+       "period (zero-order hold)")                                                             \
+  BB_V(phase, 2, "1", BB_RULE_ANY, 0, 1e3, "legs[].phase",                                     \
+       "phase offset of each leg, in cycles (0, 0: synchronous; 0, 0.5: alternate)")           \
+  BB_M(posture_stretched, 2, 3, "rad", BB_RULE_ANY, 0, 6.3, "legs[].postures.stretched.<joint>", \
+       "joint angles of the stretched posture (hip, knee, ankle)")                             \
+  BB_M(posture_bent, 2, 3, "rad", BB_RULE_ANY, 0, 6.3, "legs[].postures.bent.<joint>",         \
+       "joint angles of the bent posture")                                                     \
+  BB_S(trajectory_skew, "1", BB_RULE_POS, 0.05, 0.95, "control.trajectory_skew",               \
+       "phase of the cycle at which the built-in motion reaches the bent posture (0.5: the "   \
+       "raised cosine; else two half cosines)")                                                \
+  BB_I(setpoint_rule, 0, 2, "control.setpoint_rule",                                           \
+       "bbtSetpoint: 0 balance (all structures), 1 own (each motor's own structure at "        \
+       "rest), 2 stance (own structure against stance_load)")                                  \
+  BB_S(stance_load, "1", BB_RULE_NONNEG, 0, 100, "control.stance_load",                        \
+       "setpoint_rule stance: the vertical force on each leg's lowest contact point, in "      \
+       "body weights")                                                                         \
   /* ground */                                                                                 \
-  BB_I(ground_enabled, "1: ground contact at heel and toe (runs 3-4); 0: no ground")           \
-  BB_S(ground_stiffness, "N/m^n", "Hunt-Crossley stiffness k: f = k z^n (1 + 1.5 alpha zdot)")  \
-  BB_S(ground_exponent, "1", "Hunt-Crossley exponent n")                                       \
-  BB_S(ground_alpha, "s/m", "Hunt-Crossley damping alpha")                                     \
-  BB_S(ground_friction, "1", "Coulomb friction coefficient mu")                                \
-  BB_S(ground_tangent_stiffness, "N/m", "tangential (stiction) spring")                        \
-  BB_S(ground_tangent_damping, "N s/m", "tangential damper in parallel with the spring")       \
+  BB_I(ground_enabled, 0, 1, "ground.enabled",                                                 \
+       "1: ground contact at heel and toe (runs 3-4); 0: no ground")                           \
+  BB_S(ground_stiffness, "N/m^n", BB_RULE_POS, 1, 1e12, "ground.stiffness",                    \
+       "Hunt-Crossley stiffness k: f = k z^n (1 + 1.5 alpha zdot)")                            \
+  BB_S(ground_exponent, "1", BB_RULE_POS, 0, 3, "ground.exponent",                             \
+       "Hunt-Crossley exponent n")                                                             \
+  BB_S(ground_alpha, "s/m", BB_RULE_NONNEG, 0, 1e3, "ground.alpha",                            \
+       "Hunt-Crossley damping alpha")                                                          \
+  BB_S(ground_friction, "1", BB_RULE_NONNEG, 0, 10, "ground.friction",                         \
+       "Coulomb friction coefficient mu")                                                      \
+  BB_S(ground_tangent_stiffness, "N/m", BB_RULE_POS, 1e-3, 1e9, "ground.tangent_stiffness",    \
+       "tangential (stiction) spring")                                                         \
+  BB_S(ground_tangent_damping, "N s/m", BB_RULE_POS, 1e-3, 1e7, "ground.tangent_damping",      \
+       "tangential damper in parallel with the spring")                                        \
   /* integration and outputs */                                                                \
-  BB_I(integrator, "0: adaptive ROS34PW2, 1: ROS34PW2 fixed step, 2: adaptive DP5, 3: RK4")    \
-  BB_S(rtol, "1", "relative tolerance of the adaptive integrators")                            \
-  BB_S(atol, "1", "absolute tolerance, scaled per state (rad, m, J ...; docs/simulator.md)")   \
-  BB_S(atol_rate, "1/s", "the speeds' absolute tolerance is atol_rate atol (rad/s, m/s): the "   \
-       "rate at which a speed error weighs as much as an angle error")                        \
-  BB_S(h_fixed, "s", "step of the fixed-step integrators")                                     \
-  BB_S(h_max, "s", "largest step of the adaptive integrators")                                 \
-  BB_S(h_min, "s", "smallest step: below it the run stops with BB_ERR_STEPSIZE")               \
-  BB_I(max_steps, "step budget: a run that needs more stops with BB_ERR_STEPSIZE")             \
-  BB_S(metrics_rate, "Hz", "sampling rate of the metrics (duty factor, clearance, voltage)")   \
-  BB_S(metrics_skip, "s", "initial transient left out of the metrics")                         \
-  BB_I(energy_window, "bbtEnergyWindow: 0 whole run, 1 steady state after metrics_skip")       \
-  BB_S(max_speed, "rad/s", "a joint or rotor speed beyond this counts as divergence")         \
-  BB_I(mirror_legs, "1: while the two legs, their states and their inputs are identical, "     \
-       "evaluate one and copy it to the other (bit for bit the same results); 0: both always")
+  BB_I(integrator, 0, 3, "integrator.method",                                                  \
+       "0: adaptive ROS34PW2, 1: ROS34PW2 fixed step, 2: adaptive DP5, 3: RK4")                \
+  BB_S(rtol, "1", BB_RULE_POS, 1e-14, 1, "integrator.rtol",                                    \
+       "relative tolerance of the adaptive integrators")                                       \
+  BB_S(atol, "1", BB_RULE_POS, 1e-15, 1, "integrator.atol",                                    \
+       "absolute tolerance, scaled per state (rad, m, J ...; docs/simulator.md)")              \
+  BB_S(atol_rate, "1/s", BB_RULE_POS, 1e-3, 1e6, "integrator.atol_rate",                       \
+       "the speeds' absolute tolerance is atol_rate atol (rad/s, m/s): the rate at which a "   \
+       "speed error weighs as much as an angle error")                                         \
+  BB_S(h_fixed, "s", BB_RULE_POS, 1e-9, 1, "integrator.h_fixed",                               \
+       "step of the fixed-step integrators")                                                   \
+  BB_S(h_max, "s", BB_RULE_POS, 1e-9, 1, "integrator.h_max",                                   \
+       "largest step of the adaptive integrators")                                             \
+  BB_S(h_min, "s", BB_RULE_NONNEG, 0, 1, "integrator.h_min",                                   \
+       "smallest step: below it the run stops with BB_ERR_STEPSIZE")                           \
+  BB_I(max_steps, 1, INT_MAX, "integrator.max_steps",                                          \
+       "step budget: a run that needs more stops with BB_ERR_STEPSIZE")                        \
+  BB_S(metrics_rate, "Hz", BB_RULE_POS, 1e-3, 1e7, "metrics.rate",                             \
+       "sampling rate of the metrics (duty factor, clearance, voltage)")                       \
+  BB_S(metrics_skip, "s", BB_RULE_NONNEG, 0, 1e6, "metrics.skip",                              \
+       "initial transient left out of the metrics")                                            \
+  BB_I(energy_window, 0, 1, "metrics.energy_window",                                           \
+       "bbtEnergyWindow: 0 whole run, 1 steady state after metrics_skip")                      \
+  BB_S(max_speed, "rad/s", BB_RULE_POS, 1e-3, 1e7, "integrator.max_speed",                     \
+       "a joint or rotor speed beyond this counts as divergence")                              \
+  BB_I(mirror_legs, 0, 1, "integrator.mirror_legs",                                            \
+       "1: while the two legs, their states and their inputs are identical, evaluate one "     \
+       "and copy it to the other (bit for bit the same results); 0: both always")
 
 typedef struct bb_sim_model {
-#define BB_DECL_I(name, doc) int name;
-#define BB_DECL_S(name, unit, doc) double name;
-#define BB_DECL_V(name, n, unit, doc) double name[n];
-#define BB_DECL_M(name, n, m, unit, doc) double name[n][m];
+#define BB_DECL_I(name, lo, hi, json, doc) int name;
+#define BB_DECL_S(name, unit, rule, lo, hi, json, doc) double name;
+#define BB_DECL_V(name, n, unit, rule, lo, hi, json, doc) double name[n];
+#define BB_DECL_M(name, n, m, unit, rule, lo, hi, json, doc) double name[n][m];
   BB_SIM_FIELDS(BB_DECL_I, BB_DECL_S, BB_DECL_V, BB_DECL_M)
 #undef BB_DECL_I
 #undef BB_DECL_S
@@ -210,12 +291,17 @@ typedef struct bb_sim_model {
 } bb_sim_model;
 
 /* Field table: every BB_SIM_FIELDS entry with its offset, for generic access (the Python
- * layer, documentation). kind: 'i' int, 'd' double; rows x cols doubles for arrays. */
+ * layer, the model file, documentation). kind: 'i' int, 'd' double; rows x cols doubles for
+ * arrays. rule (a bbtRule), lo and hi: the valid range of every element (ints: lo <= x <= hi,
+ * rule unused); json: the field's place in a model file (BB_SIM_FIELDS). */
 typedef struct bb_sim_field {
   const char *name, *unit, *doc;
   char kind;
   int rows, cols;
   size_t offset;
+  int rule;
+  double lo, hi;
+  const char *json;
 } bb_sim_field;
 
 /* The number of fields and field i (NULL when out of range); static storage. */
@@ -223,6 +309,12 @@ int bb_sim_nfield(void);
 const bb_sim_field *bb_sim_field_at(int i);
 /* The field called name, or NULL. */
 const bb_sim_field *bb_sim_field_find(const char *name);
+/* Check one element x of the double field f against its range (rule, lo, hi), as
+ * bb_sim_setup does: BB_OK, or BB_ERR_NONFINITE, BB_ERR_NEGATIVE or BB_ERR_RANGE with a
+ * message that starts with `where` (the element's name, e.g. "seg_mass[1][2]") and states the
+ * rule. */
+int bb_sim_field_check(const bb_sim_field *f, double x, const char *where, char *errbuf,
+                       size_t errlen);
 
 /* The named values of the option fields (the int fields that select a reading or a mode:
  * trunk_mode, gear_model, gain_unit, setpoint_rule, energy_window, integrator), declared
