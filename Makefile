@@ -36,15 +36,20 @@ THREADFLAGS ?= -pthread
 # its own functions (-fno-semantic-interposition: GCC may then inline them as without -fPIC;
 # 1.6 % fewer instructions per hop, the same results).
 PICFLAGS := -fPIC -fno-semantic-interposition
-BB_CFLAGS := -std=c99 $(WARN) -Werror $(PICFLAGS) -Iinclude -Icsrc $(NLOPT_CFLAGS) $(MATHFLAGS) $(THREADFLAGS) $(CFLAGS)
+BB_CFLAGS := -std=c99 $(WARN) -Werror $(PICFLAGS) -Iinclude -Icsrc -Ithird_party $(NLOPT_CFLAGS) $(MATHFLAGS) $(THREADFLAGS) $(CFLAGS)
 LDLIBS := $(NLOPT_LIBS) -lm $(THREADFLAGS)
 
-# The C layers are folders: core (kernel) <- sim (simulator) <- opt (optimizers); pyext and
-# tools use them all. Header dependencies come from the compiler (-MMD), so any edit rebuilds.
-LAYERS := core sim opt
+# The C layers are folders: core (kernel) <- sim (simulator) <- opt (optimizers), and model
+# (the model file, on sim); pyext and tools use them all. Header dependencies come from the
+# compiler (-MMD), so any edit rebuilds.
+LAYERS := core sim opt model
 LIB_SRC := $(sort $(foreach d,$(LAYERS),$(wildcard csrc/$(d)/*.c)))
 LIB_HDR := $(wildcard include/biobiped/*.h) $(foreach d,$(LAYERS),$(wildcard csrc/$(d)/*.h))
-LIB_OBJ := $(patsubst csrc/%.c,$(BUILD)/obj/%.o,$(LIB_SRC))
+# Vendored third-party code (third_party/README.md): compiled with its own flags, not held to
+# our warnings (its symbols hidden in the shared library); setup.py does the same.
+CJSON_SRC := third_party/cjson/cJSON.c
+CJSON_FLAGS := -std=c99 -Wall -Wextra -fvisibility=hidden
+LIB_OBJ := $(patsubst csrc/%.c,$(BUILD)/obj/%.o,$(LIB_SRC)) $(BUILD)/obj/cjson.o
 DEPFLAGS = -MMD -MP -MF $@.d
 # C programs (csrc/tools/NAME.c -> build/NAME), linking only libbiobiped.
 PROG_SRC := $(sort $(wildcard csrc/tools/*.c))
@@ -72,6 +77,10 @@ $(BUILD)/obj/%.o: csrc/%.c
 	@mkdir -p $(dir $@)
 	$(CC) $(BB_CFLAGS) $(DEPFLAGS) -c $< -o $@
 
+$(BUILD)/obj/cjson.o: $(CJSON_SRC)
+	@mkdir -p $(dir $@)
+	$(CC) $(CJSON_FLAGS) $(PICFLAGS) $(CFLAGS) $(DEPFLAGS) -c $< -o $@
+
 $(BUILD)/libbiobiped.a: $(LIB_OBJ)
 	@rm -f $@
 	ar rcs $@ $^
@@ -84,15 +93,19 @@ $(BUILD)/tests/%: tests/c/%.c $(BUILD)/libbiobiped.a
 	@mkdir -p $(dir $@)
 	$(CC) $(BB_CFLAGS) $(TEST_CFLAGS) $(DEPFLAGS) $< -o $@ $(BUILD)/libbiobiped.a $(LDLIBS)
 
-$(BUILD)/asan/%: tests/c/%.c $(LIB_SRC)
+$(BUILD)/asan/cjson.o: $(CJSON_SRC)
 	@mkdir -p $(dir $@)
-	$(CC) $(BB_CFLAGS) $(TEST_CFLAGS) -O1 $(SAN) $(DEPFLAGS) $< $(LIB_SRC) -o $@ $(LDLIBS)
+	$(CC) $(CJSON_FLAGS) -g -O1 $(SAN) -c $< -o $@
+
+$(BUILD)/asan/%: tests/c/%.c $(LIB_SRC) $(BUILD)/asan/cjson.o
+	@mkdir -p $(dir $@)
+	$(CC) $(BB_CFLAGS) $(TEST_CFLAGS) -O1 $(SAN) $(DEPFLAGS) $< $(LIB_SRC) $(BUILD)/asan/cjson.o -o $@ $(LDLIBS)
 
 # The batch runner's test once more with the library built without threads (BB_NO_THREADS).
 NOTHREADS_BIN := $(BUILD)/nothreads/sim/test_sim_batch
-$(NOTHREADS_BIN): tests/c/sim/test_sim_batch.c $(LIB_SRC)
+$(NOTHREADS_BIN): tests/c/sim/test_sim_batch.c $(LIB_SRC) $(BUILD)/obj/cjson.o
 	@mkdir -p $(dir $@)
-	$(CC) $(BB_CFLAGS) $(TEST_CFLAGS) -O1 -DBB_NO_THREADS $(DEPFLAGS) $< $(LIB_SRC) -o $@ $(LDLIBS)
+	$(CC) $(BB_CFLAGS) $(TEST_CFLAGS) -O1 -DBB_NO_THREADS $(DEPFLAGS) $< $(LIB_SRC) $(BUILD)/obj/cjson.o -o $@ $(LDLIBS)
 
 # Every C test binary has a time bound, so that a bug fails fast instead of slowing the suite
 # down (natively each takes at most 4 s; under ASan about 5x that, under valgrind 50x the
@@ -123,7 +136,7 @@ $(VENV)/.installed: requirements-dev.txt
 	@touch $@
 
 # The extension compiles the library sources itself; rebuilt when any of them changes.
-PYEXT_SRC := setup.py pyproject.toml $(LIB_SRC) $(LIB_HDR) $(wildcard csrc/pyext/*.[ch])
+PYEXT_SRC := setup.py pyproject.toml $(LIB_SRC) $(LIB_HDR) $(CJSON_SRC) $(wildcard csrc/pyext/*.[ch])
 $(BUILD)/.pyext: $(PYDEPS) $(PYEXT_SRC)
 	$(PY) -m pip install --no-build-isolation --no-deps -q -e .
 	@mkdir -p $(BUILD) && touch $@
@@ -182,12 +195,12 @@ bench-batch: python
 #                               libFuzzer (fuzzing/replay.c), for machines without clang
 #   make fuzz-seeds             rewrite the seed corpus fuzzing/corpus/NAME/seed-* (fuzzing/seeds.c)
 FUZZ_CC ?= clang
-FUZZ_NAMES := structures leg sim fit
+FUZZ_NAMES := structures leg sim fit model
 FUZZ_BIN := $(patsubst %,$(BUILD)/fuzz/fuzz_%,$(FUZZ_NAMES))
-FUZZ_OBJ := $(patsubst csrc/%.c,$(BUILD)/fuzz/obj/%.o,$(LIB_SRC))
+FUZZ_OBJ := $(patsubst csrc/%.c,$(BUILD)/fuzz/obj/%.o,$(LIB_SRC)) $(BUILD)/fuzz/obj/cjson.o
 FUZZ_SAN := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 FUZZ_DEFS ?=
-FUZZ_CFLAGS := -std=c99 $(WARN) -Werror -Iinclude -Icsrc -Ifuzzing $(NLOPT_CFLAGS) $(MATHFLAGS) \
+FUZZ_CFLAGS := -std=c99 $(WARN) -Werror -Iinclude -Icsrc -Ithird_party -Ifuzzing $(NLOPT_CFLAGS) $(MATHFLAGS) \
                -g -O1 $(FUZZ_DEFS)
 SECONDS ?= 60
 FUZZ_TIMEOUT ?= 10
@@ -200,6 +213,10 @@ fuzz: $(FUZZ_BIN)
 $(BUILD)/fuzz/obj/%.o: csrc/%.c
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_SAN) -fsanitize=fuzzer-no-link $(DEPFLAGS) -c $< -o $@
+
+$(BUILD)/fuzz/obj/cjson.o: $(CJSON_SRC)
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(CJSON_FLAGS) -g -O1 $(FUZZ_SAN) -fsanitize=fuzzer-no-link -c $< -o $@
 
 $(BUILD)/fuzz/fuzz_%: fuzzing/fuzz_%.c $(FUZZ_OBJ)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) $(FUZZ_SAN) -fsanitize=fuzzer $(DEPFLAGS) $< $(FUZZ_OBJ) -o $@ \
@@ -221,9 +238,9 @@ fuzz-run: fuzz
 	done; \
 	echo "fuzz: $(words $(FUZZ_NAMES)) passed, 0 failed"
 
-$(BUILD)/fuzz/replay_%: fuzzing/fuzz_%.c fuzzing/replay.c $(LIB_SRC)
+$(BUILD)/fuzz/replay_%: fuzzing/fuzz_%.c fuzzing/replay.c $(LIB_SRC) $(BUILD)/asan/cjson.o
 	@mkdir -p $(dir $@)
-	$(CC) $(BB_CFLAGS) -Ifuzzing -O1 $(SAN) $(DEPFLAGS) $< fuzzing/replay.c $(LIB_SRC) -o $@ \
+	$(CC) $(BB_CFLAGS) -Ifuzzing -O1 $(SAN) $(DEPFLAGS) $< fuzzing/replay.c $(LIB_SRC) $(BUILD)/asan/cjson.o -o $@ \
 	  $(LDLIBS)
 
 fuzz-seeds: $(BUILD)/libbiobiped.a

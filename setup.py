@@ -11,6 +11,7 @@ import sysconfig
 
 import numpy
 from setuptools import Extension, setup
+from setuptools.command.build_ext import build_ext
 
 
 def pkg_config(*args):
@@ -23,9 +24,15 @@ def pkg_config(*args):
     return out.stdout.split()
 
 
-lib_sources = sorted(glob.glob("csrc/core/*.c") + glob.glob("csrc/sim/*.c") + glob.glob("csrc/opt/*.c"))
+lib_sources = sorted(glob.glob("csrc/core/*.c") + glob.glob("csrc/sim/*.c") + glob.glob("csrc/opt/*.c")
+                     + glob.glob("csrc/model/*.c"))
+# Vendored third-party code (third_party/README.md), compiled with its own flags as in the
+# Makefile (CJSON_FLAGS): not held to our warnings, its symbols hidden.
+cjson_sources = ["third_party/cjson/cJSON.c"]
+CJSON_FLAGS = ["-std=c99", "-O2", "-Wall", "-Wextra", "-fvisibility=hidden"]
 ext_sources = sorted(glob.glob("csrc/pyext/*.c"))
-headers = sorted(glob.glob("include/biobiped/*.h") + glob.glob("csrc/*/*.h"))
+headers = sorted(glob.glob("include/biobiped/*.h") + glob.glob("csrc/*/*.h")
+                 + ["third_party/cjson/cJSON.h"])
 
 # The Makefile's WARN.
 WARN = ["-Wall", "-Wextra", "-Wshadow", "-Wconversion", "-Wstrict-prototypes",
@@ -40,7 +47,7 @@ nlopt_include = [f[2:] for f in pkg_config("--cflags-only-I", "nlopt") or []]
 ext = Extension(
     "biobiped._core",
     sources=lib_sources + ext_sources,
-    include_dirs=["include", "csrc", numpy.get_include()] + nlopt_include,
+    include_dirs=["include", "csrc", "third_party", numpy.get_include()] + nlopt_include,
     define_macros=macros,
     libraries=libraries,
     library_dirs=library_dirs,
@@ -61,4 +68,17 @@ ext = Extension(
     depends=headers,
 )
 
-setup(ext_modules=[ext])
+
+
+class BuildExt(build_ext):
+    """build_ext that first compiles the vendored sources with their own flags and links their
+    objects into the extension (one Extension has one set of flags, and ours are -Werror)."""
+
+    def build_extension(self, ext):
+        objects = self.compiler.compile(cjson_sources, output_dir=self.build_temp,
+                                        extra_postargs=CJSON_FLAGS, depends=cjson_sources)
+        ext.extra_objects = [o for o in (ext.extra_objects or []) if o not in objects] + objects
+        super().build_extension(ext)
+
+
+setup(ext_modules=[ext], cmdclass={"build_ext": BuildExt})

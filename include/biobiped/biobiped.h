@@ -12,6 +12,8 @@
  *   grad.h    the structures' parameters by name, and torque derivatives with respect to them
  * sim (csrc/sim/):
  *   sim.h     the hopping simulator of the paper's Section V
+ * model (csrc/model/):
+ *   model.h   the model file: a robot in JSON, loaded into a bb_sim_model and written from one
  * opt (csrc/opt/):
  *   opt.h     the optimizer layer on NLopt
  *   fit.h     curve fits of a structure's torque or stiffness
@@ -31,6 +33,7 @@
 #include "preset.h"
 #include "grad.h"
 #include "sim.h"
+#include "model.h"
 #include "opt.h"
 #include "fit.h"
 #include "hop.h"
