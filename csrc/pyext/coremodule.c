@@ -62,7 +62,7 @@ PyMODINIT_FUNC PyInit__core(void) {
       PyModule_AddObject(m, "_BSEA", (PyObject *)&BBBsea_Type) < 0 ||
       PyModule_AddStringConstant(m, "version", BIOBIPED_VERSION_STRING) < 0 ||
       PyModule_AddIntConstant(m, "NSTRUCT", BB_NSTRUCT) < 0 || bbpy_sim_init(m) < 0 ||
-      bbpy_design_init(m) < 0 || bbpy_hop_init(m) < 0) {
+      bbpy_design_init(m) < 0 || bbpy_hop_init(m) < 0 || bbpy_model_init(m) < 0) {
     Py_DECREF(m);
     return NULL;
   }

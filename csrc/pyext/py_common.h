@@ -163,6 +163,8 @@ PyObject *bbpy_output_table(PyObject *self, PyObject *kind);
 /* Build a bb_leg from a tuple of BB_NSTRUCT structure objects (or None), in bbtStructure order.
  * Returns 0 or -1 with an exception set. */
 int bbpy_leg_from_tuple(PyObject *structs, bb_leg *leg);
+/* A leg as preset_leg's dict: {"enabled": [names], name: parameters dict, ...}. */
+PyObject *bbpy_leg_to_dict(const bb_leg *leg);
 
 /* Per-area registration, called by the module's init: each adds its functions and types to
  * the module (py_sim.c, py_design.c). Return 0 or -1 with an exception set. */
@@ -173,6 +175,10 @@ int bbpy_design_init(PyObject *module);
  * pair of structure tuples (0, or -1 with an exception naming the field); a metrics dict. */
 int bbpy_model_from_python(PyObject *fields, PyObject *legs, bb_sim_model *m);
 PyObject *bbpy_metrics_dict(const bb_sim_metrics *me);
+/* Every field of a model as a dict name -> int, float or numpy array. */
+PyObject *bbpy_model_fields_dict(const bb_sim_model *m);
+/* The model file's functions (py_model.c). */
+int bbpy_model_init(PyObject *module);
 int bbpy_hop_init(PyObject *module);
 
 /* Build a preset from a dict of overrides (None: the defaults). Returns 0 or -1. */

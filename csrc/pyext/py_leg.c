@@ -442,23 +442,12 @@ static PyObject *biart_params(const bb_biart *b) {
                        b->attach[1], "q0", b->q0[0], b->q0[1]);
 }
 
-/* preset_leg(experiment, preset=None) -> {"enabled": [...], "glil": {...}, "vas": {...}, ...} */
-PyObject *bbpy_preset_leg(PyObject *self, PyObject *args, PyObject *kwds) {
-  static char *kw[] = {"experiment", "preset", NULL};
-  int experiment, rc, s;
-  PyObject *pd = Py_None, *d = NULL, *en = NULL;
-  bb_preset p;
-  bb_leg leg;
-  char msg[ERRLEN];
-  (void)self;
-  if (!PyArg_ParseTupleAndKeywords(args, kwds, "i|O", kw, &experiment, &pd)) return NULL;
-  if (bbpy_preset_from_dict(pd, &p) < 0) return NULL;
-  if ((rc = bb_preset_leg(&p, experiment, &leg, msg, sizeof msg)) != BB_OK) {
-    bbpy_raise(rc, "", msg);
-    return NULL;
-  }
-  d = PyDict_New();
-  en = PyList_New(0);
+/* {"enabled": [...], "glil": {...}, "vas": {...}, ...}: every structure's parameters and the
+ * names of the attached ones. */
+PyObject *bbpy_leg_to_dict(const bb_leg *leg_in) {
+  bb_leg leg = *leg_in;
+  PyObject *d = PyDict_New(), *en = PyList_New(0);
+  int s;
   if (d == NULL || en == NULL) goto fail;
   for (s = 0; s < BB_NSTRUCT; s++) {
     const char *n = bb_structure_name(s);
@@ -481,6 +470,24 @@ fail:
   Py_XDECREF(d);
   Py_XDECREF(en);
   return NULL;
+}
+
+/* preset_leg(experiment, preset=None) -> {"enabled": [...], "glil": {...}, "vas": {...}, ...} */
+PyObject *bbpy_preset_leg(PyObject *self, PyObject *args, PyObject *kwds) {
+  static char *kw[] = {"experiment", "preset", NULL};
+  int experiment, rc;
+  PyObject *pd = Py_None;
+  bb_preset p;
+  bb_leg leg;
+  char msg[ERRLEN];
+  (void)self;
+  if (!PyArg_ParseTupleAndKeywords(args, kwds, "i|O", kw, &experiment, &pd)) return NULL;
+  if (bbpy_preset_from_dict(pd, &p) < 0) return NULL;
+  if ((rc = bb_preset_leg(&p, experiment, &leg, msg, sizeof msg)) != BB_OK) {
+    bbpy_raise(rc, "", msg);
+    return NULL;
+  }
+  return bbpy_leg_to_dict(&leg);
 }
 
 /* preset_structure(name, ap=None, k=None, q0=None, preset=None) -> params dict. Unset values

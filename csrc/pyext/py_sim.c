@@ -151,7 +151,7 @@ static PyObject *sim_options(PyObject *self, PyObject *noargs) {
   return list;
 }
 
-static PyObject *model_fields_dict(const bb_sim_model *m) {
+PyObject *bbpy_model_fields_dict(const bb_sim_model *m) {
   PyObject *d = PyDict_New();
   int i;
   if (d == NULL) return NULL;
@@ -180,7 +180,7 @@ static PyObject *sim_defaults(PyObject *self, PyObject *args, PyObject *kwds) {
     bbpy_raise(rc, "", msg);
     return NULL;
   }
-  return model_fields_dict(&m);
+  return bbpy_model_fields_dict(&m);
 }
 
 /* ---- running --------------------------------------------------------------------------- */

@@ -275,14 +275,34 @@ def experiment(n: int = 3, preset=None, *, gear_model=None, ap_numbering="near-f
     if ap_numbering == "far-first":
         preset = dict(presets.defaults() if preset is None else preset)
         preset["ap_radius"] = tuple(preset["ap_radius"])[::-1]
-    fields = _core.sim_defaults(int(n), preset)
-    legs = [presets.leg(int(n), preset=preset), presets.leg(int(n), preset=preset)]
+    if preset is None and ap_numbering == AP_NUMBERINGS[0]:
+        # BioBiped1 is a file: models/biobiped1.json, Table III's run n as its variant
+        # "run<n>" (tests/c/model/test_model.c: bit for bit bb_sim_default(n)).
+        fields, legs = _experiment_from_file(int(n))
+    else:
+        fields = _core.sim_defaults(int(n), preset)
+        legs = [presets.leg(int(n), preset=preset), presets.leg(int(n), preset=preset)]
     cfg = SimConfig(fields, legs, int(n))
     for name, value in options.items():
         if value is not None:
             setattr(cfg, name, value)
     object.__setattr__(cfg, "ap_numbering", ap_numbering)
     return cfg
+
+
+_FILE_RUNS = {}
+
+
+def _experiment_from_file(n):
+    """(fields, legs) of variant "run<n>" of the shipped models/biobiped1.json, read once."""
+    if n not in _FILE_RUNS:
+        from .model import MODELS
+        with open(MODELS["biobiped1"], "rb") as f:
+            text = f.read()
+        _FILE_RUNS[n] = _core.model_load(text, f"run{n}")[:2]
+    fields, legs = _FILE_RUNS[n]
+    from .model import _legs
+    return copy.deepcopy(fields), _legs(legs)
 
 
 @dataclass
