@@ -100,6 +100,26 @@ static PyObject *sim_fields(PyObject *self, PyObject *noargs) {
   return list;
 }
 
+/* sim_field_rules() -> [(name, rule, lo, hi, json), ...]: each field's valid range and its
+ * place in a model file (BB_SIM_FIELDS' columns; rule "any", "pos", "nonneg" or "unit"). */
+static PyObject *sim_field_rules(PyObject *self, PyObject *noargs) {
+  static const char *const rules[] = {"any", "pos", "nonneg", "unit"};
+  PyObject *list = PyList_New(0);
+  int i;
+  (void)self;
+  (void)noargs;
+  if (list == NULL) return NULL;
+  for (i = 0; i < bb_sim_nfield(); i++) {
+    const bb_sim_field *f = bb_sim_field_at(i);
+    if (bbpy_append(list, Py_BuildValue("(ssdds)", f->name, rules[f->rule & 3], f->lo, f->hi,
+                                        f->json)) < 0) {
+      Py_DECREF(list);
+      return NULL;
+    }
+  }
+  return list;
+}
+
 static PyObject *sim_channels(PyObject *self, PyObject *noargs) {
   PyObject *list = PyList_New(0);
   int i;
@@ -1363,6 +1383,8 @@ static PyTypeObject BBSim_Type = {
 static PyMethodDef sim_methods[] = {
     {"sim_fields", (PyCFunction)sim_fields, METH_NOARGS,
      "The simulation model's fields: (name, kind, rows, cols, unit, doc)."},
+    {"sim_field_rules", (PyCFunction)sim_field_rules, METH_NOARGS,
+     "Each field's range and model-file path: (name, rule, lo, hi, json)."},
     {"sim_channels", (PyCFunction)sim_channels, METH_NOARGS, "Output channels: (name, unit)."},
     {"sim_channel_groups", (PyCFunction)sim_channel_groups, METH_NOARGS,
      "Channel groups: (name, alias, unit, doc, rows, cols, first channel)."},
