@@ -120,8 +120,10 @@ def test_huge_chunk_is_one_chunk(reference):
 def test_simulate_many_checks_its_output_memory_before_allocating():
     c = biobiped.experiment(4)
     t0 = time.monotonic()
-    with pytest.raises(ValueError, match=r"rate: 1 runs x 40000001 rows .* x 162 channels x 8 "
-                       r"bytes of time series = 48.3 GiB .*more than max_bytes = 8.0 GiB"):
+    nch = len(biobiped.sim.CHANNELS)
+    gib = 40000001 * nch * 8 / 2**30
+    with pytest.raises(ValueError, match=rf"rate: 1 runs x 40000001 rows .* x {nch} channels x 8 "
+                       rf"bytes of time series = {gib:.1f} GiB .*more than max_bytes = 8.0 GiB"):
         biobiped.simulate_many([c], 10.0, rate=4e6)
     with pytest.raises(ValueError, match="max_bytes = 1000 bytes"):
         biobiped.simulate_many([c], DUR, rate=500.0, max_bytes=1000)
