@@ -48,13 +48,13 @@ void bbs_joints(const bb_sim_model *m, int l, const double ql[BB_NJOINT],
 
 /* The elastic load on motor j of leg l, the generalized force -dV/dtheta on the rotor
  * (docs/conventions.md), and minus its derivative with respect to theta. */
-static void motor_load(const bb_sim_model *m, int l, int j, const bbs_eval *e, double w1,
-                       double w2, double *load, double *dload) {
+static inline void motor_load(const bb_sim_model *m, int l, int j, const bb_leg_out *o,
+                              double w1, double w2, double *load, double *dload) {
   const int s = bbu_motor_structure(j);
   *load = 0.0;
   *dload = 0.0;
   if (m->legs[l].enabled & BB_MASK(s)) {
-    const double tm = e->leg[l].tau_struct_motor[s], dtm = e->leg[l].dtau_motor[j][3 + j];
+    const double tm = o->tau_struct_motor[s], dtm = o->dtau_motor[j][3 + j];
     if (j == BB_HIP) {
       *load = -tm;
       *dload = dtm;
@@ -85,6 +85,14 @@ static inline double gear_factor(const bb_sim_model *m, int l, int j, double loa
   }
 }
 
+double bbs_gear_power(const bb_sim_model *m, int l, int j, const bb_leg_out *o, double w1,
+                      double thetadot, double *factor) {
+  double load, dload, dfactor;
+  motor_load(m, l, j, o, w1, 0.0, &load, &dload);
+  *factor = gear_factor(m, l, j, load, thetadot, &dfactor);
+  return load * thetadot;
+}
+
 void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
                 const double w1[BB_NJOINT], const double w2[BB_NJOINT],
                 const bbs_command cmd[BB_NJOINT], int jacobian, bbs_eval *e) {
@@ -108,7 +116,7 @@ void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
     e->current[l][j] = (u - m->motor_kv[l][j] * w) / R;
     e->tau_m[l][j] = kt * e->current[l][j];
     e->power[l][j] = u * e->current[l][j];
-    motor_load(m, l, j, e, w1[j], w2[j], &load, &dload);
+    motor_load(m, l, j, &e->leg[l], w1[j], w2[j], &load, &dload);
     factor = gear_factor(m, l, j, load, w, &dfactor);
     /* Rotor, eq. (2). */
     e->thdd[l][j] = (e->tau_m[l][j] - m->motor_damping[l][j] * w - m->motor_coulomb[l][j] * tw +

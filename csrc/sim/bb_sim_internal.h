@@ -350,6 +350,13 @@ void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
                 const double w1[BB_NJOINT], const double w2[BB_NJOINT],
                 const bbs_command cmd[BB_NJOINT], int jacobian, bbs_eval *e);
 
+/* The power p = Q thetadot of the structure's generalized force Q on motor j of leg l (o: the
+ * leg's structures, w1: the winding's dw/dtheta), and the gear's factor on Q (eq. (2): the
+ * rotor feels factor Q), as bbs_motors computes them: the gear delivers -p into the structure
+ * and loses p (1 - factor). */
+double bbs_gear_power(const bb_sim_model *m, int l, int j, const bb_leg_out *o, double w1,
+                      double thetadot, double *factor);
+
 /* ---- integration (bb_sim_integrate.c) ----------------------------------------------------- */
 
 /* One step of size h of the model's integrator from (t, x), whose derivative f and evaluation
@@ -446,18 +453,34 @@ void bbs_meter_finish(const bbs_meter *mt, bb_sim_metrics *out);
 
 /* Add the consumed energy, eq. (27) with positive power only, over the fractions [sa, sb] of
  * the step of size h from (t0, x0, f0) to (x1, f1), by 2-point Gauss-Legendre quadrature on
- * its interpolant, to energy, and the part of it after metrics_skip to steady. */
+ * its interpolant, to energy, the part of it after metrics_skip to steady (unless NULL), and
+ * the budget's flows over the same nodes to budget (unless NULL; BB_SIM_NBUDGET values, the
+ * stores' left as they are). */
 void bbs_energy_add(const bb_sim_model *m, const bbs_inputs *in, double t0, double h, double sa,
                     double sb, const double *x0, const double *f0, const double *x1,
                     const double *f1, double energy[BB_NLEG][BB_NJOINT],
-                    double steady[BB_NLEG][BB_NJOINT]);
+                    double steady[BB_NLEG][BB_NJOINT], double *budget);
+
+/* ---- the energy budget (bb_sim_budget.c) ------------------------------------------------- */
+
+/* The integrands [W] of the budget's flows at (t, x) under the inputs in into the flow entries
+ * of r (BB_SIM_NBUDGET values; the stores' are left as they are), and the electrical power of
+ * every motor, bit for bit bbs_power's. */
+void bbs_budget_rates(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
+                      double power[BB_NLEG][BB_NJOINT], double *r);
+
+/* The stored energies of state x into the store entries of b (bb_sim_budget_stores). */
+void bbs_budget_stores(const bb_sim_model *m, const double *x, double *b);
+
+/* mask[k] = 1 where element k of the budget is a store, 0 where it is a flow. */
+void bbs_budget_store_mask(unsigned char mask[BB_SIM_NBUDGET]);
 
 /* ---- outputs (bb_sim_output.c) ------------------------------------------------------------ */
 
 /* Fill one output row (bb_sim_nchannel values) from an evaluation and the consumed energies
  * up to t. */
 void bbs_output_row(const bb_sim_model *m, double t, const double *x, const bbs_eval *e,
-                    const double energy[BB_NLEG][BB_NJOINT], double *row);
+                    const double energy[BB_NLEG][BB_NJOINT], const double *budget, double *row);
 
 /* ---- the data block (bb_sim_step.c) ------------------------------------------------------- */
 
@@ -511,11 +534,15 @@ struct bb_sim_data {
   bbs_sampler so, sm;
   bbs_meter meter;
   bb_sim_metrics met;  /* the running maxima and times (averages: bbs_meter_finish) */
-  /* The consumed energy up to the front's processed fraction s_done, which moves at output
-   * samples and step ends only (as in one long call), and up to the current instant. */
+  /* The consumed energy up to the front's committed fraction s_done, which moves at step ends
+   * and restarts only (never at an output sample, so that no metric depends on the output
+   * rate), and up to the current instant. */
   double energy[BB_NLEG][BB_NJOINT], energy_now[BB_NLEG][BB_NJOINT];
   /* The same after metrics_skip (the steady-state window). */
   double steady[BB_NLEG][BB_NJOINT], steady_now[BB_NLEG][BB_NJOINT];
+  /* The energy budget's flows, likewise (committed, and up to the current instant), and its
+   * stores at the reset. */
+  double budget[BB_SIM_NBUDGET], budget_now[BB_SIM_NBUDGET], budget_start[BB_SIM_NBUDGET];
   char msg[BBS_MSGLEN];
 };
 

@@ -107,25 +107,37 @@ void bbs_meter_finish(const bbs_meter *mt, bb_sim_metrics *out) {
 }
 
 /* The quadrature of the consumed energy over [sa, sb] of a step, added to e1 and, when it is
- * not NULL, to e2 (the same terms, so that both sums see the same rounding). */
+ * not NULL, to e2 (the same terms, so that both sums see the same rounding); with budget, the
+ * budget's flows too, on the same nodes (the power then comes from bbs_budget_rates, the same
+ * bits as bbs_power's). */
 static void energy_quadrature(const bb_sim_model *m, const bbs_inputs *in, double t0, double h,
                               double sa, double sb, const double *x0, const double *f0,
                               const double *x1, const double *f1, double e1[BB_NLEG][BB_NJOINT],
-                              double e2[BB_NLEG][BB_NJOINT]) {
+                              double e2[BB_NLEG][BB_NJOINT], double *budget) {
   static const double node[2] = {0.5 - 0.28867513459481287, 0.5 + 0.28867513459481287};
-  /* The power depends on the motors' states alone: interpolate those. */
+  /* Without the budget the power depends on the motors' states alone: interpolate those. */
   const int mo = bbs_th(m, 0, 0), nmo = 2 * BB_NLEG * BB_NJOINT;
-  double mot[2 * BB_NLEG * BB_NJOINT];
-  int g, l, j;
+  double xs[BBS_MAXS], rate[BB_SIM_NBUDGET];
+  int g, l, j, k;
   for (g = 0; g < 2; g++) {
-    const double sg = sa + (sb - sa) * node[g];
+    const double sg = sa + (sb - sa) * node[g], w = 0.5 * (sb - sa) * h;
     double power[BB_NLEG][BB_NJOINT];
-    bbs_hermite(nmo, h, sg, x0 + mo, f0 + mo, x1 + mo, f1 + mo, mot);
-    bbs_power(m, in, t0 + sg * h, mot, power);
+    if (budget) {
+      bbs_hermite(m->nstate, h, sg, x0, f0, x1, f1, xs);
+      bbs_budget_rates(m, in, t0 + sg * h, xs, power, rate);
+#define FLOW_ADD(Y, name, shape, role, doc)                                                    \
+  if (BB_BUDGET_##role != BB_BUDGET_STORE)                                                     \
+    for (k = BB_BUDGET_##name; k <= BB_BUDGET_LAST_##name; k++) budget[k] += w * rate[k];
+      BB_SIM_BUDGET(FLOW_ADD, 0)
+#undef FLOW_ADD
+    } else {
+      bbs_hermite(nmo, h, sg, x0 + mo, f0 + mo, x1 + mo, f1 + mo, xs);
+      bbs_power(m, in, t0 + sg * h, xs, power);
+    }
     for (l = 0; l < BB_NLEG; l++)
       for (j = 0; j < BB_NJOINT; j++)
         if (power[l][j] > 0.0) {
-          const double de = 0.5 * (sb - sa) * h * power[l][j];
+          const double de = w * power[l][j];
           e1[l][j] += de;
           if (e2) e2[l][j] += de;
         }
@@ -135,12 +147,13 @@ static void energy_quadrature(const bb_sim_model *m, const bbs_inputs *in, doubl
 void bbs_energy_add(const bb_sim_model *m, const bbs_inputs *in, double t0, double h, double sa,
                     double sb, const double *x0, const double *f0, const double *x1,
                     const double *f1, double energy[BB_NLEG][BB_NJOINT],
-                    double steady[BB_NLEG][BB_NJOINT]) {
+                    double steady[BB_NLEG][BB_NJOINT], double *budget) {
   const double skip = m->metrics_skip, ta = t0 + sa * h, tb = t0 + sb * h;
   /* The whole run's energy is the same quadrature whatever the window; the steady state's
    * shares its terms after metrics_skip and integrates the piece of the step that straddles
    * it on its own. */
-  energy_quadrature(m, in, t0, h, sa, sb, x0, f0, x1, f1, energy, ta >= skip ? steady : NULL);
-  if (ta < skip && tb > skip)
-    energy_quadrature(m, in, t0, h, (skip - t0) / h, sb, x0, f0, x1, f1, steady, NULL);
+  energy_quadrature(m, in, t0, h, sa, sb, x0, f0, x1, f1, energy, ta >= skip ? steady : NULL,
+                    budget);
+  if (steady && ta < skip && tb > skip)
+    energy_quadrature(m, in, t0, h, (skip - t0) / h, sb, x0, f0, x1, f1, steady, NULL, NULL);
 }

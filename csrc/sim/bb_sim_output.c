@@ -12,9 +12,10 @@
  * channels go at the end, so that the index of every channel stays what it was.
  *
  * Shapes: SCALAR (one channel), JOINT (per leg and joint), STRUCT (per leg and structure, in
- * bbtStructure order), CONTACT (per leg and contact point: heel, toe). In the expression, l is
- * the leg and i the joint, structure or contact point; m the model, t the time, x the state,
- * e the evaluation (bbs_eval) and energy the consumed energies up to t.
+ * bbtStructure order), CONTACT (per leg and contact point: heel, toe), LEG (per leg). In the
+ * expression, l is the leg and i the joint, structure or contact point; m the model, t the
+ * time, x the state, e the evaluation (bbs_eval), energy the consumed energies up to t and
+ * budget the energy budget there (flows up to t, stores at t; BB_SIM_NBUDGET values).
  */
 #include <stdio.h>
 #include <string.h>
@@ -69,7 +70,18 @@ static inline double grf_total(const bbs_eval *e) {
   X(u_command, "", "V", JOINT, "the voltage the control demands, before saturation",           \
     e->u_command[l][i])                                                                        \
   X(thetadot_des, "", "rad/s", JOINT, "reference motor speed of the PD law (NaN: voltage "     \
-    "input)", e->thetadot_des[l][i])
+    "input)", e->thetadot_des[l][i])                                                           \
+  BB_SIM_BUDGET(BBS_BUDGET_CHANNEL, X)
+
+/* The energy budget's entries (BB_SIM_BUDGET, include/biobiped/sim.h) as channels budget_NAME:
+ * a flow's integral from time 0 up to the sample, a store's value at the sample [J]. */
+#define BBS_BUDGET_CHANNEL(X, name, shape, role, doc)                                          \
+  X(budget_##name, "", "J", shape, doc, budget[BB_BUDGET_##name + BIDX_##shape])
+#define BIDX_SCALAR 0
+#define BIDX_JOINT (BB_NJOINT * l + i)
+#define BIDX_STRUCT (BB_NSTRUCT * l + i)
+#define BIDX_CONTACT (2 * l + i)
+#define BIDX_LEG l
 
 /* Rows and columns of each shape. */
 #define ROWS_SCALAR 1
@@ -80,7 +92,9 @@ static inline double grf_total(const bbs_eval *e) {
 #define COLS_STRUCT BB_NSTRUCT
 #define ROWS_CONTACT BB_NLEG
 #define COLS_CONTACT 2
-enum { K_SCALAR, K_JOINT, K_STRUCT, K_CONTACT };
+#define ROWS_LEG BB_NLEG
+#define COLS_LEG 1
+enum { K_SCALAR, K_JOINT, K_STRUCT, K_CONTACT, K_LEG };
 
 /* ---- the group table --------------------------------------------------------------------- */
 
@@ -121,6 +135,8 @@ static void suffix(const group *c, int i, char *buf, size_t len) {
                                            : contact_names[k];
   if (c->kind == K_SCALAR)
     buf[0] = '\0';
+  else if (c->kind == K_LEG)
+    snprintf(buf, len, "[%d]", l);
   else
     snprintf(buf, len, "[%d][%s]", l, what);
 }
@@ -183,10 +199,13 @@ int bb_sim_channel_find(const char *name) {
 #define ROW_CONTACT(expr)                                                                      \
   for (l = 0; l < BB_NLEG; l++)                                                                \
     for (i = 0; i < 2; i++) row[k++] = (expr);
+#define ROW_LEG(expr)                                                                          \
+  for (l = 0; l < BB_NLEG; l++) row[k++] = (expr);
 #define BBS_ROW(name, alias, unit, shape, doc, expr) ROW_##shape(expr)
 
 void bbs_output_row(const bb_sim_model *m, double t, const double *x, const bbs_eval *e,
-                    const double energy[BB_NLEG][BB_NJOINT], double *row) {
+                    const double energy[BB_NLEG][BB_NJOINT], const double *budget,
+                    double *row) {
   int l, i, k = 0;
   BBS_CHANNELS(BBS_ROW)
 }

@@ -129,9 +129,15 @@ static void sampler_limits(const bb_sim_model *m, bb_sim_data *d) {
   output_limit(d);
 }
 
+/* An output row at tau: the consumed energy and the budget's flows up to tau given, its stores
+ * at x. */
 static void write_row(const bb_sim_model *m, bb_sim_data *d, double tau, const double *x,
-                      const bbs_eval *e, double energy[BB_NLEG][BB_NJOINT]) {
-  bbs_output_row(m, tau, x, e, (const double(*)[BB_NJOINT])energy,
+                      const bbs_eval *e, double energy[BB_NLEG][BB_NJOINT],
+                      const double *flows) {
+  double budget[BB_SIM_NBUDGET];
+  memcpy(budget, flows, sizeof budget);
+  bbs_budget_stores(m, x, budget);
+  bbs_output_row(m, tau, x, e, (const double(*)[BB_NJOINT])energy, budget,
                  d->out.buffer + d->nout * (size_t)bb_sim_nchannel());
   d->nout++;
   if (d->out.nwritten) *d->out.nwritten = d->nout;
@@ -142,7 +148,7 @@ static void write_row(const bb_sim_model *m, bb_sim_data *d, double tau, const d
 static void flush_samples(const bb_sim_model *m, bb_sim_data *d) {
   double tau;
   while (sample_due(&d->so, d->t, &tau)) {
-    write_row(m, d, tau, d->x, &d->e, d->energy_now);
+    write_row(m, d, tau, d->x, &d->e, d->energy_now, d->budget_now);
     d->so.next++;
   }
   while (sample_due(&d->sm, d->t, &tau)) {
@@ -160,6 +166,7 @@ static void flush_samples(const bb_sim_model *m, bb_sim_data *d) {
 static void finish_instant(const bb_sim_model *m, bb_sim_data *d) {
   memcpy(d->energy_now, d->energy, sizeof d->energy);
   memcpy(d->steady_now, d->steady, sizeof d->steady);
+  memcpy(d->budget_now, d->budget, sizeof d->budget);
   if (!d->have_step || d->t >= d->t1) {
     memcpy(d->x, d->x1, (size_t)m->nstate * sizeof(double));
     d->e = d->e1;
@@ -171,14 +178,17 @@ static void finish_instant(const bb_sim_model *m, bb_sim_data *d) {
     bbs_evaluate(m, &d->in, d->t, d->x, &d->e, NULL);
     if (s > d->s_done)
       bbs_energy_add(m, &d->in, d->t0, d->h_front, d->s_done, s, d->x0, d->f0, d->x1,
-                     d->f1, d->energy_now, d->steady_now);
+                     d->f1, d->energy_now, d->steady_now, d->budget_now);
   }
 }
 
 /* Samples and metrics of the front from where its processing stopped up to min(target, t1),
- * and its energy up to the last sample (to the end, when the whole step is done); the current
- * time moves there. The energy integrates up to each output sample and on, piece by piece,
- * so that it never decreases; the pieces are those of one long call whatever the targets. */
+ * and its energy and budget when the whole step is done; the current time moves there. The
+ * metrics integrate whole steps (cut only where the integrator restarts and, for the steady
+ * window, at metrics_skip), never at an output sample, so that no metric depends on the
+ * output rate (issue 19); a sample's energy and flows are the committed ones plus the piece
+ * of the step up to it, which feeds nothing back. The pieces are those of one long call
+ * whatever the targets. */
 static void process_front(const bb_sim_model *m, bb_sim_data *d, double target) {
   const double h = d->h_front;
   const int whole = d->t1 <= target * (1.0 + 1e-14);
@@ -186,13 +196,16 @@ static void process_front(const bb_sim_model *m, bb_sim_data *d, double target) 
   double xs[MAXS], tau;
   while (sample_due(&d->so, bound, &tau)) {
     const double frac = fmin(1.0, (tau - d->t0) / h);
+    double energy[BB_NLEG][BB_NJOINT], budget[BB_SIM_NBUDGET];
     bbs_eval es;
-    bbs_energy_add(m, &d->in, d->t0, h, d->s_done, frac, d->x0, d->f0, d->x1, d->f1,
-                   d->energy, d->steady);
-    d->s_done = frac;
+    memcpy(energy, d->energy, sizeof energy);
+    memcpy(budget, d->budget, sizeof budget);
+    if (frac > d->s_done)
+      bbs_energy_add(m, &d->in, d->t0, h, d->s_done, frac, d->x0, d->f0, d->x1, d->f1,
+                     energy, NULL, budget);
     bbs_hermite(m->nstate, h, frac, d->x0, d->f0, d->x1, d->f1, xs);
     bbs_evaluate(m, &d->in, tau, xs, &es, NULL);
-    write_row(m, d, tau, xs, &es, d->energy);
+    write_row(m, d, tau, xs, &es, energy, budget);
     d->so.next++;
   }
   while (sample_due(&d->sm, bound, &tau)) {
@@ -204,7 +217,7 @@ static void process_front(const bb_sim_model *m, bb_sim_data *d, double target) 
   }
   if (whole) {
     bbs_energy_add(m, &d->in, d->t0, h, d->s_done, 1.0, d->x0, d->f0, d->x1, d->f1,
-                   d->energy, d->steady);
+                   d->energy, d->steady, d->budget);
     d->s_done = 1.0;
   }
   d->t = whole ? d->t1 : target;
@@ -239,6 +252,7 @@ static int restart(const bb_sim_model *m, bb_sim_data *d, double t_next) {
   /* A front cut at the current instant: its energy up to here is final. */
   memcpy(d->energy, d->energy_now, sizeof d->energy);
   memcpy(d->steady, d->steady_now, sizeof d->steady);
+  memcpy(d->budget, d->budget_now, sizeof d->budget);
   same = !d->force_restart && d->have_step && d->t >= d->t1 && continues(&d->in, &d->ctrl);
   bbs_inputs_update(m, &d->in, &d->ctrl, d->t, t_next, d->x);
   d->force_restart = 0;
@@ -477,6 +491,10 @@ int bb_sim_reset(const bb_sim_model *m, bb_sim_data *d, const double *x0) {
   memset(d->energy_now, 0, sizeof d->energy_now);
   memset(d->steady, 0, sizeof d->steady);
   memset(d->steady_now, 0, sizeof d->steady_now);
+  memset(d->budget, 0, sizeof d->budget);
+  memset(d->budget_now, 0, sizeof d->budget_now);
+  memset(d->budget_start, 0, sizeof d->budget_start);
+  bbs_budget_stores(m, d->x, d->budget_start);
   bbs_meter_init(m, &d->meter, &d->met);
   bbs_tolerances(m, d->atol);
   d->nout = 0;
@@ -519,7 +537,12 @@ int bb_sim_read(const bb_sim_model *m, const bb_sim_data *d, double *row) {
   int rc;
   if ((rc = check_data(m, d, NULL, 0)) != BB_OK) return rc;
   if (row == NULL) return BB_ERR_NULL;
-  bbs_output_row(m, d->t, d->x, &d->e, d->energy_now, row);
+  {
+    double budget[BB_SIM_NBUDGET];
+    memcpy(budget, d->budget_now, sizeof budget);
+    bbs_budget_stores(m, d->x, budget);
+    bbs_output_row(m, d->t, d->x, &d->e, d->energy_now, budget, row);
+  }
   return BB_OK;
 }
 
@@ -552,6 +575,19 @@ int bb_sim_data_metrics(const bb_sim_model *m, const bb_sim_data *d, bb_sim_metr
       out->energy_joint[j] += out->energy[l][j] / BB_NLEG;
     }
     out->energy_leg += out->energy_joint[j];
+  }
+  {
+    /* The budget: flows up to now; stores as their change since the reset. */
+    double now[BB_SIM_NBUDGET];
+    unsigned char store[BB_SIM_NBUDGET];
+    int k;
+    bbs_budget_store_mask(store);
+    memset(now, 0, sizeof now);
+    bbs_budget_stores(m, d->x, now);
+    for (k = 0; k < BB_SIM_NBUDGET; k++) {
+      out->budget[k] = store[k] ? now[k] - d->budget_start[k] : d->budget_now[k];
+      out->budget_start[k] = store[k] ? d->budget_start[k] : 0.0;
+    }
   }
   return BB_OK;
 }

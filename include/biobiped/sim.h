@@ -315,6 +315,94 @@ typedef struct bb_sim_channel_group {
 int bb_sim_nchannel_group(void);
 const bb_sim_channel_group *bb_sim_channel_group_at(int g);
 
+/* The energy budget of a run (docs/energy.md), declared once: every way the model takes in,
+ * dissipates or stores energy, found term by term in its equations of motion. The metrics
+ * (bb_sim_metrics.budget), the output channels budget_NAME (csrc/sim/bb_sim_output.c), the
+ * Python dict and SimResult.energy_budget, the command line and the docs all follow from this
+ * list.
+ *   X(Y, name, shape, role, doc)   Y: passed through (for tables that nest this one)
+ * shape: JOINT (per leg and joint: its motor, its joint), STRUCT (per leg and structure,
+ * bbtStructure order), CONTACT (per leg and contact point: heel, toe), LEG (per leg), SCALAR.
+ * role: INPUT (energy drawn from the supply), LOSS (dissipated), STORE (stored; the budget
+ * counts its change), PART (a share or a transfer inside the budget, not in the first law's
+ * sum). The first law: sum of INPUT = sum of LOSS + sum of the changes of STORE, at every
+ * instant, within the integrator's tolerance (tests/c/sim/test_sim_budget.c). Flows are
+ * integrated along every step with the consumed energy's quadrature; stores are state
+ * functions. All in J. */
+#define BB_SIM_BUDGET(X, Y)                                                                    \
+  X(Y, electrical, JOINT, INPUT, "electrical energy u i drawn from the supply, net")           \
+  X(Y, electrical_positive, JOINT, PART,                                                       \
+    "its positive part: the consumed energy of eq. (27), bit for bit")                         \
+  X(Y, electrical_negative, JOINT, PART,                                                       \
+    "its negative part (<= 0): what a regenerating supply would get back")                     \
+  X(Y, copper, JOINT, LOSS, "copper loss R_a i^2 of the winding")                              \
+  X(Y, conversion, JOINT, LOSS,                                                                \
+    "(k_v - k_t) i thetadot: the back-EMF power k_v i thetadot minus the mechanical power "    \
+    "k_t i thetadot (nonzero when the two constants differ, as the catalogue's do)")          \
+  X(Y, gear, JOINT, LOSS,                                                                      \
+    "gearhead loss: the share (1 - mu) of the power in the direction it flows (negative: "    \
+    "energy the gear creates, under the paper's gear model or within the smoothing band)")     \
+  X(Y, rotor_viscous, JOINT, LOSS, "rotor viscous friction d_m thetadot^2")                    \
+  X(Y, rotor_coulomb, JOINT, LOSS, "rotor Coulomb friction c_m tanh(thetadot / v_s) thetadot") \
+  X(Y, rotor_kinetic, JOINT, STORE, "rotor kinetic energy I_m thetadot^2 / 2")                 \
+  X(Y, structure_work, JOINT, PART,                                                            \
+    "mechanical work the gear delivers into the motor's structure (b-SEA, VAS, SOL)")          \
+  X(Y, joint_friction, JOINT, LOSS, "joint friction, viscous and Coulomb")                     \
+  X(Y, limit_damping, JOINT, LOSS, "damping of a penetrated joint limit")                      \
+  X(Y, limit_elastic, JOINT, STORE, "spring energy of a penetrated joint limit")               \
+  X(Y, elastic, STRUCT, STORE, "elastic energy of the structure: F^2 / 2k, k (theta - q)^2 / 2") \
+  X(Y, bsea_damping, LEG, LOSS, "the hip b-SEA's damper d (thetadot - qdot)^2")                \
+  X(Y, ground_damping, CONTACT, LOSS,                                                          \
+    "ground contact, normal: the Hunt-Crossley damping (with what the clipped force leaves)")   \
+  X(Y, ground_tangential, CONTACT, LOSS,                                                       \
+    "ground contact, tangential: its damper and Coulomb slider")                               \
+  X(Y, ground_elastic, CONTACT, STORE,                                                         \
+    "ground contact springs: normal k z^(n+1) / (n+1), tangential k_t s^2 / 2")               \
+  X(Y, link_kinetic, LEG, STORE, "kinetic energy of the leg's thigh, shank and foot")          \
+  X(Y, link_potential, LEG, STORE, "potential energy of the leg's segments (above y = 0)")     \
+  X(Y, trunk_kinetic, SCALAR, STORE, "kinetic energy of the trunk")                            \
+  X(Y, trunk_potential, SCALAR, STORE, "potential energy of the trunk (above y = 0)")
+
+/* The rows and columns of each budget shape, and the index of every entry's first element in
+ * bb_sim_metrics.budget (BB_BUDGET_name; its elements row by row from there). */
+#define BB_BUDGET_ROWS_JOINT BB_NLEG
+#define BB_BUDGET_COLS_JOINT BB_NJOINT
+#define BB_BUDGET_ROWS_STRUCT BB_NLEG
+#define BB_BUDGET_COLS_STRUCT BB_NSTRUCT
+#define BB_BUDGET_ROWS_CONTACT BB_NLEG
+#define BB_BUDGET_COLS_CONTACT 2
+#define BB_BUDGET_ROWS_LEG BB_NLEG
+#define BB_BUDGET_COLS_LEG 1
+#define BB_BUDGET_ROWS_SCALAR 1
+#define BB_BUDGET_COLS_SCALAR 1
+#define BB_BUDGET_ENUM_(Y, name, shape, role, doc)                                             \
+  BB_BUDGET_##name,                                                                            \
+      BB_BUDGET_LAST_##name = BB_BUDGET_##name + BB_BUDGET_ROWS_##shape * BB_BUDGET_COLS_##shape - 1,
+enum { BB_SIM_BUDGET(BB_BUDGET_ENUM_, 0) BB_SIM_NBUDGET };
+#undef BB_BUDGET_ENUM_
+
+typedef enum bbtBudgetRole {
+  BB_BUDGET_INPUT = 0,
+  BB_BUDGET_LOSS = 1,
+  BB_BUDGET_STORE = 2,
+  BB_BUDGET_PART = 3
+} bbtBudgetRole;
+
+/* One entry of the budget table: name, role (bbtBudgetRole) and its name ("input", "loss",
+ * "store", "part"), meaning, shape and first element. */
+typedef struct bb_sim_budget_group {
+  const char *name, *role_name, *doc;
+  int role, rows, cols, first;
+} bb_sim_budget_group;
+/* The number of entries, and entry g (NULL when out of range); static storage. */
+int bb_sim_nbudget_group(void);
+const bb_sim_budget_group *bb_sim_budget_group_at(int g);
+
+/* Every stored energy of state x into the STORE entries of b (BB_SIM_NBUDGET values; the
+ * others are left as they are) [J]: their sum is bb_sim_mechanical_energy(m, x) to rounding.
+ * BB_ERR_NULL, or BB_ERR_INVALID for a model that is not set up. */
+int bb_sim_budget_stores(const bb_sim_model *m, const double *x, double *b);
+
 /* What a run reports: the paper's figures and the integrator's statistics. Time averages
  * leave out the first metrics_skip seconds. */
 typedef struct bb_sim_metrics {
@@ -344,6 +432,11 @@ typedef struct bb_sim_metrics {
   /* Energies of both windows (bbtEnergyWindow), whatever energy_window says [J]. */
   double energy_whole[BB_NLEG][BB_NJOINT];  /* over the whole run */
   double energy_steady[BB_NLEG][BB_NJOINT]; /* after metrics_skip */
+  /* The energy budget of the whole run (BB_SIM_BUDGET; element k of entry g at
+   * bb_sim_budget_group_at(g)->first + k) [J]: for a flow its integral, for a store its
+   * change; budget_start: every store's value at the start (0 for the flows). */
+  double budget[BB_SIM_NBUDGET];
+  double budget_start[BB_SIM_NBUDGET];
 } bb_sim_metrics;
 
 /* Called about every 20 ms of simulated time (and at least every 256 passes of the

@@ -18,9 +18,9 @@ static void test_groups(void) {
     const int scalar = c->rows == 1 && c->cols == 1;
     BB_CHECK_MSG(c->first == next, "%s starts at %d, not %d", c->name, c->first, next);
     BB_CHECK(strlen(c->doc) > 3 && c->unit != NULL);
-    BB_CHECK(scalar || (c->rows == BB_NLEG &&
-                        (c->cols == BB_NJOINT || c->cols == BB_NSTRUCT || c->cols == 2)));
-    nstruct += c->cols == BB_NSTRUCT;
+    BB_CHECK(scalar || (c->rows == BB_NLEG && (c->cols == BB_NJOINT || c->cols == BB_NSTRUCT ||
+                                               c->cols == 2 || c->cols == 1)));
+    nstruct += c->cols == BB_NSTRUCT && strncmp(c->name, "budget_", 7) != 0;
     /* Every channel of the group is named after it and found back by its name. */
     for (i = 0; i < c->rows * c->cols; i++) {
       BB_CHECK(bb_sim_channel(c->first + i, name, sizeof name, NULL) == BB_OK);
