@@ -261,9 +261,53 @@ static PyObject *imatrix23(const int *a) {
   return (PyObject *)o;
 }
 
+/* The energy budget of a run as {name: (role, change, start)}, one entry per row of the
+ * budget table (BB_SIM_BUDGET): change and start are floats for a scalar entry, arrays of
+ * shape (2,) per leg or (2, cols) per leg and joint, structure or contact point; start is
+ * None for a flow. */
+static PyObject *budget_dict(const bb_sim_metrics *me) {
+  PyObject *d = PyDict_New();
+  int g;
+  if (d == NULL) return NULL;
+  for (g = 0; g < bb_sim_nbudget_group(); g++) {
+    const bb_sim_budget_group *b = bb_sim_budget_group_at(g);
+    const npy_intp n = (npy_intp)b->rows * b->cols;
+    npy_intp dims[2];
+    int nd;
+    PyObject *v, *s;
+    dims[0] = b->rows;
+    dims[1] = b->cols;
+    nd = n == 1 ? 0 : b->cols == 1 ? 1 : 2;
+    if (nd == 0) {
+      v = PyFloat_FromDouble(me->budget[b->first]);
+      s = b->role == BB_BUDGET_STORE ? PyFloat_FromDouble(me->budget_start[b->first])
+                                     : (Py_INCREF(Py_None), Py_None);
+    } else {
+      v = bbpy_array_copy(nd, dims, &me->budget[b->first]);
+      s = b->role == BB_BUDGET_STORE ? bbpy_array_copy(nd, dims, &me->budget_start[b->first])
+                                     : (Py_INCREF(Py_None), Py_None);
+    }
+    if (v == NULL || s == NULL) {
+      Py_XDECREF(v);
+      Py_XDECREF(s);
+      Py_DECREF(d);
+      return NULL;
+    }
+    if (bbpy_set_item(d, b->name, Py_BuildValue("(sNN)", b->role_name, v, s)) < 0) {
+      Py_DECREF(d);
+      return NULL;
+    }
+  }
+  return d;
+}
+
 PyObject *bbpy_metrics_dict(const bb_sim_metrics *me) {
   PyObject *d = PyDict_New();
   if (d == NULL) return NULL;
+  if (bbpy_set_item(d, "budget", budget_dict(me)) < 0) {
+    Py_DECREF(d);
+    return NULL;
+  }
   if (set_double_item(d, "t_end", me->t_end) < 0 ||
       bbpy_set_item(d, "nsteps", PyLong_FromLong(me->nsteps)) < 0 ||
       bbpy_set_item(d, "nrejected", PyLong_FromLong(me->nrejected)) < 0 ||

@@ -246,6 +246,65 @@ def energy_bars(results):
     return fig
 
 
+#: The sinks of :func:`energy_budget`'s bars: label -> (budget entries, colour).
+BUDGET_SINKS = {
+    "copper loss": (("copper",), "tab:red"),
+    "gear loss": (("gear",), "tab:orange"),
+    "rotor friction": (("rotor_viscous", "rotor_coulomb"), "tab:brown"),
+    "joint friction": (("joint_friction", "limit_damping"), "tab:olive"),
+    "b-SEA damper": (("bsea_damping",), "tab:pink"),
+    "ground contact": (("ground_damping", "ground_tangential"), "tab:green"),
+    "k_v - k_t, limits": (("conversion",), "0.7"),
+    "returned to the supply": (("electrical_negative",), "tab:cyan"),
+    "stored (change)": (("rotor_kinetic", "limit_elastic", "elastic", "ground_elastic",
+                         "link_kinetic", "link_potential", "trunk_kinetic", "trunk_potential"),
+                        "tab:purple"),
+}
+
+
+def energy_budget(results):
+    """Where the consumed energy goes: per run (a :class:`SimResult`, a mapping experiment ->
+    result or an iterable of results) one stacked bar of one leg's consumed energy (eq. (27),
+    Table V's figure) split into its sinks (:data:`BUDGET_SINKS`): the losses, the energy
+    the motors give back to the supply (regeneration, which eq. (27) does not credit) and
+    the change of the stored energies; beside it the paper's Table V bar [J, one leg: the
+    mean over both legs, the trunk's entries halved]. docs/energy.md."""
+    if hasattr(results, "energy_budget"):
+        results = [results]
+    items = list(results.items()) if hasattr(results, "items") else \
+        [(r.config.experiment, r) for r in results]
+    if not items:
+        raise ValueError("results: expected at least one simulation result")
+    fig = Figure(figsize=(max(6.5, 1.6 * len(items) + 4.0), 5.0), layout="constrained")
+    ax = fig.subplots()
+    x = np.arange(len(items))
+    bottom_pos, bottom_neg = np.zeros(len(items)), np.zeros(len(items))
+    for label, (names, colour) in BUDGET_SINKS.items():
+        vals = []
+        for _, r in items:
+            b = r.energy_budget
+            v = sum(b.total(k) for k in names) / 2.0  # one leg
+            vals.append(-v if names == ("electrical_negative",) else v)
+        vals = np.array(vals)
+        pos, neg = np.where(vals > 0, vals, 0.0), np.where(vals < 0, vals, 0.0)
+        ax.bar(x - 0.18, pos, 0.36, bottom=bottom_pos, color=colour, label=label)
+        ax.bar(x - 0.18, neg, 0.36, bottom=bottom_neg, color=colour)
+        bottom_pos += pos
+        bottom_neg += neg
+    consumed = [r.energy["leg"] for _, r in items]
+    ax.plot(x - 0.18, consumed, "k_", markersize=30, mew=2, label="consumed, eq. (27)")
+    from .sim import PAPER_TABLE5
+    paper = [PAPER_TABLE5.get(n, {}).get("leg", np.nan) for n, _ in items]
+    ax.bar(x + 0.2, paper, 0.3, color="0.6", label="paper, Table V")
+    ax.set_xticks(x, [f"run {n}\n{r.duration:g} s" for n, r in items])
+    ax.set_ylabel("energy, one leg [J]")
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.grid(True, axis="y", alpha=0.3)
+    ax.legend(fontsize="small", loc="upper left")
+    ax.set_title("Where the consumed energy goes (one leg)")
+    return fig
+
+
 def figures(result, leg=0, window=None) -> dict:
     """Every figure of one run: name -> Figure for ``angles``, ``torques``, ``grf`` (runs with
     ground only), ``voltage`` and ``energy``."""

@@ -26,7 +26,7 @@ from .structures import Leg, STRUCTURES
 
 __all__ = ["SimConfig", "SimResult", "SimulationError", "experiment", "simulate", "FIELDS",
            "CHANNELS", "CHANNEL_GROUPS", "CHANNEL_ALIASES", "PAPER_TABLE5", "OPTIONS",
-           "AP_NUMBERINGS", "contact_analysis"]
+           "AP_NUMBERINGS", "contact_analysis", "EnergyBudget", "BUDGET"]
 
 #: The model's parameters: name -> (kind 'i' or 'd', shape, unit, meaning), from the C table.
 FIELDS = {}
@@ -83,7 +83,7 @@ def _channel_groups(groups):
     in Python as it is."""
     table, aliases = {}, {}
     for name, alias, unit, doc, rows, cols, first in groups:
-        shape = () if rows == 1 and cols == 1 else (rows, cols)
+        shape = () if rows == 1 and cols == 1 else ((rows,) if cols == 1 else (rows, cols))
         attr = _PYNAME.get(name, name)
         table[attr] = (name, unit, doc, shape, first)
         if alias:
@@ -92,6 +92,107 @@ def _channel_groups(groups):
 
 
 CHANNEL_GROUPS, CHANNEL_ALIASES = _channel_groups(_core.sim_channel_groups())
+
+#: The energy budget's entries, from the C table (BB_SIM_BUDGET in include/biobiped/sim.h;
+#: docs/energy.md): name -> (meaning, shape per sample). Each is also a channel group
+#: ``budget_NAME`` of :data:`CHANNEL_GROUPS` (a flow's integral up to the sample, a store's
+#: value at it) and a row of :attr:`SimResult.energy_budget`.
+BUDGET = {name[len("budget_"):]: (doc, shape)
+          for name, (_, _, doc, shape, _) in CHANNEL_GROUPS.items() if name.startswith("budget_")}
+
+_JOINTS = ("hip", "knee", "ankle")
+
+
+@dataclass
+class EnergyBudget:
+    """Where a run's energy goes (docs/energy.md): every entry of the C budget table with its
+    role ("input": drawn from the supply, "loss": dissipated, "store": stored, its change
+    counted, "part": a share or a transfer, not in the first law's sum), its values over the
+    run (``values[name]``: per leg and joint (2, 3), structure (2, 8), contact point (2, 2),
+    leg (2,), or a float; a store's change) and a store's value at the start
+    (``start[name]``). The first law: ``input == losses + stored`` up to ``residual``, within
+    the integrator's tolerance. ``leg(name)`` is the mean over the legs of one leg's total (as
+    Table V counts the energy), ``total(name)`` the whole robot's [J]."""
+
+    roles: dict
+    values: dict
+    start: dict
+
+    @classmethod
+    def from_metrics(cls, metrics: dict) -> "EnergyBudget":
+        b = metrics["budget"]
+        return cls({k: v[0] for k, v in b.items()}, {k: v[1] for k, v in b.items()},
+                   {k: v[2] for k, v in b.items()})
+
+    def names(self, role: str = None) -> list:
+        return [k for k, r in self.roles.items() if role is None or r == role]
+
+    def total(self, name: str) -> float:
+        """The whole robot's value of an entry (both legs, the trunk) [J]."""
+        return float(np.sum(self.values[name]))
+
+    def leg(self, name: str) -> float:
+        """One leg's value, the mean of both legs (0 for the trunk's entries) [J]."""
+        v = np.asarray(self.values[name])
+        return float(np.sum(v) / 2.0) if v.ndim else 0.0
+
+    def joint(self, name: str) -> dict:
+        """Per joint, the mean over the legs, for the entries per leg and joint (else {})."""
+        v = np.asarray(self.values[name])
+        if v.shape != (2, 3):
+            return {}
+        return {j: float(v[:, k].mean()) for k, j in enumerate(_JOINTS)}
+
+    def _sum(self, role):
+        return sum(self.total(k) for k in self.names(role))
+
+    @property
+    def input(self) -> float:
+        """The net electrical energy drawn from the supply [J]."""
+        return self._sum("input")
+
+    @property
+    def losses(self) -> float:
+        return self._sum("loss")
+
+    @property
+    def stored(self) -> float:
+        """The change of every stored energy [J]."""
+        return self._sum("store")
+
+    @property
+    def residual(self) -> float:
+        """input - losses - stored: the first law's error, the integrator's [J]."""
+        return self.input - self.losses - self.stored
+
+    def to_dict(self) -> dict:
+        """Plain numbers (JSON-ready): per entry its role, robot total, per-leg mean and per
+        joint; the sums and the residual."""
+        out = {k: {"role": r, "total_J": self.total(k), "leg_J": self.leg(k),
+                   **({"joint_J": self.joint(k)} if self.joint(k) else {})}
+               for k, r in self.roles.items()}
+        return {"entries": out, "input_J": self.input, "losses_J": self.losses,
+                "stored_J": self.stored, "residual_J": self.residual}
+
+    def to_table(self) -> str:
+        """The budget as a text table: one row per entry (hip, knee, ankle: the mean over the
+        legs; leg: one leg; robot: both legs and the trunk), then the first law's sums."""
+        head = f"{'entry':22s} {'role':6s} {'hip':>9s} {'knee':>9s} {'ankle':>9s} " \
+               f"{'leg':>9s} {'robot':>9s}   [J]"
+        lines = [head, "-" * len(head)]
+        for k, r in self.roles.items():
+            j = self.joint(k)
+            cells = " ".join(f"{j[n]:9.3f}" if j else f"{'':9s}" for n in _JOINTS)
+            lines.append(f"{k:22s} {r:6s} {cells} {self.leg(k):9.3f} {self.total(k):9.3f}")
+        lines.append("-" * len(head))
+        for label, v in (("input (net electrical)", self.input), ("losses", self.losses),
+                         ("change of the stores", self.stored),
+                         ("residual (first law)", self.residual)):
+            lines.append(f"{label:22s} {'':6s} {'':29s} {'':9s} {v:9.4f}")
+        return "\n".join(lines)
+
+    def __str__(self):
+        return self.to_table()
 
 #: The paper's Table V (energy in J per joint and leg) and the reported hopping figures.
 PAPER_TABLE5 = {
@@ -316,6 +417,11 @@ class SimResult:
         if name in CHANNEL_ALIASES and CHANNEL_ALIASES[name] in series:
             return series[CHANNEL_ALIASES[name]]
         raise AttributeError(f"SimResult has no attribute {name!r}")
+
+    @property
+    def energy_budget(self) -> "EnergyBudget":
+        """Where the run's energy went: :class:`EnergyBudget` (docs/energy.md)."""
+        return EnergyBudget.from_metrics(self.metrics)
 
     @property
     def energy(self) -> dict:

@@ -19,6 +19,8 @@ import math
 import os
 import sys
 
+import numpy as np
+
 from .. import hopping
 from ._common import CLIError, need_matplotlib as _need_matplotlib, out_dir as _out_dir
 from ..sim import PAPER_TABLE5, SimulationError, experiment, simulate
@@ -162,9 +164,11 @@ def cmd_hop(args):
         _need_matplotlib()
         out = _out_dir(args.out)
     # Without --out nothing uses the time series: metrics only, faster and with no memory
-    # bound (the same steps; the energy's quadrature follows the samples: ~1e-5 relative).
+    # bound (the same steps and the same metrics, bit for bit).
     result = _run(n, duration, rate if args.out else 0.0)
     summary = hop_summary(result)
+    if args.budget:
+        summary["energy_budget"] = result.energy_budget.to_dict()
     if args.out:
         gif = True if args.gif is None else args.gif
         summary["files"] = write_hop(result, out, window, gif)
@@ -172,6 +176,9 @@ def cmd_hop(args):
         print(json.dumps(summary, indent=1))
     else:
         _print_hop(summary)
+        if args.budget:
+            print(f"\nenergy budget of experiment {n} over {duration:g} s (docs/energy.md):")
+            print(result.energy_budget.to_table())
     return 0
 
 
@@ -215,13 +222,37 @@ def write_demo(out_dir, duration=10.0) -> list:
                                                   (0.0, min(duration, PLOT_SECONDS)))
 
 
+def format_budgets(runs) -> str:
+    """The energy budgets of ``runs`` (experiment -> SimResult) side by side: one leg's
+    share of every entry, the mean of both legs (the trunk's entries: the robot's) [J]."""
+    budgets = {n: r.energy_budget for n, r in runs.items()}
+    first = next(iter(budgets.values()))
+    head = f"{'per leg [J]':22s} {'role':6s}" + "".join(f"{'run ' + str(n):>10s}" for n in budgets)
+    lines = [head, "-" * len(head)]
+    for k, role in first.roles.items():
+        vals = [b.leg(k) if np.ndim(b.values[k]) else b.total(k) for b in budgets.values()]
+        lines.append(f"{k:22s} {role:6s}" + "".join(f"{v:10.3f}" for v in vals))
+    lines.append("-" * len(head))
+    for label, attr in (("input (net, robot)", "input"), ("losses (robot)", "losses"),
+                        ("change of the stores", "stored"), ("residual (first law)", "residual")):
+        lines.append(f"{label:29s}" + "".join(f"{getattr(b, attr):10.3f}" for b in budgets.values()))
+    return "\n".join(lines)
+
+
 def cmd_table5(args):
     duration = _duration(args.duration)
-    rows = hopping.table5(run_table5(duration))
+    runs = run_table5(duration)
+    rows = hopping.table5(runs)
     if args.json:
-        print(json.dumps({"rows": rows, "note": hopping.TABLE5_NOTE}, indent=1))
+        out = {"rows": rows, "note": hopping.TABLE5_NOTE}
+        if args.budget:
+            out["energy_budget"] = {str(n): r.energy_budget.to_dict() for n, r in runs.items()}
+        print(json.dumps(out, indent=1))
     else:
         print(hopping.format_table5(rows))
+        if args.budget:
+            print(f"\nenergy budgets over {duration:g} s (docs/energy.md):")
+            print(format_budgets(runs))
     return 0
 
 
@@ -236,6 +267,9 @@ def register(subparsers):
                    help="simulated seconds (default: 10)")
     p.add_argument("--out", metavar="DIR", help="folder for the PNG plots and the GIF")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
+    p.add_argument("--budget", action="store_true",
+                   help="also print the run's energy budget (docs/energy.md; in the JSON "
+                        "summary with --json)")
     p.add_argument("--rate", metavar="HZ", default="500",
                    help="sampling rate of the plotted time series (default: 500)")
     p.add_argument("--window", metavar="T0,T1",
@@ -250,4 +284,6 @@ def register(subparsers):
     t.add_argument("--duration", metavar="S", default="10",
                    help="simulated seconds per run (default: 10)")
     t.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    t.add_argument("--budget", action="store_true",
+                   help="also print each run's energy budget per leg (docs/energy.md)")
     t.set_defaults(func=cmd_table5)
