@@ -155,6 +155,7 @@ int bb_hop_init(bb_hop *h, const bb_sim_model *model, char *errbuf, size_t errle
   h->clearance_min = 0.0;
   h->voltage_max = model->voltage_limit;
   h->failure_objective = NAN;
+  h->objective = -1;
   return BB_OK;
 }
 
@@ -230,6 +231,10 @@ static int check_thresholds(const bb_hop *h, char *errbuf, size_t errlen) {
 static int check_limits(const bb_hop *h, char *errbuf, size_t errlen) {
   int rc = check_thresholds(h, errbuf, errlen);
   if (rc != BB_OK) return rc;
+  if (h->objective < -1 || h->objective >= bb_sim_nbudget_group())
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen,
+                     "objective: must be -1 (the consumed energy) or a budget entry 0..%d "
+                     "(got %d)", bb_sim_nbudget_group() - 1, h->objective);
   if (!isfinite(h->failure_objective))
     return bbu_error(BB_ERR_NONFINITE, errbuf, errlen,
                      "failure_objective: must be finite (got %g)", h->failure_objective);
@@ -334,6 +339,18 @@ static void constraints(const bb_hop *h, const bb_sim_metrics *met, double c[BB_
 }
 
 /* Simulate the design x into *pt (bb_hop_measure without its checks of h). */
+
+/* The objective of a simulated design: the consumed energy per leg, or one leg's share of a
+ * budget entry. */
+static double objective(const bb_hop *h, const bb_sim_metrics *me) {
+  const bb_sim_budget_group *g = bb_sim_budget_group_at(h->objective);
+  double sum = 0.0;
+  int k;
+  if (g == NULL) return me->energy_leg;
+  for (k = 0; k < g->rows * g->cols; k++) sum += me->budget[g->first + k];
+  return sum / BB_NLEG;
+}
+
 static int simulate(const bb_hop *h, const double *x, bb_hop_point *pt, char *errbuf,
                     size_t errlen) {
   bb_sim_model m;
@@ -355,7 +372,7 @@ static int simulate(const bb_hop *h, const double *x, bb_hop_point *pt, char *er
     for (i = 0; i < BB_HOP_NCON; i++) pt->c[i] = 1.0;
     return BB_OK;
   }
-  pt->f = pt->metrics.energy_leg;
+  pt->f = objective(h, &pt->metrics);
   constraints(h, &pt->metrics, pt->c);
   return BB_OK;
 }

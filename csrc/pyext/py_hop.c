@@ -125,7 +125,7 @@ static PyObject *hop_optimize(PyObject *self, PyObject *args) {
   PyObject *fields, *legs, *names, *lower, *upper, *x0, *limits, *options;
   PyObject *d = NULL, *lim[3];
   double duration, x0v[BB_HOP_MAXVAR], lim_v[3] = {0, 0, 0};
-  int given[3], rc;
+  int given[3], rc, objective = -1;
   char msg[ERRLEN] = "";
   bb_sim_model model;
   bb_hop *h = NULL;
@@ -133,8 +133,8 @@ static PyObject *hop_optimize(PyObject *self, PyObject *args) {
   bb_opt_problem p;
   Py_ssize_t j;
   (void)self;
-  if (!PyArg_ParseTuple(args, "OOOOOOdOO", &fields, &legs, &names, &lower, &upper, &x0,
-                        &duration, &limits, &options))
+  if (!PyArg_ParseTuple(args, "OOOOOOdOO|i", &fields, &legs, &names, &lower, &upper, &x0,
+                        &duration, &limits, &options, &objective))
     return NULL;
   if (bbpy_model_from_python(fields, legs, &model) < 0) return NULL;
   if (!PyTuple_Check(limits) || PyTuple_GET_SIZE(limits) != 3) {
@@ -154,6 +154,7 @@ static PyObject *hop_optimize(PyObject *self, PyObject *args) {
   }
   bb_hop_init(h, &model, NULL, 0);
   h->duration = duration;
+  h->objective = objective;
   if (parse_vars(names, h) < 0) goto done;
   if (doubles(lower, "lower", h->lower, h->n) < 0 ||
       doubles(upper, "upper", h->upper, h->n) < 0 || doubles(x0, "x0", x0v, h->n) < 0)

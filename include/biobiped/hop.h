@@ -92,6 +92,10 @@ typedef struct bb_hop {
    * constraint at +1; finite. bb_hop_setup sets it to the start's energy when it is NaN (the
    * default), so a failed design never looks better than the start. */
   double failure_objective;
+  /* What is minimised: -1 (the default) the consumed energy per leg (metrics.energy_leg, Table
+   * V); g >= 0 entry g of the energy budget (bb_sim_budget_group_at(g), docs/energy.md), one
+   * leg's share: its sum over the robot / BB_NLEG [J] (the copper loss, say). */
+  int objective;
   /* Filled by bb_hop_setup; do not set. */
   bb_hop_point start;          /* the start design, simulated */
   char names[BB_HOP_MAXVAR][24]; /* the variables' names */

@@ -47,7 +47,7 @@ def test_one_line_adds_a_channel(tmp_path):
         shutil.copytree(ROOT / part, tmp_path / part)
     table = tmp_path / "csrc/sim/bb_sim_output.c"
     text = table.read_text()
-    last = '"input)", e->thetadot_des[l][i])'
+    last = "BB_SIM_BUDGET(BBS_BUDGET_CHANNEL, X)"  # the table's last line: the budget's channels
     assert text.count(last) == 1
     table.write_text(text.replace(last, last + " \\\n" + LINE))
     (tmp_path / "prog.c").write_text(PROGRAM)

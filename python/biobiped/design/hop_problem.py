@@ -99,6 +99,19 @@ def _hop_config(config):
     return config
 
 
+def _hop_objective(objective):
+    """The C hop problem's objective index of ``objective``: -1 for "energy", else the budget
+    entry's place in the C table."""
+    from .. import sim
+    if isinstance(objective, str) and objective == "energy":
+        return -1
+    names = list(sim.BUDGET)
+    if not isinstance(objective, str) or objective not in names:
+        raise ValueError(f"objective: expected 'energy' or a budget entry "
+                         f"({', '.join(names)}), got {objective!r}")
+    return names.index(objective)
+
+
 def _hop_get(config, name):
     structure, param = name.split(".", 1)
     obj = getattr(config.legs[0], structure)
@@ -176,7 +189,8 @@ def optimize_hop_energy(config, vary, bounds, algorithm=None, *, duration=10.0, 
                         duty_max=None, clearance_min=None, voltage_max=None, x0=None,
                         local_algorithm=None, xtol_rel=1e-4, ftol_rel=0.0, ftol_abs=0.0,
                         stopval=None, maxeval=200, maxtime=0.0, ctol=1e-8, seed=1,
-                        population=0, progress=None, starts=1, executor=None) -> HopResult:
+                        population=0, progress=None, starts=1, executor=None,
+                        objective="energy") -> HopResult:
     """Choose structure parameters that minimise the energy of hopping, under constraints.
 
     Every evaluation simulates ``duration`` seconds of the hopper (``config``, with the
@@ -206,6 +220,11 @@ def optimize_hop_energy(config, vary, bounds, algorithm=None, *, duration=10.0, 
     duration : float
         Simulated seconds per evaluation (default 10, Table V's runs); the metrics leave out
         the first ``config.metrics_skip`` seconds.
+    objective : str
+        What is minimised: ``"energy"`` (default), the energy one leg consumes (Table V), or
+        the name of an entry of the energy budget (:data:`biobiped.sim.BUDGET`,
+        docs/energy.md), one leg's share: ``"copper"`` minimises the copper loss, say. The
+        result's ``objective`` is then that entry [J]; ``metrics["budget"]`` has the rest.
     limits : str
         Where ``duty_max`` and ``clearance_min`` come from: ``"start"`` (default: the start
         design's own figures, i.e. hop no worse than it), ``"paper"`` (Table V's figures of
@@ -262,7 +281,7 @@ def optimize_hop_energy(config, vary, bounds, algorithm=None, *, duration=10.0, 
                                voltage_max=voltage_max, local_algorithm=local_algorithm,
                                xtol_rel=xtol_rel, ftol_rel=ftol_rel, ftol_abs=ftol_abs,
                                stopval=stopval, maxeval=maxeval, maxtime=maxtime, ctol=ctol,
-                               seed=seed, population=population))
+                               seed=seed, population=population, objective=objective))
     try:
         duration = float(duration)
     except (TypeError, ValueError):
@@ -274,7 +293,7 @@ def optimize_hop_energy(config, vary, bounds, algorithm=None, *, duration=10.0, 
     # Always a callback: each evaluation is a simulation, so Ctrl-C is looked for after each.
     opts.setdefault("progress", lambda *a: False)
     d = _core.hop_optimize(config._c_fields(), config._leg_tuples(), vary, lower, upper, start,
-                           duration, lim, opts)
+                           duration, lim, opts, _hop_objective(objective))
     fields = _result_fields(d, vary, start)
     c = d["history_c"]
     failed = int(np.sum(np.all(c == 1.0, axis=1) & (d["history_f"] == d["failure_objective"])))
