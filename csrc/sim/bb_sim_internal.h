@@ -543,6 +543,7 @@ struct bb_sim_data {
   /* The energy budget's flows, likewise (committed, and up to the current instant), and its
    * stores at the reset. */
   double budget[BB_SIM_NBUDGET], budget_now[BB_SIM_NBUDGET], budget_start[BB_SIM_NBUDGET];
+  double energy_row[BB_NLEG][BB_NJOINT]; /* the last output row's energy channel */
   char msg[BBS_MSGLEN];
 };
 

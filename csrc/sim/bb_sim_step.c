@@ -130,11 +130,17 @@ static void sampler_limits(const bb_sim_model *m, bb_sim_data *d) {
 }
 
 /* An output row at tau: the consumed energy and the budget's flows up to tau given, its stores
- * at x. */
+ * at x. The energy channel never decreases: it is at least the last row's (a Gauss piece of a
+ * step up to a sample can exceed the whole step's by its quadrature error, up to a few uJ;
+ * docs/simulator.md). */
 static void write_row(const bb_sim_model *m, bb_sim_data *d, double tau, const double *x,
                       const bbs_eval *e, double energy[BB_NLEG][BB_NJOINT],
                       const double *flows) {
   double budget[BB_SIM_NBUDGET];
+  int l, j;
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++)
+      d->energy_row[l][j] = energy[l][j] = fmax(d->energy_row[l][j], energy[l][j]);
   memcpy(budget, flows, sizeof budget);
   bbs_budget_stores(m, x, budget);
   bbs_output_row(m, tau, x, e, (const double(*)[BB_NJOINT])energy, budget,
@@ -196,13 +202,22 @@ static void process_front(const bb_sim_model *m, bb_sim_data *d, double target) 
   double xs[MAXS], tau;
   while (sample_due(&d->so, bound, &tau)) {
     const double frac = fmin(1.0, (tau - d->t0) / h);
-    double energy[BB_NLEG][BB_NJOINT], budget[BB_SIM_NBUDGET];
+    double energy[BB_NLEG][BB_NJOINT], full[BB_NLEG][BB_NJOINT], budget[BB_SIM_NBUDGET];
     bbs_eval es;
+    int l, j;
     memcpy(energy, d->energy, sizeof energy);
+    memcpy(full, d->energy, sizeof full);
     memcpy(budget, d->budget, sizeof budget);
-    if (frac > d->s_done)
+    if (frac > d->s_done) {
       bbs_energy_add(m, &d->in, d->t0, h, d->s_done, frac, d->x0, d->f0, d->x1, d->f1,
                      energy, NULL, budget);
+      /* Never beyond what the whole step commits, so that the next step's rows can keep
+       * the channel monotone and a row at the step's end is the committed energy. */
+      bbs_energy_add(m, &d->in, d->t0, h, d->s_done, 1.0, d->x0, d->f0, d->x1, d->f1, full,
+                     NULL, NULL);
+      for (l = 0; l < BB_NLEG; l++)
+        for (j = 0; j < BB_NJOINT; j++) energy[l][j] = fmin(energy[l][j], full[l][j]);
+    }
     bbs_hermite(m->nstate, h, frac, d->x0, d->f0, d->x1, d->f1, xs);
     bbs_evaluate(m, &d->in, tau, xs, &es, NULL);
     write_row(m, d, tau, xs, &es, energy, budget);
@@ -493,6 +508,7 @@ int bb_sim_reset(const bb_sim_model *m, bb_sim_data *d, const double *x0) {
   memset(d->steady_now, 0, sizeof d->steady_now);
   memset(d->budget, 0, sizeof d->budget);
   memset(d->budget_now, 0, sizeof d->budget_now);
+  memset(d->energy_row, 0, sizeof d->energy_row);
   memset(d->budget_start, 0, sizeof d->budget_start);
   bbs_budget_stores(m, d->x, d->budget_start);
   bbs_meter_init(m, &d->meter, &d->met);

@@ -83,7 +83,7 @@ def _channel_groups(groups):
     in Python as it is."""
     table, aliases = {}, {}
     for name, alias, unit, doc, rows, cols, first in groups:
-        shape = () if rows == 1 and cols == 1 else ((rows,) if cols == 1 else (rows, cols))
+        shape = () if rows == 1 and cols == 1 else (rows, cols)
         attr = _PYNAME.get(name, name)
         table[attr] = (name, unit, doc, shape, first)
         if alias:

@@ -128,6 +128,7 @@ static void row_budget(const double *row, double *b) {
 typedef struct law {
   double robot, motor;  /* largest |residual| / scale */
   double in_end, neg_end, res_end;
+  double channel; /* largest |energy channel - electrical_positive| [J] */
   long nsteps;
 } law;
 
@@ -135,7 +136,7 @@ static law first_law(const bb_sim_model *m, double duration) {
   const int nc = bb_sim_nchannel();
   double *rows, b[BB_SIM_NBUDGET];
   size_t n, r;
-  law w = {0, 0, 0, 0, 0, 0};
+  law w = {0, 0, 0, 0, 0, 0, 0};
   bb_sim_metrics me = run(m, duration, 200.0, &rows, &n);
   BB_CHECK(n == (size_t)(duration * 200.0 + 0.5) + 1);
   for (r = 0; r < n; r++) {
@@ -157,7 +158,9 @@ static law first_law(const bb_sim_model *m, double duration) {
         /* The parts: positive + negative = net; the positive part is the consumed energy. */
         BB_CHECK(fabs(B(electrical_positive) + B(electrical_negative) - B(electrical)) <=
                  1e-9 * (1.0 + fabs(B(electrical_positive))));
-        BB_CHECK(B(electrical_positive) == row[bb_sim_channel_find("energy[0][hip]") + 3 * l + j]);
+        /* The energy channel is the positive part, kept monotone (within a few uJ). */
+        w.channel = fmax(w.channel, fabs(B(electrical_positive) -
+                                         row[bb_sim_channel_find("energy[0][hip]") + 3 * l + j]));
 #undef B
       }
   }
@@ -190,6 +193,10 @@ static void test_first_law_runs(void) {
       m.gear_model = gear;
       setup(&m);
       w = first_law(&m, 1.5);
+      BB_CHECK_MSG(w.channel <= 1e-4, "run %d: energy channel %g J off", n, w.channel);
+      if (gear == BB_GEAR_PHYSICAL)
+        printf("  run %d: the monotone energy channel is within %.1e J of the positive "
+               "part\n", n, w.channel);
       BB_CHECK_MSG(w.robot <= 3.0 * m.rtol && w.motor <= 10.0 * m.rtol,
                    "run %d, gear %d: first-law residual %.2e (motors %.2e) of the energy "
                    "turned over, bounds 3 rtol = %.1e (motors 10 rtol)", n, gear, w.robot,
