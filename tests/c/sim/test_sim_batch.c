@@ -29,7 +29,7 @@ static bb_sim_model model(int experiment, double kp_knee) {
 }
 
 typedef struct buffers {
-  double rows[NJOB][64 * 200];
+  double rows[NJOB][320 * 200]; /* room for every channel (276 with the energy budget) */
   size_t nwritten[NJOB];
   double x_end[NJOB][BB_SIM_MAXSTATE];
   bb_sim_output out[NJOB];
