@@ -261,50 +261,35 @@ static PyObject *imatrix23(const int *a) {
   return (PyObject *)o;
 }
 
-/* The energy budget of a run as {name: (role, change, start)}, one entry per row of the
- * budget table (BB_SIM_BUDGET): change and start are floats for a scalar entry, arrays of
- * shape (2,) per leg or (2, cols) per leg and joint, structure or contact point; start is
- * None for a flow. */
-static PyObject *budget_dict(const bb_sim_metrics *me) {
-  PyObject *d = PyDict_New();
+/* The energy budget of a run into d, generated from the budget table (BB_SIM_BUDGET): "budget"
+ * and "budget_start", arrays of BB_SIM_NBUDGET values (every entry's elements in table order:
+ * a flow's integral, a store's change; a store's value at the start, 0 for a flow), and
+ * "budget_roles", each entry's role name in table order. Plain arrays and a tuple, so that
+ * generic comparisons of metrics keep working. */
+static int add_budget(PyObject *d, const bb_sim_metrics *me) {
+  const npy_intp n = BB_SIM_NBUDGET;
+  PyObject *roles = PyTuple_New(bb_sim_nbudget_group());
   int g;
-  if (d == NULL) return NULL;
+  if (roles == NULL) return -1;
   for (g = 0; g < bb_sim_nbudget_group(); g++) {
-    const bb_sim_budget_group *b = bb_sim_budget_group_at(g);
-    const npy_intp n = (npy_intp)b->rows * b->cols;
-    npy_intp dims[2];
-    int nd;
-    PyObject *v, *s;
-    dims[0] = b->rows;
-    dims[1] = b->cols;
-    nd = n == 1 ? 0 : b->cols == 1 ? 1 : 2;
-    if (nd == 0) {
-      v = PyFloat_FromDouble(me->budget[b->first]);
-      s = b->role == BB_BUDGET_STORE ? PyFloat_FromDouble(me->budget_start[b->first])
-                                     : (Py_INCREF(Py_None), Py_None);
-    } else {
-      v = bbpy_array_copy(nd, dims, &me->budget[b->first]);
-      s = b->role == BB_BUDGET_STORE ? bbpy_array_copy(nd, dims, &me->budget_start[b->first])
-                                     : (Py_INCREF(Py_None), Py_None);
+    PyObject *r = PyUnicode_FromString(bb_sim_budget_group_at(g)->role_name);
+    if (r == NULL) {
+      Py_DECREF(roles);
+      return -1;
     }
-    if (v == NULL || s == NULL) {
-      Py_XDECREF(v);
-      Py_XDECREF(s);
-      Py_DECREF(d);
-      return NULL;
-    }
-    if (bbpy_set_item(d, b->name, Py_BuildValue("(sNN)", b->role_name, v, s)) < 0) {
-      Py_DECREF(d);
-      return NULL;
-    }
+    PyTuple_SET_ITEM(roles, g, r);
   }
-  return d;
+  if (bbpy_set_item(d, "budget_roles", roles) < 0 ||
+      bbpy_set_item(d, "budget", bbpy_array_copy(1, &n, me->budget)) < 0 ||
+      bbpy_set_item(d, "budget_start", bbpy_array_copy(1, &n, me->budget_start)) < 0)
+    return -1;
+  return 0;
 }
 
 PyObject *bbpy_metrics_dict(const bb_sim_metrics *me) {
   PyObject *d = PyDict_New();
   if (d == NULL) return NULL;
-  if (bbpy_set_item(d, "budget", budget_dict(me)) < 0) {
+  if (add_budget(d, me) < 0) {
     Py_DECREF(d);
     return NULL;
   }

@@ -30,7 +30,7 @@ import numpy as np
 
 from . import _core, _progress
 from .curves import Axis, LabelledArray
-from .sim import BUDGET, FIELDS, SimConfig, SimulationError, _duration_rate, _result
+from .sim import BUDGET, FIELDS, EnergyBudget, SimConfig, SimulationError, _duration_rate, _result
 
 __all__ = ["simulate_many", "sweep_hop", "SweepResult", "SWEEP_METRICS", "DEFAULT_METRICS",
            "load_sweep", "default_chunk"]
@@ -197,9 +197,13 @@ SWEEP_METRICS = {
 
 # Every entry of the energy budget (docs/energy.md) as "budget.NAME": one leg's share, the
 # robot's total / 2 (a store's change), from the C table (sim.BUDGET).
+def _budget_share(m, name):
+    return EnergyBudget.from_metrics(m).total(name) / 2.0
+
+
 SWEEP_METRICS.update({
     f"budget.{_k}": ("J", f"{_doc.split(':')[0].split(' (')[0]}, one leg",
-                     lambda m, _k=_k: float(np.sum(m["budget"][_k][1])) / 2.0)
+                     lambda m, _k=_k: _budget_share(m, _k))
     for _k, (_doc, _shape) in BUDGET.items()})
 
 #: The metrics a sweep records unless told otherwise.

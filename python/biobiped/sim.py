@@ -120,9 +120,20 @@ class EnergyBudget:
 
     @classmethod
     def from_metrics(cls, metrics: dict) -> "EnergyBudget":
-        b = metrics["budget"]
-        return cls({k: v[0] for k, v in b.items()}, {k: v[1] for k, v in b.items()},
-                   {k: v[2] for k, v in b.items()})
+        """From a run's metrics: "budget" and "budget_start" hold every entry's elements in
+        the table's order (:data:`BUDGET`), "budget_roles" each entry's role."""
+        flat, start = np.asarray(metrics["budget"]), np.asarray(metrics["budget_start"])
+        roles, values, starts, k = {}, {}, {}, 0
+        for (name, (_, shape)), role in zip(BUDGET.items(), metrics["budget_roles"]):
+            n = int(np.prod(shape)) if shape else 1
+            shp = () if n == 1 else ((shape[0],) if shape[1] == 1 else shape)
+            v, s0 = flat[k:k + n], start[k:k + n]
+            roles[name] = role
+            values[name] = float(v[0]) if n == 1 else v.reshape(shp).copy()
+            starts[name] = None if role != "store" else (float(s0[0]) if n == 1 else
+                                                         s0.reshape(shp).copy())
+            k += n
+        return cls(roles, values, starts)
 
     def names(self, role: str = None) -> list:
         return [k for k, r in self.roles.items() if role is None or r == role]

@@ -21,8 +21,8 @@ def test_metrics_do_not_depend_on_the_output_rate():
         assert r.energy == ref.energy                                    # bit for bit
         assert np.array_equal(r.metrics["energy_motors"], ref.metrics["energy_motors"])
         assert np.array_equal(r.metrics["energy_steady"], ref.metrics["energy_steady"])
-        for k in BUDGET:
-            assert np.array_equal(r.metrics["budget"][k][1], ref.metrics["budget"][k][1]), k
+        assert np.array_equal(r.metrics["budget"], ref.metrics["budget"])
+        assert np.array_equal(r.metrics["budget_start"], ref.metrics["budget_start"])
         assert r.metrics["nsteps"] == ref.metrics["nsteps"]
         # The time series still ends at the metric, and the consumed energy never decreases.
         assert np.array_equal(r.energy_t[-1], ref.metrics["energy_motors"])
