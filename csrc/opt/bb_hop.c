@@ -357,6 +357,7 @@ static int simulate(const bb_hop *h, const double *x, bb_hop_point *pt, char *er
   size_t j;
   int rc, i;
   m = h->model;
+  if (h->objective >= 0) m.energy_budget = 1; /* a budget entry is minimised: integrate it */
   for (j = 0; j < h->n; j++) {
     if (!isfinite(x[j]))
       return bbu_error(BB_ERR_NONFINITE, errbuf, errlen, "x: %s = %g is not finite",

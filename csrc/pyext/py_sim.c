@@ -265,11 +265,14 @@ static PyObject *imatrix23(const int *a) {
  * and "budget_start", arrays of BB_SIM_NBUDGET values (every entry's elements in table order:
  * a flow's integral, a store's change; a store's value at the start, 0 for a flow), and
  * "budget_roles", each entry's role name in table order. Plain arrays and a tuple, so that
- * generic comparisons of metrics keep working. */
+ * generic comparisons of metrics keep working. None of them for a run without the budget
+ * (the model's energy_budget 0, the C metrics NaN): absent, never NaN or zeros. */
 static int add_budget(PyObject *d, const bb_sim_metrics *me) {
   const npy_intp n = BB_SIM_NBUDGET;
-  PyObject *roles = PyTuple_New(bb_sim_nbudget_group());
+  PyObject *roles;
   int g;
+  if (isnan(me->budget[0])) return 0;
+  roles = PyTuple_New(bb_sim_nbudget_group());
   if (roles == NULL) return -1;
   for (g = 0; g < bb_sim_nbudget_group(); g++) {
     PyObject *r = PyUnicode_FromString(bb_sim_budget_group_at(g)->role_name);

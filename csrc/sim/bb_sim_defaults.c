@@ -179,6 +179,7 @@ static void default_numerics(bb_sim_model *m) {
   m->metrics_rate = 1000.0;
   m->metrics_skip = 0.8;
   m->energy_window = BB_ENERGY_WHOLE;
+  m->energy_budget = 0;
   m->max_speed = 1e3;
   /* A control callback at 1 kHz, the rate of a typical motor driver's command interface. */
   m->control_period = 1e-3;

@@ -477,8 +477,8 @@ void bbs_budget_store_mask(unsigned char mask[BB_SIM_NBUDGET]);
 
 /* ---- outputs (bb_sim_output.c) ------------------------------------------------------------ */
 
-/* Fill one output row (bb_sim_nchannel values) from an evaluation and the consumed energies
- * up to t. */
+/* Fill one output row (bb_sim_nchannel values) from an evaluation, the consumed energies up
+ * to t and the budget there (NULL: its channels NaN). */
 void bbs_output_row(const bb_sim_model *m, double t, const double *x, const bbs_eval *e,
                     const double energy[BB_NLEG][BB_NJOINT], const double *budget, double *row);
 
@@ -544,6 +544,13 @@ struct bb_sim_data {
    * stores at the reset. */
   double budget[BB_SIM_NBUDGET], budget_now[BB_SIM_NBUDGET], budget_start[BB_SIM_NBUDGET];
   double energy_row[BB_NLEG][BB_NJOINT]; /* the last output row's energy channel */
+  /* What the front's end commits: energy, steady and (with energy_budget) budget with the
+   * piece from s_done to the front's end added, computed once per step (at its first output
+   * sample, which bounds the energy channel by it, or at its end); piece_ready while it is
+   * the current front's. */
+  double piece_energy[BB_NLEG][BB_NJOINT], piece_steady[BB_NLEG][BB_NJOINT];
+  double piece_budget[BB_SIM_NBUDGET];
+  int piece_ready;
   char msg[BBS_MSGLEN];
 };
 

@@ -106,41 +106,61 @@ void bbs_meter_finish(const bbs_meter *mt, bb_sim_metrics *out) {
   out->mean_peak_grf = mt->ngrf ? mt->grf_peak_sum / mt->ngrf : 0.0;
 }
 
-/* The quadrature of the consumed energy over [sa, sb] of a step, added to e1 and, when it is
- * not NULL, to e2 (the same terms, so that both sums see the same rounding); with budget, the
- * budget's flows too, on the same nodes (the power then comes from bbs_budget_rates, the same
- * bits as bbs_power's). */
+static const double gauss_node[2] = {0.5 - 0.28867513459481287, 0.5 + 0.28867513459481287};
+
+/* Add the consumed energy's terms of one node, weight w, to e1 and, when it is not NULL, to e2
+ * (the same terms, so that both sums see the same rounding). */
+static inline void energy_terms(const double power[BB_NLEG][BB_NJOINT], double w,
+                                double e1[BB_NLEG][BB_NJOINT], double e2[BB_NLEG][BB_NJOINT]) {
+  int l, j;
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++)
+      if (power[l][j] > 0.0) {
+        const double de = w * power[l][j];
+        e1[l][j] += de;
+        if (e2) e2[l][j] += de;
+      }
+}
+
+/* The quadrature of the consumed energy over [sa, sb] of a step, added to e1 and e2
+ * (energy_terms). */
 static void energy_quadrature(const bb_sim_model *m, const bbs_inputs *in, double t0, double h,
                               double sa, double sb, const double *x0, const double *f0,
                               const double *x1, const double *f1, double e1[BB_NLEG][BB_NJOINT],
-                              double e2[BB_NLEG][BB_NJOINT], double *budget) {
-  static const double node[2] = {0.5 - 0.28867513459481287, 0.5 + 0.28867513459481287};
-  /* Without the budget the power depends on the motors' states alone: interpolate those. */
+                              double e2[BB_NLEG][BB_NJOINT]) {
+  /* The power depends on the motors' states alone: interpolate those. */
   const int mo = bbs_th(m, 0, 0), nmo = 2 * BB_NLEG * BB_NJOINT;
-  double xs[BBS_MAXS], rate[BB_SIM_NBUDGET];
-  int g, l, j, k;
+  double mot[2 * BB_NLEG * BB_NJOINT];
+  int g;
   for (g = 0; g < 2; g++) {
-    const double sg = sa + (sb - sa) * node[g], w = 0.5 * (sb - sa) * h;
+    const double sg = sa + (sb - sa) * gauss_node[g];
     double power[BB_NLEG][BB_NJOINT];
-    if (budget) {
-      bbs_hermite(m->nstate, h, sg, x0, f0, x1, f1, xs);
-      bbs_budget_rates(m, in, t0 + sg * h, xs, power, rate);
+    bbs_hermite(nmo, h, sg, x0 + mo, f0 + mo, x1 + mo, f1 + mo, mot);
+    bbs_power(m, in, t0 + sg * h, mot, power);
+    energy_terms((const double(*)[BB_NJOINT])power, 0.5 * (sb - sa) * h, e1, e2);
+  }
+}
+
+/* The same quadrature with the budget's flows on the same nodes, added to budget (the power
+ * then comes from bbs_budget_rates, the same bits as bbs_power's, so e1 and e2 get the same
+ * terms as energy_quadrature's). */
+static void budget_quadrature(const bb_sim_model *m, const bbs_inputs *in, double t0, double h,
+                              double sa, double sb, const double *x0, const double *f0,
+                              const double *x1, const double *f1, double e1[BB_NLEG][BB_NJOINT],
+                              double e2[BB_NLEG][BB_NJOINT], double *budget) {
+  double xs[BBS_MAXS], rate[BB_SIM_NBUDGET];
+  int g, k;
+  for (g = 0; g < 2; g++) {
+    const double sg = sa + (sb - sa) * gauss_node[g], w = 0.5 * (sb - sa) * h;
+    double power[BB_NLEG][BB_NJOINT];
+    bbs_hermite(m->nstate, h, sg, x0, f0, x1, f1, xs);
+    bbs_budget_rates(m, in, t0 + sg * h, xs, power, rate);
 #define FLOW_ADD(Y, name, shape, role, doc)                                                    \
   if (BB_BUDGET_##role != BB_BUDGET_STORE)                                                     \
     for (k = BB_BUDGET_##name; k <= BB_BUDGET_LAST_##name; k++) budget[k] += w * rate[k];
-      BB_SIM_BUDGET(FLOW_ADD, 0)
+    BB_SIM_BUDGET(FLOW_ADD, 0)
 #undef FLOW_ADD
-    } else {
-      bbs_hermite(nmo, h, sg, x0 + mo, f0 + mo, x1 + mo, f1 + mo, xs);
-      bbs_power(m, in, t0 + sg * h, xs, power);
-    }
-    for (l = 0; l < BB_NLEG; l++)
-      for (j = 0; j < BB_NJOINT; j++)
-        if (power[l][j] > 0.0) {
-          const double de = w * power[l][j];
-          e1[l][j] += de;
-          if (e2) e2[l][j] += de;
-        }
+    energy_terms((const double(*)[BB_NJOINT])power, w, e1, e2);
   }
 }
 
@@ -152,8 +172,11 @@ void bbs_energy_add(const bb_sim_model *m, const bbs_inputs *in, double t0, doub
   /* The whole run's energy is the same quadrature whatever the window; the steady state's
    * shares its terms after metrics_skip and integrates the piece of the step that straddles
    * it on its own. */
-  energy_quadrature(m, in, t0, h, sa, sb, x0, f0, x1, f1, energy, ta >= skip ? steady : NULL,
-                    budget);
+  if (budget)
+    budget_quadrature(m, in, t0, h, sa, sb, x0, f0, x1, f1, energy, ta >= skip ? steady : NULL,
+                      budget);
+  else
+    energy_quadrature(m, in, t0, h, sa, sb, x0, f0, x1, f1, energy, ta >= skip ? steady : NULL);
   if (steady && ta < skip && tb > skip)
-    energy_quadrature(m, in, t0, h, (skip - t0) / h, sb, x0, f0, x1, f1, steady, NULL, NULL);
+    energy_quadrature(m, in, t0, h, (skip - t0) / h, sb, x0, f0, x1, f1, steady, NULL);
 }

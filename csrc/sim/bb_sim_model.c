@@ -412,6 +412,8 @@ static int check_options(const bb_sim_model *m, char *errbuf, size_t errlen) {
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "limits_enabled: must be 0 or 1");
   if (m->mirror_legs != 0 && m->mirror_legs != 1)
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "mirror_legs: must be 0 or 1");
+  if (m->energy_budget != 0 && m->energy_budget != 1)
+    return bbu_error(BB_ERR_RANGE, errbuf, errlen, "energy_budget: must be 0 or 1");
   if (m->ground_exponent < 1.0)
     return bbu_error(BB_ERR_RANGE, errbuf, errlen, "ground_exponent: must be >= 1 (got %g)",
                      m->ground_exponent);

@@ -15,7 +15,8 @@
  * bbtStructure order), CONTACT (per leg and contact point: heel, toe), LEG (per leg). In the
  * expression, l is the leg and i the joint, structure or contact point; m the model, t the
  * time, x the state, e the evaluation (bbs_eval), energy the consumed energies up to t and
- * budget the energy budget there (flows up to t, stores at t; BB_SIM_NBUDGET values).
+ * budget the energy budget there (flows up to t, stores at t; BB_SIM_NBUDGET values; NULL
+ * without the model's energy_budget, whose channels are then NaN).
  */
 #include <stdio.h>
 #include <string.h>
@@ -76,7 +77,7 @@ static inline double grf_total(const bbs_eval *e) {
 /* The energy budget's entries (BB_SIM_BUDGET, include/biobiped/sim.h) as channels budget_NAME:
  * a flow's integral from time 0 up to the sample, a store's value at the sample [J]. */
 #define BBS_BUDGET_CHANNEL(X, name, shape, role, doc)                                          \
-  X(budget_##name, "", "J", shape, doc, budget[BB_BUDGET_##name + BIDX_##shape])
+  X(budget_##name, "", "J", shape, doc, budget ? budget[BB_BUDGET_##name + BIDX_##shape] : NAN)
 #define BIDX_SCALAR 0
 #define BIDX_JOINT (BB_NJOINT * l + i)
 #define BIDX_STRUCT (BB_NSTRUCT * l + i)

@@ -129,9 +129,20 @@ static void sampler_limits(const bb_sim_model *m, bb_sim_data *d) {
   output_limit(d);
 }
 
-/* An output row at tau: the consumed energy and the budget's flows up to tau given, its stores
- * at x. The energy channel never decreases: it is at least the last row's (a Gauss piece of a
- * step up to a sample can exceed the whole step's by its quadrature error, up to a few uJ;
+/* The budget of an output row into budget: the flows given and the stores at x; NULL
+ * without energy_budget (flows NULL), the budget's channels then NaN. */
+static const double *budget_row(const bb_sim_model *m, const double *x, const double *flows,
+                                double budget[BB_SIM_NBUDGET]) {
+  if (!m->energy_budget || flows == NULL) return NULL;
+  memcpy(budget, flows, BB_SIM_NBUDGET * sizeof(double));
+  bbs_budget_stores(m, x, budget);
+  return budget;
+}
+
+/* An output row at tau: the consumed energy and the budget's flows up to tau given (flows:
+ * NULL without energy_budget, whose channels are then NaN), its stores at x. The energy
+ * channel never decreases: it is at least the last row's (a Gauss piece of a step up to a
+ * sample can exceed the whole step's by its quadrature error, up to a few uJ;
  * docs/simulator.md). */
 static void write_row(const bb_sim_model *m, bb_sim_data *d, double tau, const double *x,
                       const bbs_eval *e, double energy[BB_NLEG][BB_NJOINT],
@@ -141,10 +152,8 @@ static void write_row(const bb_sim_model *m, bb_sim_data *d, double tau, const d
   for (l = 0; l < BB_NLEG; l++)
     for (j = 0; j < BB_NJOINT; j++)
       d->energy_row[l][j] = energy[l][j] = fmax(d->energy_row[l][j], energy[l][j]);
-  memcpy(budget, flows, sizeof budget);
-  bbs_budget_stores(m, x, budget);
-  bbs_output_row(m, tau, x, e, (const double(*)[BB_NJOINT])energy, budget,
-                 d->out.buffer + d->nout * (size_t)bb_sim_nchannel());
+  bbs_output_row(m, tau, x, e, (const double(*)[BB_NJOINT])energy,
+                 budget_row(m, x, flows, budget), d->out.buffer + d->nout * (size_t)bb_sim_nchannel());
   d->nout++;
   if (d->out.nwritten) *d->out.nwritten = d->nout;
 }
@@ -154,7 +163,7 @@ static void write_row(const bb_sim_model *m, bb_sim_data *d, double tau, const d
 static void flush_samples(const bb_sim_model *m, bb_sim_data *d) {
   double tau;
   while (sample_due(&d->so, d->t, &tau)) {
-    write_row(m, d, tau, d->x, &d->e, d->energy_now, d->budget_now);
+    write_row(m, d, tau, d->x, &d->e, d->energy_now, m->energy_budget ? d->budget_now : NULL);
     d->so.next++;
   }
   while (sample_due(&d->sm, d->t, &tau)) {
@@ -172,7 +181,7 @@ static void flush_samples(const bb_sim_model *m, bb_sim_data *d) {
 static void finish_instant(const bb_sim_model *m, bb_sim_data *d) {
   memcpy(d->energy_now, d->energy, sizeof d->energy);
   memcpy(d->steady_now, d->steady, sizeof d->steady);
-  memcpy(d->budget_now, d->budget, sizeof d->budget);
+  if (m->energy_budget) memcpy(d->budget_now, d->budget, sizeof d->budget);
   if (!d->have_step || d->t >= d->t1) {
     memcpy(d->x, d->x1, (size_t)m->nstate * sizeof(double));
     d->e = d->e1;
@@ -184,8 +193,20 @@ static void finish_instant(const bb_sim_model *m, bb_sim_data *d) {
     bbs_evaluate(m, &d->in, d->t, d->x, &d->e, NULL);
     if (s > d->s_done)
       bbs_energy_add(m, &d->in, d->t0, d->h_front, d->s_done, s, d->x0, d->f0, d->x1,
-                     d->f1, d->energy_now, d->steady_now, d->budget_now);
+                     d->f1, d->energy_now, d->steady_now,
+                     m->energy_budget ? d->budget_now : NULL);
   }
+}
+
+/* The front's whole piece (piece_energy, piece_steady, piece_budget), once per step. */
+static void front_piece(const bb_sim_model *m, bb_sim_data *d) {
+  if (d->piece_ready) return;
+  memcpy(d->piece_energy, d->energy, sizeof d->energy);
+  memcpy(d->piece_steady, d->steady, sizeof d->steady);
+  if (m->energy_budget) memcpy(d->piece_budget, d->budget, sizeof d->budget);
+  bbs_energy_add(m, &d->in, d->t0, d->h_front, d->s_done, 1.0, d->x0, d->f0, d->x1, d->f1,
+                 d->piece_energy, d->piece_steady, m->energy_budget ? d->piece_budget : NULL);
+  d->piece_ready = 1;
 }
 
 /* Samples and metrics of the front from where its processing stopped up to min(target, t1),
@@ -202,25 +223,25 @@ static void process_front(const bb_sim_model *m, bb_sim_data *d, double target) 
   double xs[MAXS], tau;
   while (sample_due(&d->so, bound, &tau)) {
     const double frac = fmin(1.0, (tau - d->t0) / h);
-    double energy[BB_NLEG][BB_NJOINT], full[BB_NLEG][BB_NJOINT], budget[BB_SIM_NBUDGET];
+    double energy[BB_NLEG][BB_NJOINT], budget[BB_SIM_NBUDGET];
+    double *flows = m->energy_budget ? budget : NULL;
     bbs_eval es;
     int l, j;
     memcpy(energy, d->energy, sizeof energy);
-    memcpy(full, d->energy, sizeof full);
-    memcpy(budget, d->budget, sizeof budget);
+    if (flows) memcpy(budget, d->budget, sizeof budget);
     if (frac > d->s_done) {
       bbs_energy_add(m, &d->in, d->t0, h, d->s_done, frac, d->x0, d->f0, d->x1, d->f1,
-                     energy, NULL, budget);
+                     energy, NULL, flows);
       /* Never beyond what the whole step commits, so that the next step's rows can keep
        * the channel monotone and a row at the step's end is the committed energy. */
-      bbs_energy_add(m, &d->in, d->t0, h, d->s_done, 1.0, d->x0, d->f0, d->x1, d->f1, full,
-                     NULL, NULL);
+      front_piece(m, d);
       for (l = 0; l < BB_NLEG; l++)
-        for (j = 0; j < BB_NJOINT; j++) energy[l][j] = fmin(energy[l][j], full[l][j]);
+        for (j = 0; j < BB_NJOINT; j++)
+          energy[l][j] = fmin(energy[l][j], d->piece_energy[l][j]);
     }
     bbs_hermite(m->nstate, h, frac, d->x0, d->f0, d->x1, d->f1, xs);
     bbs_evaluate(m, &d->in, tau, xs, &es, NULL);
-    write_row(m, d, tau, xs, &es, energy, budget);
+    write_row(m, d, tau, xs, &es, energy, flows);
     d->so.next++;
   }
   while (sample_due(&d->sm, bound, &tau)) {
@@ -231,9 +252,16 @@ static void process_front(const bb_sim_model *m, bb_sim_data *d, double target) 
     d->sm.next++;
   }
   if (whole) {
-    bbs_energy_add(m, &d->in, d->t0, h, d->s_done, 1.0, d->x0, d->f0, d->x1, d->f1,
-                   d->energy, d->steady, d->budget);
+    if (d->piece_ready) { /* computed for this step's samples */
+      memcpy(d->energy, d->piece_energy, sizeof d->energy);
+      memcpy(d->steady, d->piece_steady, sizeof d->steady);
+      if (m->energy_budget) memcpy(d->budget, d->piece_budget, sizeof d->budget);
+    } else {
+      bbs_energy_add(m, &d->in, d->t0, h, d->s_done, 1.0, d->x0, d->f0, d->x1, d->f1,
+                     d->energy, d->steady, m->energy_budget ? d->budget : NULL);
+    }
     d->s_done = 1.0;
+    d->piece_ready = 0;
   }
   d->t = whole ? d->t1 : target;
 }
@@ -267,7 +295,8 @@ static int restart(const bb_sim_model *m, bb_sim_data *d, double t_next) {
   /* A front cut at the current instant: its energy up to here is final. */
   memcpy(d->energy, d->energy_now, sizeof d->energy);
   memcpy(d->steady, d->steady_now, sizeof d->steady);
-  memcpy(d->budget, d->budget_now, sizeof d->budget);
+  if (m->energy_budget) memcpy(d->budget, d->budget_now, sizeof d->budget);
+  d->piece_ready = 0;
   same = !d->force_restart && d->have_step && d->t >= d->t1 && continues(&d->in, &d->ctrl);
   bbs_inputs_update(m, &d->in, &d->ctrl, d->t, t_next, d->x);
   d->force_restart = 0;
@@ -376,6 +405,7 @@ static int take_step(const bb_sim_model *m, bb_sim_data *d, double target) {
   d->e1 = en;
   d->have_step = 1;
   d->s_done = 0.0;
+  d->piece_ready = 0;
   bbs_step_after_accept(m, &d->step, hstep, hsave, errn);
   return BB_OK;
 }
@@ -510,7 +540,8 @@ int bb_sim_reset(const bb_sim_model *m, bb_sim_data *d, const double *x0) {
   memset(d->budget_now, 0, sizeof d->budget_now);
   memset(d->energy_row, 0, sizeof d->energy_row);
   memset(d->budget_start, 0, sizeof d->budget_start);
-  bbs_budget_stores(m, d->x, d->budget_start);
+  d->piece_ready = 0;
+  if (m->energy_budget) bbs_budget_stores(m, d->x, d->budget_start);
   bbs_meter_init(m, &d->meter, &d->met);
   bbs_tolerances(m, d->atol);
   d->nout = 0;
@@ -555,9 +586,8 @@ int bb_sim_read(const bb_sim_model *m, const bb_sim_data *d, double *row) {
   if (row == NULL) return BB_ERR_NULL;
   {
     double budget[BB_SIM_NBUDGET];
-    memcpy(budget, d->budget_now, sizeof budget);
-    bbs_budget_stores(m, d->x, budget);
-    bbs_output_row(m, d->t, d->x, &d->e, d->energy_now, budget, row);
+    bbs_output_row(m, d->t, d->x, &d->e, d->energy_now, budget_row(m, d->x, d->budget_now, budget),
+                   row);
   }
   return BB_OK;
 }
@@ -592,7 +622,10 @@ int bb_sim_data_metrics(const bb_sim_model *m, const bb_sim_data *d, bb_sim_metr
     }
     out->energy_leg += out->energy_joint[j];
   }
-  {
+  if (!m->energy_budget) {
+    int k; /* not integrated: NaN, never a number that looks like a budget */
+    for (k = 0; k < BB_SIM_NBUDGET; k++) out->budget[k] = out->budget_start[k] = NAN;
+  } else {
     /* The budget: flows up to now; stores as their change since the reset. */
     double now[BB_SIM_NBUDGET];
     unsigned char store[BB_SIM_NBUDGET];

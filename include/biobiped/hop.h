@@ -94,7 +94,8 @@ typedef struct bb_hop {
   double failure_objective;
   /* What is minimised: -1 (the default) the consumed energy per leg (metrics.energy_leg, Table
    * V); g >= 0 entry g of the energy budget (bb_sim_budget_group_at(g), docs/energy.md), one
-   * leg's share: its sum over the robot / BB_NLEG [J] (the copper loss, say). */
+   * leg's share: its sum over the robot / BB_NLEG [J] (the copper loss, say); the runs then
+   * integrate the budget (the model's energy_budget is set for them). */
   int objective;
   /* Filled by bb_hop_setup; do not set. */
   bb_hop_point start;          /* the start design, simulated */

@@ -182,6 +182,10 @@ typedef enum bbtIntegrator {
   BB_S(metrics_rate, "Hz", "sampling rate of the metrics (duty factor, clearance, voltage)")   \
   BB_S(metrics_skip, "s", "initial transient left out of the metrics")                         \
   BB_I(energy_window, "bbtEnergyWindow: 0 whole run, 1 steady state after metrics_skip")       \
+  BB_I(energy_budget, "1: integrate the energy budget (BB_SIM_BUDGET, docs/energy.md) at the "  \
+       "consumed energy's quadrature nodes; 0 (the default, a run's cost without it): its "    \
+       "metrics and budget_* channels are NaN; every other metric and channel is the same "    \
+       "bit for bit either way")                                                               \
   BB_S(max_speed, "rad/s", "a joint or rotor speed beyond this counts as divergence")         \
   BB_I(mirror_legs, "1: while the two legs, their states and their inputs are identical, "     \
        "evaluate one and copy it to the other (bit for bit the same results); 0: both always")
@@ -328,7 +332,8 @@ const bb_sim_channel_group *bb_sim_channel_group_at(int g);
  * sum). The first law: sum of INPUT = sum of LOSS + sum of the changes of STORE, at every
  * instant, within the integrator's tolerance (tests/c/sim/test_sim_budget.c). Flows are
  * integrated along every step with the consumed energy's quadrature; stores are state
- * functions. All in J. */
+ * functions. All in J. Only with the model's energy_budget = 1: without it (the default) the
+ * metrics and channels of the budget are NaN and a run costs what it did before the budget. */
 #define BB_SIM_BUDGET(X, Y)                                                                    \
   X(Y, electrical, JOINT, INPUT, "electrical energy u i drawn from the supply, net")           \
   X(Y, electrical_positive, JOINT, PART,                                                       \
@@ -434,7 +439,8 @@ typedef struct bb_sim_metrics {
   double energy_steady[BB_NLEG][BB_NJOINT]; /* after metrics_skip */
   /* The energy budget of the whole run (BB_SIM_BUDGET; element k of entry g at
    * bb_sim_budget_group_at(g)->first + k) [J]: for a flow its integral, for a store its
-   * change; budget_start: every store's value at the start (0 for the flows). */
+   * change; budget_start: every store's value at the start (0 for the flows). NaN, both,
+   * without the model's energy_budget. */
   double budget[BB_SIM_NBUDGET];
   double budget_start[BB_SIM_NBUDGET];
 } bb_sim_metrics;

@@ -30,7 +30,8 @@ import numpy as np
 
 from . import _core, _progress
 from .curves import Axis, LabelledArray
-from .sim import BUDGET, FIELDS, EnergyBudget, SimConfig, SimulationError, _duration_rate, _result
+from .sim import (BUDGET, FIELDS, EnergyBudget, SimConfig, SimulationError, _budget_config,
+                  _duration_rate, _result)
 
 __all__ = ["simulate_many", "sweep_hop", "SweepResult", "SWEEP_METRICS", "DEFAULT_METRICS",
            "load_sweep", "default_chunk"]
@@ -116,7 +117,7 @@ def _run_chunk(configs, duration, rate):
 
 
 def simulate_many(configs, duration: float = 10.0, *, rate: float = 0.0, threads=None,
-                  executor=None, chunk=None, progress=True) -> list:
+                  executor=None, chunk=None, progress=True, budget=None) -> list:
     """Run many simulations; a list with each config's :class:`SimResult`, or the
     :class:`SimulationError` of a run that failed, in its slot (a failure never stops the
     batch; a configuration that cannot be set up gives a SimulationError with code
@@ -134,12 +135,16 @@ def simulate_many(configs, duration: float = 10.0, *, rate: float = 0.0, threads
     ``wall_time`` of each result is its batch's wall time times the threads used divided by
     the runs (the cost per run, not the run's own time). ``progress=True`` shows a bar with an
     ETA on a terminal's stderr; Ctrl-C stops a threaded batch and raises KeyboardInterrupt.
+    ``budget``: True integrates every run's energy budget, False none, None (default) as each
+    config's ``energy_budget`` says (:func:`biobiped.simulate`).
     """
     configs = list(configs)
     for i, c in enumerate(configs):
         if not isinstance(c, SimConfig):
             raise TypeError(f"configs[{i}]: expected a SimConfig (biobiped.experiment(n)), "
                             f"got {type(c).__name__}")
+    if budget is not None:
+        configs = [_budget_config(c, budget) for c in configs]
     duration, rate = _duration_rate(duration, rate)
     _check_executor(executor)
     bar = _Progress(len(configs), "simulating", progress)
@@ -454,7 +459,8 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
         scalar float fields of :class:`SimConfig` ("period", "ground_friction", ...).
     metrics : sequence of str
         Names of :data:`SWEEP_METRICS` (default: energy per leg, duty factor, ground clearance,
-        largest voltage).
+        largest voltage). A ``budget.*`` metric turns the runs' energy budget on
+        (``energy_budget = 1``, docs/energy.md); without one they run without it.
     duration : float
         Simulated seconds of each run.
     executor : concurrent.futures.Executor, optional
@@ -487,6 +493,8 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
                              f"{', '.join(SWEEP_METRICS)}")
     if len(set(metrics)) != len(metrics):
         raise ValueError(f"metrics: {list(metrics)} names one twice")
+    if any(m.startswith("budget.") for m in metrics) and not config.energy_budget:
+        config = _budget_config(config, True)  # a budget metric: its runs integrate the budget
     duration, _ = _duration_rate(duration, 0.0)
     _check_executor(executor)
     nthreads = _threads(threads)

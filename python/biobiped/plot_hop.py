@@ -268,8 +268,11 @@ def energy_budget(results):
     Table V's figure) split into its sinks (:data:`BUDGET_SINKS`): the losses, the energy
     the motors give back to the supply (regeneration, which eq. (27) does not credit) and
     the change of the stored energies; beside it the paper's Table V bar [J, one leg: the
-    mean over both legs, the trunk's entries halved]. docs/energy.md."""
-    if hasattr(results, "energy_budget"):
+    mean over both legs, the trunk's entries halved]. docs/energy.md. The runs need the
+    budget (``simulate(..., budget=True)``); one without it is an AttributeError that says
+    so."""
+    from .sim import SimResult
+    if isinstance(results, SimResult):
         results = [results]
     items = list(results.items()) if hasattr(results, "items") else \
         [(r.config.experiment, r) for r in results]

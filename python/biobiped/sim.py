@@ -26,7 +26,7 @@ from .structures import Leg, STRUCTURES
 
 __all__ = ["SimConfig", "SimResult", "SimulationError", "experiment", "simulate", "FIELDS",
            "CHANNELS", "CHANNEL_GROUPS", "CHANNEL_ALIASES", "PAPER_TABLE5", "OPTIONS",
-           "AP_NUMBERINGS", "contact_analysis", "EnergyBudget", "BUDGET"]
+           "AP_NUMBERINGS", "contact_analysis", "EnergyBudget", "BUDGET", "BUDGET_OFF"]
 
 #: The model's parameters: name -> (kind 'i' or 'd', shape, unit, meaning), from the C table.
 FIELDS = {}
@@ -102,6 +102,25 @@ BUDGET = {name[len("budget_"):]: (doc, shape)
 
 _JOINTS = ("hip", "knee", "ankle")
 
+#: What a run without the budget says when asked for it: the budget is off by default
+#: (``energy_budget = 0``: a run then costs what it did before the budget, docs/energy.md).
+BUDGET_OFF = ("this run did not integrate the energy budget (energy_budget = 0, the default, "
+              "which keeps runs fast): run with budget=True (biobiped.simulate(config, ..., "
+              "budget=True), Simulator(config, budget=True), simulate_many(..., budget=True)) "
+              "or set config.energy_budget = 1; docs/energy.md")
+
+
+def _budget_config(config, budget):
+    """``config`` itself (budget None: as the config says), or a copy with the energy budget
+    on (True) or off (False)."""
+    if budget is None:
+        return config
+    if not isinstance(budget, (bool, np.bool_)):
+        raise TypeError(f"budget: expected True, False or None, got {type(budget).__name__}")
+    config = config.copy()
+    config.energy_budget = 1 if budget else 0
+    return config
+
 
 @dataclass
 class EnergyBudget:
@@ -122,6 +141,8 @@ class EnergyBudget:
     def from_metrics(cls, metrics: dict) -> "EnergyBudget":
         """From a run's metrics: "budget" and "budget_start" hold every entry's elements in
         the table's order (:data:`BUDGET`), "budget_roles" each entry's role."""
+        if "budget" not in metrics:
+            raise ValueError(BUDGET_OFF)
         flat, start = np.asarray(metrics["budget"]), np.asarray(metrics["budget_start"])
         roles, values, starts, k = {}, {}, {}, 0
         for (name, (_, shape)), role in zip(BUDGET.items(), metrics["budget_roles"]):
@@ -427,11 +448,18 @@ class SimResult:
             return series[name]
         if name in CHANNEL_ALIASES and CHANNEL_ALIASES[name] in series:
             return series[CHANNEL_ALIASES[name]]
+        if name == "energy_budget" or (name.startswith("budget_") and name in CHANNEL_GROUPS):
+            raise AttributeError(f"{name}: {BUDGET_OFF}")
         raise AttributeError(f"SimResult has no attribute {name!r}")
 
     @property
     def energy_budget(self) -> "EnergyBudget":
-        """Where the run's energy went: :class:`EnergyBudget` (docs/energy.md)."""
+        """Where the run's energy went: :class:`EnergyBudget` (docs/energy.md). Only for a run
+        with the budget on (``simulate(..., budget=True)``, ``config.energy_budget = 1``):
+        without it, an AttributeError that says so (the metrics then have no ``budget`` and
+        the time series no ``budget_*`` channels)."""
+        if "budget" not in self.metrics:
+            raise AttributeError(f"energy_budget: {BUDGET_OFF}")
         return EnergyBudget.from_metrics(self.metrics)
 
     @property
@@ -496,10 +524,13 @@ class SimResult:
         }
 
 
-def _split(data, groups=None):
-    """The time and the series of a block of output rows (n x len(CHANNELS))."""
+def _split(data, groups=None, budget=True):
+    """The time and the series of a block of output rows (n x len(CHANNELS)); budget=False
+    leaves out the budget's channels (NaN in a run without the budget)."""
     series = {}
     for attr, (_, _, _, shape, first) in (groups or CHANNEL_GROUPS).items():
+        if not budget and attr.startswith("budget_"):
+            continue
         k = int(np.prod(shape)) if shape else 1
         block = data[:, first:first + k]
         series[attr] = block.reshape(len(data), *shape) if shape else block[:, 0]
@@ -521,7 +552,7 @@ class _Progress(_progress.Bar):
 
 
 def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, x0=None,
-             progress=None, controller=None, trajectory=None) -> SimResult:
+             progress=None, controller=None, trajectory=None, budget=None) -> SimResult:
     """Run a simulation of ``duration`` seconds and return a :class:`SimResult`.
 
     ``rate`` [Hz] samples the time series (0: metrics only). ``x0`` replaces the initial
@@ -544,6 +575,11 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
     - ``trajectory=(t, theta_desired)`` or ``(t, theta_desired, period)``: the PD laws track
       this table, interpolated by a cubic spline (:meth:`biobiped.Simulator.set_trajectory`).
 
+    ``budget=True`` integrates the energy budget (:attr:`SimResult.energy_budget`, the
+    ``budget_*`` channels; docs/energy.md), ``False`` leaves it out, None (default) does what
+    ``config.energy_budget`` says (0 by default: off, which keeps runs as fast as without the
+    budget; every other metric and channel is the same either way, bit for bit).
+
     Raises ValueError for a bad configuration or argument (naming it; a duration the step
     budget ``max_steps`` cannot reach, or one whose output would not fit, too) and
     SimulationError when the run diverges or the integrator gives up (with the partial
@@ -553,6 +589,7 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
         raise TypeError(f"config: expected a SimConfig (biobiped.experiment(n)), got "
                         f"{type(config).__name__}")
     duration, rate = _duration_rate(duration, rate)
+    config = _budget_config(config, budget)
     if controller is not None or trajectory is not None:
         from .simulator import run_controlled
         return run_controlled(config, duration, rate, x0, progress, controller, trajectory)
@@ -604,7 +641,7 @@ def _result(config, duration, wall, out, copy_config=True):
     """The SimResult of one C run's dict (``_core.sim_run``'s), or the SimulationError that
     carries it when the run failed. copy_config=False: the result keeps config itself (the
     caller's private copy)."""
-    t, series = _split(out["data"])
+    t, series = _split(out["data"], budget="budget" in out["metrics"])
     res = SimResult(t=t, series=series, metrics=out["metrics"],
                     config=config.copy() if copy_config else config,
                     duration=duration, wall_time=wall,

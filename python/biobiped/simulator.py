@@ -20,8 +20,8 @@ import time
 import numpy as np
 
 from . import _core
-from .sim import (CHANNEL_GROUPS, SimConfig, SimResult, SimulationError, _progress_callback, _split,
-                  initial_state)
+from .sim import (CHANNEL_GROUPS, SimConfig, SimResult, SimulationError, _budget_config,
+                  _progress_callback, _split, initial_state)
 
 __all__ = ["Simulator", "CONTROL_KEYS"]
 
@@ -29,6 +29,8 @@ __all__ = ["Simulator", "CONTROL_KEYS"]
 CONTROL_KEYS = ("voltage", "theta_desired", "thetadot_desired", "interpolate")
 
 _GROUPS = tuple((name, g[4], *(g[3] or (1, 1))) for name, g in CHANNEL_GROUPS.items())
+#: Without the budget, observe() leaves its channels out (they are NaN).
+_GROUPS_NO_BUDGET = tuple(g for g in _GROUPS if not g[0].startswith("budget_"))
 
 
 class Simulator:
@@ -38,24 +40,26 @@ class Simulator:
     period ``config.control_period`` (default 1 ms) is the unit of :meth:`step`. ``stop``
     [s], when given, is a known end: no integrator step goes beyond it, so that stepping to it
     takes exactly the steps of ``simulate(config, stop)`` (the same numbers, bit for bit, for
-    the built-in control).
+    the built-in control). ``budget`` as for :func:`biobiped.simulate`: True integrates the
+    energy budget, None (default) follows ``config.energy_budget``.
 
     Control (docs/simulator.md): every motor starts on the built-in PD control of the paper's
     raised cosine; :meth:`set_control` gives motors a voltage or a reference angle (with its
     speed) of their own, :meth:`set_trajectory` a tabulated reference.
     """
 
-    def __init__(self, config: SimConfig, *, rate: float = 500.0, x0=None, stop=None):
+    def __init__(self, config: SimConfig, *, rate: float = 500.0, x0=None, stop=None,
+                 budget=None):
         if not isinstance(config, SimConfig):
             raise TypeError(f"config: expected a SimConfig (biobiped.experiment(n)), got "
                             f"{type(config).__name__}")
         rate = _real(rate, "rate")
         if not (rate >= 0 and math.isfinite(rate)):
             raise ValueError(f"rate: must be a finite number of Hz >= 0 (got {rate})")
-        self.config = config.copy()
+        self.config = _budget_config(config, budget).copy()
         self.period = float(self.config.control_period)
         self._sim = _core.Simulator(self.config._c_fields(), self.config._leg_tuples(), rate,
-                                    _GROUPS)
+                                    _GROUPS if self.config.energy_budget else _GROUPS_NO_BUDGET)
         self._names = None
         self._stop = None
         self._wall = 0.0
@@ -121,7 +125,8 @@ class Simulator:
     def observe(self) -> dict:
         """Every output channel at the current instant, named as in :class:`SimResult`:
         numbers for the scalars ("t", "z", "zdot", "grf"), arrays per leg and joint (2, 3),
-        per leg and structure (2, 8) or per leg and contact point (2, 2)."""
+        per leg and structure (2, 8) or per leg and contact point (2, 2). The budget's
+        channels (``budget_*``) only with the budget on (``budget=True``)."""
         return self._sim.observe()
 
     def set_control(self, voltage=None, theta_desired=None, thetadot_desired=None,
@@ -186,7 +191,7 @@ class Simulator:
     def result(self) -> SimResult:
         """A :class:`SimResult` of everything run since the reset."""
         out = self._sim.result()
-        t, series = _split(out["data"])
+        t, series = _split(out["data"], budget="budget" in out["metrics"])
         return SimResult(t=t, series=series, metrics=out["metrics"], config=self.config.copy(),
                          duration=self.time, wall_time=self._wall,
                          setpoints={k: out[k] for k in ("theta_stretched", "theta_bent",

@@ -131,7 +131,7 @@ def test_bad_output_folder_exits_2(tmp_path, capsys):
 
 
 def test_a_failed_simulation_is_one_line(monkeypatch, capsys):
-    def diverge(cfg, duration, rate):
+    def diverge(cfg, duration, rate, **options):
         raise biobiped.SimulationError("BB_ERR_DIVERGED: at t = 0.1 s, q[0][1]", "BB_ERR_DIVERGED",
                                        None)
     monkeypatch.setattr(_cli_hop, "simulate", diverge)

@@ -34,9 +34,9 @@ def test_stepping_equals_simulate_bit_for_bit(run3):
     r = s.result()
     assert s.time == 4.0 and len(r.t) == len(run3.t)
     np.testing.assert_array_equal(r.x_end, run3.x_end)
-    for name in sim.CHANNEL_GROUPS:
-        if name != "t":
-            np.testing.assert_array_equal(getattr(r, name), getattr(run3, name), err_msg=name)
+    assert set(r.series) == set(run3.series)   # every channel (the budget's: with budget=True)
+    for name in run3.series:
+        np.testing.assert_array_equal(getattr(r, name), getattr(run3, name), err_msg=name)
     np.testing.assert_array_equal(energies(r), energies(run3))
     assert r.metrics["nsteps"] == run3.metrics["nsteps"]
     assert r.duty_factor == run3.duty_factor and r.hop_height == run3.hop_height
@@ -56,7 +56,10 @@ def test_observe_is_the_current_row(run3):
     s = bb.Simulator(bb.experiment(3), rate=200.0, stop=4.0)
     s.step(2345)
     obs = s.observe()
-    assert set(obs) == set(sim.CHANNEL_GROUPS)
+    assert set(obs) == {k for k in sim.CHANNEL_GROUPS if not k.startswith("budget_")}
+    with_budget = bb.Simulator(bb.experiment(3), rate=0, budget=True).observe()
+    assert set(with_budget) == set(sim.CHANNEL_GROUPS)
+    assert np.isfinite(with_budget["budget_elastic"]).all()
     assert obs["t"] == s.time == pytest.approx(2.345)
     assert obs["q"].shape == (2, 3) and obs["force"].shape == (2, len(bb.STRUCTURES))
     assert obs["grf_y"].shape == (2, 2) and isinstance(obs["grf"], float)

@@ -81,11 +81,12 @@ def _window(text, duration):
     return t0, t1
 
 
-def _run(n, duration, rate):
+def _run(n, duration, rate, budget=False):
     """Experiment ``n`` for ``duration`` s, sampled at ``rate`` Hz (0: metrics only), with the
-    simulator's progress bar on a terminal for runs that last."""
+    simulator's progress bar on a terminal for runs that last; ``budget``: with the energy
+    budget."""
     try:
-        return simulate(experiment(n), duration, rate=rate)
+        return simulate(experiment(n), duration, rate=rate, budget=True if budget else None)
     except SimulationError as e:
         raise CLIError(f"experiment {n}: the simulation failed: {e}") from None
 
@@ -165,7 +166,7 @@ def cmd_hop(args):
         out = _out_dir(args.out)
     # Without --out nothing uses the time series: metrics only, faster and with no memory
     # bound (the same steps and the same metrics, bit for bit).
-    result = _run(n, duration, rate if args.out else 0.0)
+    result = _run(n, duration, rate if args.out else 0.0, args.budget)
     summary = hop_summary(result)
     if args.budget:
         summary["energy_budget"] = result.energy_budget.to_dict()
@@ -182,13 +183,14 @@ def cmd_hop(args):
     return 0
 
 
-def run_table5(duration=10.0, rate=0.0, stream=None) -> dict:
-    """Experiments 1-4 for ``duration`` s each (sampled at ``rate`` Hz, 0: metrics only), with
-    a line per run on ``stream`` (default: stderr). Returns experiment -> SimResult."""
+def run_table5(duration=10.0, rate=0.0, stream=None, budget=False) -> dict:
+    """Experiments 1-4 for ``duration`` s each (sampled at ``rate`` Hz, 0: metrics only; with
+    the energy budget when ``budget``), with a line per run on ``stream`` (default: stderr).
+    Returns experiment -> SimResult."""
     stream = sys.stderr if stream is None else stream
     runs = {}
     for i, n in enumerate(hopping.TABLE5_EXPERIMENTS):
-        runs[n] = res = _run(n, duration, rate)
+        runs[n] = res = _run(n, duration, rate, budget)
         print(f"table5: [{i + 1}/{len(hopping.TABLE5_EXPERIMENTS)}] experiment {n}: "
               f"{duration:g} s simulated in {res.wall_time:.2f} s", file=stream, flush=True)
     return runs
@@ -241,7 +243,7 @@ def format_budgets(runs) -> str:
 
 def cmd_table5(args):
     duration = _duration(args.duration)
-    runs = run_table5(duration)
+    runs = run_table5(duration, budget=args.budget)
     rows = hopping.table5(runs)
     if args.json:
         out = {"rows": rows, "note": hopping.TABLE5_NOTE}
@@ -268,8 +270,9 @@ def register(subparsers):
     p.add_argument("--out", metavar="DIR", help="folder for the PNG plots and the GIF")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     p.add_argument("--budget", action="store_true",
-                   help="also print the run's energy budget (docs/energy.md; in the JSON "
-                        "summary with --json)")
+                   help="integrate and print the run's energy budget (docs/energy.md; in "
+                        "the JSON summary with --json); off by default, which keeps the run "
+                        "fast")
     p.add_argument("--rate", metavar="HZ", default="500",
                    help="sampling rate of the plotted time series (default: 500)")
     p.add_argument("--window", metavar="T0,T1",
@@ -285,5 +288,6 @@ def register(subparsers):
                    help="simulated seconds per run (default: 10)")
     t.add_argument("--json", action="store_true", help="print JSON instead of a table")
     t.add_argument("--budget", action="store_true",
-                   help="also print each run's energy budget per leg (docs/energy.md)")
+                   help="integrate and print each run's energy budget per leg "
+                        "(docs/energy.md); off by default")
     t.set_defaults(func=cmd_table5)

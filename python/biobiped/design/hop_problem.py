@@ -224,7 +224,8 @@ def optimize_hop_energy(config, vary, bounds, algorithm=None, *, duration=10.0, 
         What is minimised: ``"energy"`` (default), the energy one leg consumes (Table V), or
         the name of an entry of the energy budget (:data:`biobiped.sim.BUDGET`,
         docs/energy.md), one leg's share: ``"copper"`` minimises the copper loss, say. The
-        result's ``objective`` is then that entry [J]; ``metrics["budget"]`` has the rest.
+        result's ``objective`` is then that entry [J]; ``metrics["budget"]`` has the rest
+        (its runs integrate the budget, ``energy_budget = 1``; with "energy" they do not).
     limits : str
         Where ``duty_max`` and ``clearance_min`` come from: ``"start"`` (default: the start
         design's own figures, i.e. hop no worse than it), ``"paper"`` (Table V's figures of

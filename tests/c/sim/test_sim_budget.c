@@ -1,5 +1,7 @@
 /*
  * Tests of the energy budget (csrc/sim/bb_sim_budget.c, BB_SIM_BUDGET in sim.h; docs/energy.md):
+ *  - its switch, the model's energy_budget: off (the default), the budget is NaN and every
+ *    other metric and channel is the same as with it, bit for bit;
  *  - no metric depends on the output rate (issue 19): the same run sampled at 0, 500 and
  *    1234 Hz gives the same consumed energies, budget and metrics, bit for bit;
  *  - the stores add up to bb_sim_mechanical_energy;
@@ -15,13 +17,18 @@
 #include "sim/bb_sim_internal.h"
 #include "bb_test.h"
 
-static bb_sim_model model(int experiment) {
+/* Experiment n with the budget on (energy_budget = 1), or as by default (budget 0). */
+static bb_sim_model model_budget(int experiment, int budget) {
   bb_sim_model m;
   char msg[512];
   BB_CHECK(bb_sim_default(&m, experiment, NULL, msg, sizeof msg) == BB_OK);
+  BB_CHECK(m.energy_budget == 0); /* off by default */
+  m.energy_budget = budget;
   BB_CHECK_MSG(bb_sim_setup(&m, msg, sizeof msg) == BB_OK, "%s", msg);
   return m;
 }
+
+static bb_sim_model model(int experiment) { return model_budget(experiment, 1); }
 
 static void setup(bb_sim_model *m) {
   char msg[512];
@@ -79,6 +86,58 @@ static void test_rate_independent(void) {
     }
     printf("  run %d: metrics at output rates 0, 500, 1234 Hz identical (%.9f J per leg)\n", n,
            ref.energy_leg);
+  }
+}
+
+/* ---- the switch: energy_budget ----------------------------------------------------------- */
+
+/* Without energy_budget the budget's metrics and channels are NaN, and every other metric and
+ * channel is the one of the run with it, bit for bit: the budget feeds nothing back. */
+static void test_switch(void) {
+  const int nc = bb_sim_nchannel();
+  int n, g, k, rate;
+  for (n = 0; n <= 4; n++)
+    for (rate = 0; rate <= 1; rate++) {
+      bb_sim_model on = model_budget(n, 1), off = model_budget(n, 0);
+      double *ron = NULL, *roff = NULL;
+      size_t non = 0, noff = 0, r;
+      bb_sim_metrics mon = run(&on, 1.0, rate ? 200.0 : 0.0, rate ? &ron : NULL, &non);
+      bb_sim_metrics moff = run(&off, 1.0, rate ? 200.0 : 0.0, rate ? &roff : NULL, &noff);
+      int nan = 1, finite = 1;
+      for (k = 0; k < BB_SIM_NBUDGET; k++) {
+        nan = nan && isnan(moff.budget[k]) && isnan(moff.budget_start[k]);
+        finite = finite && isfinite(mon.budget[k]) && isfinite(mon.budget_start[k]);
+        moff.budget[k] = moff.budget_start[k] = mon.budget[k] = mon.budget_start[k] = 0.0;
+      }
+      BB_CHECK_MSG(nan && finite, "run %d: the budget is NaN without the switch, finite with it",
+                   n);
+      BB_CHECK_MSG(same(&mon, &moff, sizeof mon), "run %d, rate %d: the metrics differ", n,
+                   rate);
+      BB_CHECK(non == noff);
+      for (r = 0; r < non && r < noff; r++)
+        for (g = 0; g < bb_sim_nchannel_group(); g++) {
+          const bb_sim_channel_group *cg = bb_sim_channel_group_at(g);
+          const int budget = strncmp(cg->name, "budget_", 7) == 0;
+          for (k = cg->first; k < cg->first + cg->rows * cg->cols; k++) {
+            const double a = ron[r * (size_t)nc + (size_t)k], b = roff[r * (size_t)nc + (size_t)k];
+            if (budget)
+              BB_CHECK_MSG(isfinite(a) && isnan(b), "row %zu: %s", r, cg->name);
+            else
+              BB_CHECK_MSG(same(&a, &b, sizeof a), "run %d row %zu: %s differs", n, r,
+                           cg->name);
+          }
+        }
+      free(ron);
+      free(roff);
+    }
+  printf("  runs 0-4, 1 s, metrics only and at 200 Hz: without energy_budget the budget is NaN "
+         "and every other metric and channel the same bit for bit\n");
+  {
+    bb_sim_model m = model(3);
+    char msg[512];
+    m.energy_budget = 2;
+    BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE &&
+             strstr(msg, "energy_budget") != NULL);
   }
 }
 
@@ -318,6 +377,7 @@ static void test_convergence(void) {
 }
 
 int main(void) {
+  BB_RUN(test_switch);
   BB_RUN(test_rate_independent);
   BB_RUN(test_stores_sum);
   BB_RUN(test_first_law_runs);
