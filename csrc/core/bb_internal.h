@@ -77,6 +77,13 @@ void bbu_leg_eval_forces(const struct bb_leg *leg, const double q[3], const doub
                          const double sq[3], const double theta[3], const double qdot[3],
                          const double thetadot[3], struct bb_leg_out *out);
 
+/* The elastic torque of each motor's own structure on it (tau_motor[j]: bb_leg_out's
+ * tau_struct_motor of structure bbu_motor_structure(j), bit for bit; 0 where that structure is
+ * disabled), evaluating those structures only (the energy budget's gear terms). */
+void bbu_leg_motor_torques(const struct bb_leg *leg, const double q[3], const double cq[3],
+                           const double sq[3], const double theta[3], const double qdot[3],
+                           const double thetadot[3], double tau_motor[3]);
+
 /* The structure that motor j drives (BB_GLIL, BB_VAS, BB_SOL; the same as the public
  * bb_motor_structure) and the name of joint j ("hip", "knee", "ankle"), for j in 0..2; -1 and
  * NULL otherwise (bb_leg.c). */

@@ -254,6 +254,39 @@ void bbu_leg_eval_forces(const bb_leg *leg, const double q[BB_NJOINT],
   leg_eval(leg, q, cq, sq, theta, qdot, thetadot, 0, o);
 }
 
+void bbu_leg_motor_torques(const bb_leg *leg, const double q[BB_NJOINT],
+                           const double cq[BB_NJOINT], const double sq[BB_NJOINT],
+                           const double theta[BB_NJOINT], const double qdot[BB_NJOINT],
+                           const double thetadot[BB_NJOINT], double tau_motor[BB_NJOINT]) {
+  const unsigned en = leg->enabled;
+  int j;
+  for (j = 0; j < BB_NJOINT; j++) tau_motor[j] = 0.0;
+  /* The motor-driven rows of BB_STRUCTURES only, as leg_eval evaluates them (the same
+   * bits as its tau_struct_motor). */
+#define MOTOR_BB_KIND_BSEA(m, j1, motor)                                                       \
+  {                                                                                            \
+    bb_bsea_out r;                                                                             \
+    bbu_bsea_point(m, q[j1], theta[motor], qdot[j1], thetadot[motor], &r);                     \
+    tau_motor[motor] = r.tau_motor;                                                            \
+  }
+#define MOTOR_BB_KIND_USEA(m, j1, motor)                                                       \
+  {                                                                                            \
+    bb_mono_out r;                                                                             \
+    bbu_mono_point(m, cq[j1], sq[j1], theta[motor], &r);                                       \
+    tau_motor[motor] = r.tau_motor;                                                            \
+  }
+#define MOTOR_BB_KIND_PASSIVE(m, j1, motor) {}
+#define MOTOR_BB_KIND_BIART(m, j1, motor) {}
+#define MOTOR_(E, n, kind, type, j1, j2, motor, desc)                                          \
+  if (en & BB_MASK(BB_##E)) MOTOR_##kind(&leg->n, j1, motor)
+  BB_STRUCTURES(MOTOR_)
+#undef MOTOR_
+#undef MOTOR_BB_KIND_BSEA
+#undef MOTOR_BB_KIND_USEA
+#undef MOTOR_BB_KIND_PASSIVE
+#undef MOTOR_BB_KIND_BIART
+}
+
 int bb_leg_setpoint(const bb_leg *leg, int joint, const double q[BB_NJOINT], double tau_target,
                     double *theta, char *errbuf, size_t errlen) {
   const double zero[BB_NJOINT] = {0.0, 0.0, 0.0};

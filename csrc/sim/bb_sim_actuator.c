@@ -85,10 +85,11 @@ static inline double gear_factor(const bb_sim_model *m, int l, int j, double loa
   }
 }
 
-double bbs_gear_power(const bb_sim_model *m, int l, int j, const bb_leg_out *o, double w1,
+double bbs_gear_power(const bb_sim_model *m, int l, int j, double tau_motor, double w1,
                       double thetadot, double *factor) {
-  double load, dload, dfactor;
-  motor_load(m, l, j, o, w1, 0.0, &load, &dload);
+  /* motor_load's load (tau_motor is 0 where the structure is disabled: load 0 there too). */
+  const double load = j == BB_HIP ? -tau_motor : tau_motor * w1;
+  double dfactor;
   *factor = gear_factor(m, l, j, load, thetadot, &dfactor);
   return load * thetadot;
 }

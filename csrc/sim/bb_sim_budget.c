@@ -74,16 +74,15 @@ void bbs_budget_rates(const bb_sim_model *m, const bbs_inputs *in, double t, con
                       double power[BB_NLEG][BB_NJOINT], double *r) {
   const int nleg = bbs_mirrored(m, in, x) ? 1 : BB_NLEG;
   const double vs = m->friction_speed;
-  bbs_tree tr;
   int l, j, c;
-  /* The feet's points only where a ground is (without one the tangential springs relax on
-   * their own). */
-  if (m->ground_enabled) bbs_tree_kinematics(m, x, nleg, &tr);
   for (l = 0; l < nleg; l++) {
     double q[BB_NJOINT], qd[BB_NJOINT], th[BB_NJOINT], thd[BB_NJOINT], wind[BB_NJOINT];
-    double w1[BB_NJOINT], cq[BB_NJOINT], sq[BB_NJOINT];
+    double w1[BB_NJOINT], tm[BB_NJOINT];
     bbs_command cmd[BB_NJOINT];
-    bb_leg_out o;
+    bbs_foot foot;
+    /* The feet's points only where a ground is (without one the tangential springs relax on
+     * their own); their kinematics give cos q and sin q, else computed here. */
+    if (m->ground_enabled) bbs_foot_kinematics(m, x, l, &foot);
     for (j = 0; j < BB_NJOINT; j++) {
       double d2;
       q[j] = x[bbs_q(m, l, j)];
@@ -96,14 +95,10 @@ void bbs_budget_rates(const bb_sim_model *m, const bbs_inputs *in, double t, con
       } else {
         wind[j] = bbs_winding(th[j], m->winding_band, &w1[j], &d2);
       }
-      if (m->ground_enabled) {
-        cq[j] = tr.X[1 + 3 * l + j].c;
-        sq[j] = tr.X[1 + 3 * l + j].s;
-      } else {
-        bbu_sincos_fast(q[j], &sq[j], &cq[j]);
-      }
+      if (!m->ground_enabled) bbu_sincos_fast(q[j], &foot.sq[j], &foot.cq[j]);
     }
-    bbu_leg_eval_forces(&m->legs[l], q, cq, sq, wind, qd, thd, &o);
+    /* The gear's terms need each motor's own structure only (b-SEA, VAS, SOL). */
+    bbu_leg_motor_torques(&m->legs[l], q, foot.cq, foot.sq, wind, qd, thd, tm);
     bbs_control_leg(m, in, l, t, th, thd, cmd);
     for (j = 0; j < BB_NJOINT; j++) {
       const double R = m->motor_resistance[l][j], kv = m->motor_kv[l][j], w = thd[j], v = qd[j];
@@ -121,7 +116,7 @@ void bbs_budget_rates(const bb_sim_model *m, const bbs_inputs *in, double t, con
       r[IJ(rotor_viscous, l, j)] = m->motor_damping[l][j] * w * w;
       r[IJ(rotor_coulomb, l, j)] =
           m->motor_coulomb[l][j] > 0.0 ? m->motor_coulomb[l][j] * bbu_tanh(w / vs) * w : 0.0;
-      p = bbs_gear_power(m, l, j, &o, w1[j], w, &factor);
+      p = bbs_gear_power(m, l, j, tm[j], w1[j], w, &factor);
       r[IJ(gear, l, j)] = p * (1.0 - factor);
       r[IJ(structure_work, l, j)] = -p;
       r[IJ(joint_friction, l, j)] =
@@ -140,7 +135,8 @@ void bbs_budget_rates(const bb_sim_model *m, const bbs_inputs *in, double t, con
       const double s = x[bbs_slip(m, l, c)], ks = m->ground_tangent_stiffness;
       if (m->ground_enabled) {
         double pos[2], vel[2], f[2], sdot;
-        bbs_point_state(&tr, 3 + 3 * l, c == 0 ? m->heel[l] : m->toe[l], pos, vel);
+        bbs_frame_point(foot.c, foot.s, foot.o, foot.v, c == 0 ? m->heel[l] : m->toe[l], pos,
+                        vel);
         bbs_contact_force(m, pos, vel, s, f, &sdot);
         /* Into the ground: what the normal force takes beyond its spring's share, and the
          * tangential force's power beyond the tangential spring's. */

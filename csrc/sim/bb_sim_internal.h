@@ -240,18 +240,33 @@ typedef struct bbs_tree {
  * for bit what both legs computed would give). */
 void bbs_tree_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_tree *t);
 
-/* World position and velocity (vel may be NULL) of point p (body coordinates) of body b. */
-static inline void bbs_point_state(const bbs_tree *t, int b, const double p[2], double pos[2],
-                                   double vel[2]) {
-  const double c = t->cphi[b], s = t->sphi[b];
-  const double vx = t->v[b][1] - t->v[b][0] * p[1], vy = t->v[b][2] + t->v[b][0] * p[0];
-  pos[0] = t->o[b][0] + c * p[0] - s * p[1];
-  pos[1] = t->o[b][1] + s * p[0] + c * p[1];
+/* World position and velocity (vel may be NULL) of point p (body coordinates) of a body at
+ * world orientation (c, s) and origin o with velocity v (body coordinates). */
+static inline void bbs_frame_point(double c, double s, const double o[2], const double v[3],
+                                   const double p[2], double pos[2], double vel[2]) {
+  const double vx = v[1] - v[0] * p[1], vy = v[2] + v[0] * p[0];
+  pos[0] = o[0] + c * p[0] - s * p[1];
+  pos[1] = o[1] + s * p[0] + c * p[1];
   if (vel) {
     vel[0] = c * vx - s * vy;
     vel[1] = s * vx + c * vy;
   }
 }
+
+/* The same for point p of body b of a tree. */
+static inline void bbs_point_state(const bbs_tree *t, int b, const double p[2], double pos[2],
+                                   double vel[2]) {
+  bbs_frame_point(t->cphi[b], t->sphi[b], t->o[b], t->v[b], p, pos, vel);
+}
+
+/* The foot of one leg: its world orientation, origin and velocity (body coordinates), and the
+ * leg's cos q and sin q, bit for bit bbs_tree_kinematics' (without the other bodies, the
+ * transforms and the inertias: the energy budget's contact terms). */
+typedef struct bbs_foot {
+  double c, s, o[2], v[3];
+  double cq[BB_NJOINT], sq[BB_NJOINT];
+} bbs_foot;
+void bbs_foot_kinematics(const bb_sim_model *m, const double *x, int l, bbs_foot *f);
 
 
 /* Contact point positions (world) of a state, without dynamics (cheap). */
@@ -350,11 +365,11 @@ void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
                 const double w1[BB_NJOINT], const double w2[BB_NJOINT],
                 const bbs_command cmd[BB_NJOINT], int jacobian, bbs_eval *e);
 
-/* The power p = Q thetadot of the structure's generalized force Q on motor j of leg l (o: the
- * leg's structures, w1: the winding's dw/dtheta), and the gear's factor on Q (eq. (2): the
- * rotor feels factor Q), as bbs_motors computes them: the gear delivers -p into the structure
- * and loses p (1 - factor). */
-double bbs_gear_power(const bb_sim_model *m, int l, int j, const bb_leg_out *o, double w1,
+/* The power p = Q thetadot of the structure's generalized force Q on motor j of leg l
+ * (tau_motor: the elastic torque of the motor's own structure, bbu_leg_motor_torques; w1: the
+ * winding's dw/dtheta), and the gear's factor on Q (eq. (2): the rotor feels factor Q), as
+ * bbs_motors computes them: the gear delivers -p into the structure and loses p (1 - factor). */
+double bbs_gear_power(const bb_sim_model *m, int l, int j, double tau_motor, double w1,
                       double thetadot, double *factor);
 
 /* ---- integration (bb_sim_integrate.c) ----------------------------------------------------- */
@@ -465,7 +480,9 @@ void bbs_energy_add(const bb_sim_model *m, const bbs_inputs *in, double t0, doub
 
 /* The integrands [W] of the budget's flows at (t, x) under the inputs in into the flow entries
  * of r (BB_SIM_NBUDGET values; the stores' are left as they are), and the electrical power of
- * every motor, bit for bit bbs_power's. */
+ * every motor, bit for bit bbs_power's. It evaluates what the flows need only: the motor-driven
+ * structures' torques on their motors (bbu_leg_motor_torques), the feet's frames on the
+ * ground (bbs_foot_kinematics), the control law. */
 void bbs_budget_rates(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
                       double power[BB_NLEG][BB_NJOINT], double *r);
 

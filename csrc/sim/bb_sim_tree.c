@@ -117,6 +117,46 @@ void bbs_tree_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_t
   }
 }
 
+void bbs_foot_kinematics(const bb_sim_model *m, const double *x, int l, bbs_foot *f) {
+  const double *q = x, *qd = x + m->nq;
+  double cp = 1.0, sp = 0.0, o[2], v[3];
+  int b;
+  /* bbs_tree_kinematics' trunk and the leg's bodies, in the same arithmetic. */
+  o[0] = 0.0;
+  v[0] = v[1] = 0.0;
+  if (m->trunk_mode == BB_TRUNK_VERTICAL) {
+    o[1] = q[0];
+    v[2] = qd[0];
+  } else {
+    o[1] = m->trunk_height;
+    v[2] = 0.0;
+  }
+  for (b = 0; b < BB_NSEG; b++) {
+    const int d = bbs_q(m, l, b);
+    const double ry = b == 0 ? 0.0 : (b == 1 ? -m->thigh_length[l] : -m->shank_length[l]);
+    bbs_plnr X;
+    double s, c, vj[3];
+    bbu_sincos_fast(q[d], &s, &c);
+    X.c = f->cq[b] = c;
+    X.s = f->sq[b] = s;
+    X.y = ry;
+    o[0] = o[0] - sp * ry;
+    o[1] = o[1] + cp * ry;
+    {
+      const double cn = cp * c - sp * s, sn = sp * c + cp * s;
+      cp = cn;
+      sp = sn;
+    }
+    x_motion(&X, v, vj);
+    vj[0] += qd[d];
+    memcpy(v, vj, sizeof vj);
+  }
+  f->c = cp;
+  f->s = sp;
+  memcpy(f->o, o, sizeof o);
+  memcpy(f->v, v, sizeof v);
+}
+
 void bbs_contact_points(const bb_sim_model *m, const double *x, double pos[BBS_NCONTACT][2]) {
   bbs_tree t;
   int l;
