@@ -27,11 +27,16 @@ def _hash(r, metrics=True) -> str:
     if metrics:
         for k in sorted(set(r.metrics) - {"nrhs"}):
             h.update(repr(r.metrics[k]).encode())
-    for name in sorted(dir(r)):
+    # The time series by name (dir() does not list them: they live in r.series), then the
+    # arrays among the attributes (t, x_end).
+    arrays = dict(r.series)
+    for name in dir(r):
         v = getattr(r, name, None)
         if isinstance(v, np.ndarray):
-            h.update(name.encode())
-            h.update(np.ascontiguousarray(v).tobytes())
+            arrays[name] = v
+    for name in sorted(arrays):
+        h.update(name.encode())
+        h.update(np.ascontiguousarray(arrays[name]).tobytes())
     return h.hexdigest()[:12]
 
 
