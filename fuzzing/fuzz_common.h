@@ -125,6 +125,38 @@ static inline double fz_pos(fz_in *in, double scale) {
     }                                                                                          \
   } while (0)
 
+/* Whether channel i of model m's rows may be NaN as documented: the energy budget's channels
+ * (budget_*) while the budget is off (sim.h: energy_budget). */
+static inline int fz_budget_off_channel(const bb_sim_model *m, int i) {
+  static int first = -2, n = 0;
+  if (m->energy_budget) return 0;
+  if (first == -2) { /* the budget's channels are one run at the table's end */
+    int k;
+    first = -1;
+    for (k = 0; k < bb_sim_nchannel(); k++) {
+      char name[64];
+      const char *unit;
+      bb_sim_channel(k, name, sizeof name, &unit);
+      if (strncmp(name, "budget_", 7) == 0) {
+        if (first < 0) first = k;
+        n++;
+      }
+    }
+  }
+  return first >= 0 && i >= first && i < first + n;
+}
+
+/* Whether nrow rows of nch channels of model m are finite (the budget's channels exempt while
+ * the budget is off). */
+static inline int fz_rows_finite(const bb_sim_model *m, const double *rows, size_t nrow, int nch) {
+  size_t r;
+  int i;
+  for (r = 0; r < nrow; r++)
+    for (i = 0; i < nch; i++)
+      if (!isfinite(rows[r * (size_t)nch + (size_t)i]) && !fz_budget_off_channel(m, i)) return 0;
+  return 1;
+}
+
 static inline int fz_finite(const double *v, size_t n) {
   size_t i;
   for (i = 0; i < n; i++)

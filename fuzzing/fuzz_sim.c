@@ -138,7 +138,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
                    isfinite(me.peak_grf) && isfinite(me.max_abs_voltage),
                "metrics not finite after a successful run");
     FZ_CHECK(fz_finite(xe, (size_t)ns), "final state not finite after a successful run");
-    FZ_CHECK(fz_finite(buffer, nwritten * (size_t)nch), "samples not finite");
+    FZ_CHECK(fz_rows_finite(&m, buffer, nwritten, nch), "samples not finite");
     for (i = 0; i < BB_NMOTOR; i++) FZ_CHECK(e[i] >= 0.0, "negative consumed energy %g", e[i]);
     FZ_CHECK(me.max_abs_voltage <= m.voltage_limit * (1 + 1e-12), "|u| = %g beyond the "
              "supply limit %g", me.max_abs_voltage, m.voltage_limit);

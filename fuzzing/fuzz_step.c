@@ -235,10 +235,11 @@ static int may_be_nan(int i) {
 
 /* A row of channels: finite, but for the references of voltage inputs, which are finite or
  * NaN. Returns the first bad channel, or -1. */
-static int bad_channel(const double *row, int nch) {
+static int bad_channel(const bb_sim_model *m, const double *row, int nch) {
   int i;
   for (i = 0; i < nch; i++)
-    if (!isfinite(row[i]) && !(isnan(row[i]) && may_be_nan(i))) return i;
+    if (!isfinite(row[i]) && !(isnan(row[i]) && may_be_nan(i)) && !fz_budget_off_channel(m, i))
+      return i;
   return -1;
 }
 
@@ -295,7 +296,7 @@ static int control(const bb_sim_model *m, const bb_sim_data *d, double u[BB_NLEG
            p->cb_last_t);
   p->cb_last_t = t;
   rc = bb_sim_read(m, d, row);
-  FZ_CHECK(rc == BB_OK && bad_channel(row, p->nch) < 0,
+  FZ_CHECK(rc == BB_OK && bad_channel(m, row, p->nch) < 0,
            "the channels in the control callback at t = %.17g: code %d or not finite", t, rc);
   for (l = 0; l < BB_NLEG; l++)
     for (j = 0; j < BB_NJOINT; j++)
@@ -540,7 +541,7 @@ static int run_pass(const input *inp, const bb_sim_model *m, pass *p, int check)
                "%s: the time went back from %.17g to %.17g (code %d)", when, t0, t1, rc);
       FZ_CHECK(fz_finite(p->x + (size_t)k * (size_t)ns, (size_t)ns),
                "%s: state not finite after code %d", when, rc);
-      j = bad_channel(row, nch);
+      j = bad_channel(m, row, nch);
       FZ_CHECK(j < 0, "%s: channel %d of the row not finite (%g) after code %d", when, j,
                j < 0 ? 0.0 : row[j], rc);
       check_metrics(m, &p->me[k], when);
@@ -554,9 +555,9 @@ static int run_pass(const input *inp, const bb_sim_model *m, pass *p, int check)
       FZ_CHECK(nw <= p->cap[cur_out], "%s: %zu rows written into a buffer of %zu", when, nw,
                p->cap[cur_out]);
       for (r = out_lo; r < nw; r++) {
-        FZ_CHECK(bad_channel(b + r * (size_t)nch, nch) < 0,
+        FZ_CHECK(bad_channel(m, b + r * (size_t)nch, nch) < 0,
                  "%s: output row %zu, channel %d not finite", when, r,
-                 bad_channel(b + r * (size_t)nch, nch));
+                 bad_channel(m, b + r * (size_t)nch, nch));
         FZ_CHECK(b[r * (size_t)nch] <= p->t[k] * (1 + 1e-12) + 1e-15 &&
                      (r == out_lo || b[r * (size_t)nch] >= b[(r - 1) * (size_t)nch]),
                  "%s: output row %zu at t = %.17g (now %.17g)", when, r, b[r * (size_t)nch],

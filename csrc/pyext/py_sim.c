@@ -289,9 +289,41 @@ static PyObject *imatrix23(const int *a) {
   return (PyObject *)o;
 }
 
+/* The energy budget of a run into d, generated from the budget table (BB_SIM_BUDGET): "budget"
+ * and "budget_start", arrays of BB_SIM_NBUDGET values (every entry's elements in table order:
+ * a flow's integral, a store's change; a store's value at the start, 0 for a flow), and
+ * "budget_roles", each entry's role name in table order. Plain arrays and a tuple, so that
+ * generic comparisons of metrics keep working. None of them for a run without the budget
+ * (the model's energy_budget 0, the C metrics NaN): absent, never NaN or zeros. */
+static int add_budget(PyObject *d, const bb_sim_metrics *me) {
+  const npy_intp n = BB_SIM_NBUDGET;
+  PyObject *roles;
+  int g;
+  if (isnan(me->budget[0])) return 0;
+  roles = PyTuple_New(bb_sim_nbudget_group());
+  if (roles == NULL) return -1;
+  for (g = 0; g < bb_sim_nbudget_group(); g++) {
+    PyObject *r = PyUnicode_FromString(bb_sim_budget_group_at(g)->role_name);
+    if (r == NULL) {
+      Py_DECREF(roles);
+      return -1;
+    }
+    PyTuple_SET_ITEM(roles, g, r);
+  }
+  if (bbpy_set_item(d, "budget_roles", roles) < 0 ||
+      bbpy_set_item(d, "budget", bbpy_array_copy(1, &n, me->budget)) < 0 ||
+      bbpy_set_item(d, "budget_start", bbpy_array_copy(1, &n, me->budget_start)) < 0)
+    return -1;
+  return 0;
+}
+
 PyObject *bbpy_metrics_dict(const bb_sim_metrics *me) {
   PyObject *d = PyDict_New();
   if (d == NULL) return NULL;
+  if (add_budget(d, me) < 0) {
+    Py_DECREF(d);
+    return NULL;
+  }
   if (set_double_item(d, "t_end", me->t_end) < 0 ||
       bbpy_set_item(d, "nsteps", PyLong_FromLong(me->nsteps)) < 0 ||
       bbpy_set_item(d, "nrejected", PyLong_FromLong(me->nrejected)) < 0 ||

@@ -256,18 +256,33 @@ typedef struct bbs_tree {
  * for bit what both legs computed would give). */
 void bbs_tree_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_tree *t);
 
-/* World position and velocity (vel may be NULL) of point p (body coordinates) of body b. */
-static inline void bbs_point_state(const bbs_tree *t, int b, const double p[2], double pos[2],
-                                   double vel[2]) {
-  const double c = t->cphi[b], s = t->sphi[b];
-  const double vx = t->v[b][1] - t->v[b][0] * p[1], vy = t->v[b][2] + t->v[b][0] * p[0];
-  pos[0] = t->o[b][0] + c * p[0] - s * p[1];
-  pos[1] = t->o[b][1] + s * p[0] + c * p[1];
+/* World position and velocity (vel may be NULL) of point p (body coordinates) of a body at
+ * world orientation (c, s) and origin o with velocity v (body coordinates). */
+static inline void bbs_frame_point(double c, double s, const double o[2], const double v[3],
+                                   const double p[2], double pos[2], double vel[2]) {
+  const double vx = v[1] - v[0] * p[1], vy = v[2] + v[0] * p[0];
+  pos[0] = o[0] + c * p[0] - s * p[1];
+  pos[1] = o[1] + s * p[0] + c * p[1];
   if (vel) {
     vel[0] = c * vx - s * vy;
     vel[1] = s * vx + c * vy;
   }
 }
+
+/* The same for point p of body b of a tree. */
+static inline void bbs_point_state(const bbs_tree *t, int b, const double p[2], double pos[2],
+                                   double vel[2]) {
+  bbs_frame_point(t->cphi[b], t->sphi[b], t->o[b], t->v[b], p, pos, vel);
+}
+
+/* The foot of one leg: its world orientation, origin and velocity (body coordinates), and the
+ * leg's cos q and sin q, bit for bit bbs_tree_kinematics' (without the other bodies, the
+ * transforms and the inertias: the energy budget's contact terms). */
+typedef struct bbs_foot {
+  double c, s, o[2], v[3];
+  double cq[BB_NJOINT], sq[BB_NJOINT];
+} bbs_foot;
+void bbs_foot_kinematics(const bb_sim_model *m, const double *x, int l, bbs_foot *f);
 
 
 /* Contact point positions (world) of a state, without dynamics (cheap). */
@@ -366,6 +381,13 @@ void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
                 const double w1[BB_NJOINT], const double w2[BB_NJOINT],
                 const bbs_command cmd[BB_NJOINT], int jacobian, bbs_eval *e);
 
+/* The power p = Q thetadot of the structure's generalized force Q on motor j of leg l
+ * (tau_motor: the elastic torque of the motor's own structure, bbu_leg_motor_torques; w1: the
+ * winding's dw/dtheta), and the gear's factor on Q (eq. (2): the rotor feels factor Q), as
+ * bbs_motors computes them: the gear delivers -p into the structure and loses p (1 - factor). */
+double bbs_gear_power(const bb_sim_model *m, int l, int j, double tau_motor, double w1,
+                      double thetadot, double *factor);
+
 /* ---- integration (bb_sim_integrate.c) ----------------------------------------------------- */
 
 /* One step of size h of the model's integrator from (t, x), whose derivative f and evaluation
@@ -463,18 +485,36 @@ void bbs_meter_finish(const bbs_meter *mt, bb_sim_metrics *out);
 
 /* Add the consumed energy, eq. (27) with positive power only, over the fractions [sa, sb] of
  * the step of size h from (t0, x0, f0) to (x1, f1), by 2-point Gauss-Legendre quadrature on
- * its interpolant, to energy, and the part of it after metrics_skip to steady. */
+ * its interpolant, to energy, the part of it after metrics_skip to steady (unless NULL), and
+ * the budget's flows over the same nodes to budget (unless NULL; BB_SIM_NBUDGET values, the
+ * stores' left as they are). */
 void bbs_energy_add(const bb_sim_model *m, const bbs_inputs *in, double t0, double h, double sa,
                     double sb, const double *x0, const double *f0, const double *x1,
                     const double *f1, double energy[BB_NLEG][BB_NJOINT],
-                    double steady[BB_NLEG][BB_NJOINT]);
+                    double steady[BB_NLEG][BB_NJOINT], double *budget);
+
+/* ---- the energy budget (bb_sim_budget.c) ------------------------------------------------- */
+
+/* The integrands [W] of the budget's flows at (t, x) under the inputs in into the flow entries
+ * of r (BB_SIM_NBUDGET values; the stores' are left as they are), and the electrical power of
+ * every motor, bit for bit bbs_power's. It evaluates what the flows need only: the motor-driven
+ * structures' torques on their motors (bbu_leg_motor_torques), the feet's frames on the
+ * ground (bbs_foot_kinematics), the control law. */
+void bbs_budget_rates(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
+                      double power[BB_NLEG][BB_NJOINT], double *r);
+
+/* The stored energies of state x into the store entries of b (bb_sim_budget_stores). */
+void bbs_budget_stores(const bb_sim_model *m, const double *x, double *b);
+
+/* mask[k] = 1 where element k of the budget is a store, 0 where it is a flow. */
+void bbs_budget_store_mask(unsigned char mask[BB_SIM_NBUDGET]);
 
 /* ---- outputs (bb_sim_output.c) ------------------------------------------------------------ */
 
-/* Fill one output row (bb_sim_nchannel values) from an evaluation and the consumed energies
- * up to t. */
+/* Fill one output row (bb_sim_nchannel values) from an evaluation, the consumed energies up
+ * to t and the budget there (NULL: its channels NaN). */
 void bbs_output_row(const bb_sim_model *m, double t, const double *x, const bbs_eval *e,
-                    const double energy[BB_NLEG][BB_NJOINT], double *row);
+                    const double energy[BB_NLEG][BB_NJOINT], const double *budget, double *row);
 
 /* ---- the data block (bb_sim_step.c) ------------------------------------------------------- */
 
@@ -528,11 +568,23 @@ struct bb_sim_data {
   bbs_sampler so, sm;
   bbs_meter meter;
   bb_sim_metrics met;  /* the running maxima and times (averages: bbs_meter_finish) */
-  /* The consumed energy up to the front's processed fraction s_done, which moves at output
-   * samples and step ends only (as in one long call), and up to the current instant. */
+  /* The consumed energy up to the front's committed fraction s_done, which moves at step ends
+   * and restarts only (never at an output sample, so that no metric depends on the output
+   * rate), and up to the current instant. */
   double energy[BB_NLEG][BB_NJOINT], energy_now[BB_NLEG][BB_NJOINT];
   /* The same after metrics_skip (the steady-state window). */
   double steady[BB_NLEG][BB_NJOINT], steady_now[BB_NLEG][BB_NJOINT];
+  /* The energy budget's flows, likewise (committed, and up to the current instant), and its
+   * stores at the reset. */
+  double budget[BB_SIM_NBUDGET], budget_now[BB_SIM_NBUDGET], budget_start[BB_SIM_NBUDGET];
+  double energy_row[BB_NLEG][BB_NJOINT]; /* the last output row's energy channel */
+  /* What the front's end commits: energy, steady and (with energy_budget) budget with the
+   * piece from s_done to the front's end added, computed once per step (at its first output
+   * sample, which bounds the energy channel by it, or at its end); piece_ready while it is
+   * the current front's. */
+  double piece_energy[BB_NLEG][BB_NJOINT], piece_steady[BB_NLEG][BB_NJOINT];
+  double piece_budget[BB_SIM_NBUDGET];
+  int piece_ready;
   char msg[BBS_MSGLEN];
 };
 

@@ -31,7 +31,8 @@ import numpy as np
 
 from . import _core, _progress
 from .curves import Axis, LabelledArray
-from .sim import CHANNELS, FIELDS, SimConfig, SimulationError, _duration_rate, _result
+from .sim import (BUDGET, CHANNELS, FIELDS, EnergyBudget, SimConfig, SimulationError,
+                  _budget_config, _duration_rate, _result)
 
 __all__ = ["simulate_many", "sweep_hop", "SweepResult", "SWEEP_METRICS", "DEFAULT_METRICS",
            "load_sweep", "default_chunk", "MAX_RUNS", "MAX_OUTPUT_BYTES"]
@@ -198,7 +199,7 @@ def _run_chunk(configs, duration, rate):
 
 def simulate_many(configs, duration: float = 10.0, *, rate: float = 0.0, threads=None,
                   executor=None, chunk=None, progress=True, max_runs=None,
-                  max_bytes=None) -> list:
+                  max_bytes=None, budget=None) -> list:
     """Run many simulations; a list with each config's :class:`SimResult`, or the
     :class:`SimulationError` of a run that failed, in its slot (a failure never stops the
     batch; a configuration that cannot be set up gives a SimulationError with code
@@ -222,6 +223,8 @@ def simulate_many(configs, duration: float = 10.0, *, rate: float = 0.0, threads
     the runs (the cost per run, not the run's own time). ``progress=True`` shows a bar with an
     ETA on a terminal's stderr; Ctrl-C stops a threaded batch and raises KeyboardInterrupt
     (with an executor: the chunks not started are cancelled).
+    ``budget``: True integrates every run's energy budget, False none, None (default) as each
+    config's ``energy_budget`` says (:func:`biobiped.simulate`).
     """
     if isinstance(configs, SimConfig):
         raise TypeError("configs: expected a sequence of SimConfig, got a single SimConfig; "
@@ -235,6 +238,8 @@ def simulate_many(configs, duration: float = 10.0, *, rate: float = 0.0, threads
         if not isinstance(c, SimConfig):
             raise TypeError(f"configs[{i}]: expected a SimConfig (biobiped.experiment(n)), "
                             f"got {type(c).__name__}")
+    if budget is not None:
+        configs = [_budget_config(c, budget) for c in configs]
     duration, rate = _seconds_rate(duration, rate)
     _check_executor(executor)
     nthreads = _threads(threads) if executor is None else None
@@ -305,6 +310,17 @@ SWEEP_METRICS = {
     "mean_peak_grf": ("1", "mean contact peak / weight", lambda m: m["mean_peak_grf"]),
     "flights": ("1", "flight phases of leg 0", lambda m: float(m["nflights"])),
 }
+
+# Every entry of the energy budget (docs/energy.md) as "budget.NAME": one leg's share, the
+# robot's total / 2 (a store's change), from the C table (sim.BUDGET).
+def _budget_share(m, name):
+    return EnergyBudget.from_metrics(m).total(name) / 2.0
+
+
+SWEEP_METRICS.update({
+    f"budget.{_k}": ("J", f"{_doc.split(':')[0].split(' (')[0]}, one leg",
+                     lambda m, _k=_k: _budget_share(m, _k))
+    for _k, (_doc, _shape) in BUDGET.items()})
 
 #: The metrics a sweep records unless told otherwise.
 DEFAULT_METRICS = ("energy.leg", "duty_factor", "ground_clearance", "max_voltage")
@@ -713,7 +729,8 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
         scalar float fields of :class:`SimConfig` ("period", "ground_friction", ...).
     metrics : sequence of str
         Names of :data:`SWEEP_METRICS` (default: energy per leg, duty factor, ground clearance,
-        largest voltage).
+        largest voltage). A ``budget.*`` metric turns the runs' energy budget on
+        (``energy_budget = 1``, docs/energy.md); without one they run without it.
     duration : float
         Simulated seconds of each run.
     executor : concurrent.futures.Executor, optional
@@ -756,6 +773,8 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
                              f"{', '.join(SWEEP_METRICS)}")
     if len(set(metrics)) != len(metrics):
         raise ValueError(f"metrics: {list(metrics)} names one twice")
+    if any(m.startswith("budget.") for m in metrics) and not config.energy_budget:
+        config = _budget_config(config, True)  # a budget metric: its runs integrate the budget
     duration, _ = _seconds_rate(duration, 0.0)
     _check_executor(executor)
     nthreads = _threads(threads)

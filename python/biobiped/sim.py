@@ -26,7 +26,8 @@ from .structures import Leg, STRUCTURES
 
 __all__ = ["SimConfig", "SimResult", "SimulationError", "experiment", "simulate", "FIELDS",
            "CHANNELS", "CHANNEL_GROUPS", "CHANNEL_ALIASES", "PAPER_TABLE5", "OPTIONS",
-           "AP_NUMBERINGS", "contact_analysis", "MAX_OUTPUT_BYTES"]
+           "AP_NUMBERINGS", "contact_analysis", "MAX_OUTPUT_BYTES", "EnergyBudget", "BUDGET",
+           "BUDGET_OFF"]
 
 #: The most memory [bytes] the time series of one call may take (``simulate``, a
 #: ``Simulator``'s buffer, all the runs of one ``simulate_many``): 8 GiB. A request for more is
@@ -98,6 +99,139 @@ def _channel_groups(groups):
 
 
 CHANNEL_GROUPS, CHANNEL_ALIASES = _channel_groups(_core.sim_channel_groups())
+
+#: The energy budget's entries, from the C table (BB_SIM_BUDGET in include/biobiped/sim.h;
+#: docs/energy.md): name -> (meaning, shape per sample). Each is also a channel group
+#: ``budget_NAME`` of :data:`CHANNEL_GROUPS` (a flow's integral up to the sample, a store's
+#: value at it) and a row of :attr:`SimResult.energy_budget`.
+BUDGET = {name[len("budget_"):]: (doc, shape)
+          for name, (_, _, doc, shape, _) in CHANNEL_GROUPS.items() if name.startswith("budget_")}
+
+_JOINTS = ("hip", "knee", "ankle")
+
+#: What a run without the budget says when asked for it: the budget is off by default
+#: (``energy_budget = 0``: a run then costs what it did before the budget, docs/energy.md).
+BUDGET_OFF = ("this run did not integrate the energy budget (energy_budget = 0, the default, "
+              "which keeps runs fast): run with budget=True (biobiped.simulate(config, ..., "
+              "budget=True), Simulator(config, budget=True), simulate_many(..., budget=True)) "
+              "or set config.energy_budget = 1; docs/energy.md")
+
+
+def _budget_config(config, budget):
+    """``config`` itself (budget None: as the config says), or a copy with the energy budget
+    on (True) or off (False)."""
+    if budget is None:
+        return config
+    if not isinstance(budget, (bool, np.bool_)):
+        raise TypeError(f"budget: expected True, False or None, got {type(budget).__name__}")
+    config = config.copy()
+    config.energy_budget = 1 if budget else 0
+    return config
+
+
+@dataclass
+class EnergyBudget:
+    """Where a run's energy goes (docs/energy.md): every entry of the C budget table with its
+    role ("input": drawn from the supply, "loss": dissipated, "store": stored, its change
+    counted, "part": a share or a transfer, not in the first law's sum), its values over the
+    run (``values[name]``: per leg and joint (2, 3), structure (2, 8), contact point (2, 2),
+    leg (2,), or a float; a store's change) and a store's value at the start
+    (``start[name]``). The first law: ``input == losses + stored`` up to ``residual``, within
+    the integrator's tolerance. ``leg(name)`` is the mean over the legs of one leg's total (as
+    Table V counts the energy), ``total(name)`` the whole robot's [J]."""
+
+    roles: dict
+    values: dict
+    start: dict
+
+    @classmethod
+    def from_metrics(cls, metrics: dict) -> "EnergyBudget":
+        """From a run's metrics: "budget" and "budget_start" hold every entry's elements in
+        the table's order (:data:`BUDGET`), "budget_roles" each entry's role."""
+        if "budget" not in metrics:
+            raise ValueError(BUDGET_OFF)
+        flat, start = np.asarray(metrics["budget"]), np.asarray(metrics["budget_start"])
+        roles, values, starts, k = {}, {}, {}, 0
+        for (name, (_, shape)), role in zip(BUDGET.items(), metrics["budget_roles"]):
+            n = int(np.prod(shape)) if shape else 1
+            shp = () if n == 1 else ((shape[0],) if shape[1] == 1 else shape)
+            v, s0 = flat[k:k + n], start[k:k + n]
+            roles[name] = role
+            values[name] = float(v[0]) if n == 1 else v.reshape(shp).copy()
+            starts[name] = None if role != "store" else (float(s0[0]) if n == 1 else
+                                                         s0.reshape(shp).copy())
+            k += n
+        return cls(roles, values, starts)
+
+    def names(self, role: str = None) -> list:
+        return [k for k, r in self.roles.items() if role is None or r == role]
+
+    def total(self, name: str) -> float:
+        """The whole robot's value of an entry (both legs, the trunk) [J]."""
+        return float(np.sum(self.values[name]))
+
+    def leg(self, name: str) -> float:
+        """One leg's value, the mean of both legs (0 for the trunk's entries) [J]."""
+        v = np.asarray(self.values[name])
+        return float(np.sum(v) / 2.0) if v.ndim else 0.0
+
+    def joint(self, name: str) -> dict:
+        """Per joint, the mean over the legs, for the entries per leg and joint (else {})."""
+        v = np.asarray(self.values[name])
+        if v.shape != (2, 3):
+            return {}
+        return {j: float(v[:, k].mean()) for k, j in enumerate(_JOINTS)}
+
+    def _sum(self, role):
+        return sum(self.total(k) for k in self.names(role))
+
+    @property
+    def input(self) -> float:
+        """The net electrical energy drawn from the supply [J]."""
+        return self._sum("input")
+
+    @property
+    def losses(self) -> float:
+        return self._sum("loss")
+
+    @property
+    def stored(self) -> float:
+        """The change of every stored energy [J]."""
+        return self._sum("store")
+
+    @property
+    def residual(self) -> float:
+        """input - losses - stored: the first law's error, the integrator's [J]."""
+        return self.input - self.losses - self.stored
+
+    def to_dict(self) -> dict:
+        """Plain numbers (JSON-ready): per entry its role, robot total, per-leg mean and per
+        joint; the sums and the residual."""
+        out = {k: {"role": r, "total_J": self.total(k), "leg_J": self.leg(k),
+                   **({"joint_J": self.joint(k)} if self.joint(k) else {})}
+               for k, r in self.roles.items()}
+        return {"entries": out, "input_J": self.input, "losses_J": self.losses,
+                "stored_J": self.stored, "residual_J": self.residual}
+
+    def to_table(self) -> str:
+        """The budget as a text table: one row per entry (hip, knee, ankle: the mean over the
+        legs; leg: one leg; robot: both legs and the trunk), then the first law's sums."""
+        head = f"{'entry':22s} {'role':6s} {'hip':>9s} {'knee':>9s} {'ankle':>9s} " \
+               f"{'leg':>9s} {'robot':>9s}   [J]"
+        lines = [head, "-" * len(head)]
+        for k, r in self.roles.items():
+            j = self.joint(k)
+            cells = " ".join(f"{j[n]:9.3f}" if j else f"{'':9s}" for n in _JOINTS)
+            lines.append(f"{k:22s} {r:6s} {cells} {self.leg(k):9.3f} {self.total(k):9.3f}")
+        lines.append("-" * len(head))
+        for label, v in (("input (net electrical)", self.input), ("losses", self.losses),
+                         ("change of the stores", self.stored),
+                         ("residual (first law)", self.residual)):
+            lines.append(f"{label:22s} {'':6s} {'':29s} {'':9s} {v:9.4f}")
+        return "\n".join(lines)
+
+    def __str__(self):
+        return self.to_table()
 
 #: The paper's Table V (energy in J per joint and leg) and the reported hopping figures.
 PAPER_TABLE5 = {
@@ -348,7 +482,19 @@ class SimResult:
             return series[name]
         if name in CHANNEL_ALIASES and CHANNEL_ALIASES[name] in series:
             return series[CHANNEL_ALIASES[name]]
+        if name == "energy_budget" or (name.startswith("budget_") and name in CHANNEL_GROUPS):
+            raise AttributeError(f"{name}: {BUDGET_OFF}")
         raise AttributeError(f"SimResult has no attribute {name!r}")
+
+    @property
+    def energy_budget(self) -> "EnergyBudget":
+        """Where the run's energy went: :class:`EnergyBudget` (docs/energy.md). Only for a run
+        with the budget on (``simulate(..., budget=True)``, ``config.energy_budget = 1``):
+        without it, an AttributeError that says so (the metrics then have no ``budget`` and
+        the time series no ``budget_*`` channels)."""
+        if "budget" not in self.metrics:
+            raise AttributeError(f"energy_budget: {BUDGET_OFF}")
+        return EnergyBudget.from_metrics(self.metrics)
 
     @property
     def energy(self) -> dict:
@@ -412,10 +558,13 @@ class SimResult:
         }
 
 
-def _split(data, groups=None):
-    """The time and the series of a block of output rows (n x len(CHANNELS))."""
+def _split(data, groups=None, budget=True):
+    """The time and the series of a block of output rows (n x len(CHANNELS)); budget=False
+    leaves out the budget's channels (NaN in a run without the budget)."""
     series = {}
     for attr, (_, _, _, shape, first) in (groups or CHANNEL_GROUPS).items():
+        if not budget and attr.startswith("budget_"):
+            continue
         k = int(np.prod(shape)) if shape else 1
         block = data[:, first:first + k]
         series[attr] = block.reshape(len(data), *shape) if shape else block[:, 0]
@@ -437,7 +586,7 @@ class _Progress(_progress.Bar):
 
 
 def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, x0=None,
-             progress=None, controller=None, trajectory=None) -> SimResult:
+             progress=None, controller=None, trajectory=None, budget=None) -> SimResult:
     """Run a simulation of ``duration`` seconds and return a :class:`SimResult`.
 
     ``rate`` [Hz] samples the time series (0: metrics only). ``x0`` replaces the initial
@@ -460,6 +609,11 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
     - ``trajectory=(t, theta_desired)`` or ``(t, theta_desired, period)``: the PD laws track
       this table, interpolated by a cubic spline (:meth:`biobiped.Simulator.set_trajectory`).
 
+    ``budget=True`` integrates the energy budget (:attr:`SimResult.energy_budget`, the
+    ``budget_*`` channels; docs/energy.md), ``False`` leaves it out, None (default) does what
+    ``config.energy_budget`` says (0 by default: off, which keeps runs as fast as without the
+    budget; every other metric and channel is the same either way, bit for bit).
+
     Raises ValueError for a bad configuration or argument (naming it; a duration the step
     budget ``max_steps`` cannot reach, or one whose output would not fit, too) and
     SimulationError when the run diverges or the integrator gives up (with the partial
@@ -469,6 +623,7 @@ def simulate(config: SimConfig, duration: float = 10.0, *, rate: float = 500.0, 
         raise TypeError(f"config: expected a SimConfig (biobiped.experiment(n)), got "
                         f"{type(config).__name__}")
     duration, rate = _duration_rate(duration, rate)
+    config = _budget_config(config, budget)
     if controller is not None or trajectory is not None:
         from .simulator import run_controlled
         return run_controlled(config, duration, rate, x0, progress, controller, trajectory)
@@ -521,7 +676,7 @@ def _result(config, duration, wall, out, copy_config=True):
     """The SimResult of one C run's dict (``_core.sim_run``'s), or the SimulationError that
     carries it when the run failed. copy_config=False: the result keeps config itself (the
     caller's private copy)."""
-    t, series = _split(out["data"])
+    t, series = _split(out["data"], budget="budget" in out["metrics"])
     res = SimResult(t=t, series=series, metrics=out["metrics"],
                     config=config.copy() if copy_config else config,
                     duration=duration, wall_time=wall,

@@ -480,7 +480,13 @@ static void test_demand_finite(void) {
       }
     rc = bb_sim_step(&m, d, 1e-3);
     BB_CHECK(bb_sim_data_metrics(&m, d, &me) == BB_OK && bb_sim_read(&m, d, row) == BB_OK);
-    for (k = 0; k < bb_sim_nchannel(); k++) finite &= isfinite(row[k]) != 0;
+    for (k = 0; k < bb_sim_nchannel(); k++) {
+      char name[64];
+      const char *unit;
+      bb_sim_channel(k, name, sizeof name, &unit);
+      /* the budget's channels are NaN while it is off (sim.h: energy_budget) */
+      if (strncmp(name, "budget_", 7) != 0) finite &= isfinite(row[k]) != 0;
+    }
     if (cases[i].ok) {
       BB_CHECK_MSG(rc == BB_OK, "case %zu: code %d (%s)", i, rc, bb_sim_data_error(d));
     } else {

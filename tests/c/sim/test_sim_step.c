@@ -341,7 +341,13 @@ static void test_reset_angle_range(void) {
         BB_CHECK_MSG(rc == BB_OK, "%s = %g: code %d '%s'", name, x0[idx[k]], rc,
                      bb_sim_data_error(d));
         BB_CHECK(bb_sim_read(&m, d, row) == BB_OK);
-        for (c = 0; c < bb_sim_nchannel(); c++) finite &= isfinite(row[c]) != 0;
+        for (c = 0; c < bb_sim_nchannel(); c++) {
+          char ch[64];
+          const char *unit;
+          bb_sim_channel(c, ch, sizeof ch, &unit);
+          /* the budget's channels are NaN while it is off (sim.h: energy_budget) */
+          if (strncmp(ch, "budget_", 7) != 0) finite &= isfinite(row[c]) != 0;
+        }
         BB_CHECK_MSG(finite, "%s = %g: a channel is not finite", name, x0[idx[k]]);
       }
     }
