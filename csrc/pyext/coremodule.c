@@ -15,6 +15,8 @@ static PyObject *result_string(PyObject *self, PyObject *arg) {
   return Py_BuildValue("(ss)", bb_result_name((int)code), bb_result_string((int)code));
 }
 
+PyObject *bbpy_sim_dynamics(PyObject *self, PyObject *args); /* py_dynamics.c */
+
 static PyMethodDef core_methods[] = {
     {"leg_eval", (PyCFunction)(void (*)(void))bbpy_leg_eval, METH_VARARGS | METH_KEYWORDS,
      "leg_eval(structures, q, theta, qdot=None, thetadot=None) -> Evaluation"},
@@ -32,6 +34,9 @@ static PyMethodDef core_methods[] = {
      "BB_STRUCTURES, in bbtStructure order"},
     {"output_table", (PyCFunction)bbpy_output_table, METH_O,
      "output_table(kind) -> [(name, ncomp, default), ...]: the evaluate() outputs of a kind"},
+    {"sim_dynamics", (PyCFunction)bbpy_sim_dynamics, METH_VARARGS,
+     "sim_dynamics(fields, legs, x) -> dict: the simulator's mass matrix, bias forces, "
+     "structure, joint and contact forces at state x (a read-only window for cross-checks)"},
     {"result_string", (PyCFunction)result_string, METH_O,
      "result_string(code) -> (name, description) of a C result code"},
     {NULL, NULL, 0, NULL}};
