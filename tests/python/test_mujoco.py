@@ -1,0 +1,326 @@
+"""The MuJoCo bridge (issue 21; docs/mujoco.md): the export loads without warnings, and the
+exported model's multibody dynamics equals the simulator's at random states.
+
+Identities, at N_STATES random states of joints, rotors and speeds for BioBiped1's runs 0-4
+in every trunk mode (fixed, guide, planar, boom):
+
+- the joint-space mass matrix: ours against mujoco.mj_fullM;
+- the bias forces (gravity and velocity products): ours against qfrc_bias;
+- the passive forces (the structures' springs, the b-SEA's and the joints' and rotors'
+  viscous damping): ours against qfrc_passive;
+- every tendon's length and Jacobian (ten_length, ten_J) against our structures' lengths
+  and moment arms (u-SEA: L(q) + r_m |theta|; b-SEA: theta - q);
+- heel and toe positions and velocities against the sites';
+- the whole forward dynamics (structures, motors at the built-in control's voltages, no
+  ground, no Coulomb friction, efficiency 1): our accelerations against qacc.
+
+MuJoCo's coordinates are ours scaled (a u-SEA's rotor is the wound length s = r_m theta):
+qvel_mj = T qvel, so M = T^T M_mj T and Q = T^T Q_mj (biobiped.mujoco.coordinates).
+
+Tolerances. Every quantity is computed by two independent codes in double precision from the
+same parameters (the MJCF writes every number with repr, which reads back bit for bit):
+the differences are rounding, a few 1e-16 of each quantity's scale, amplified by the
+recursions (at most ~20 operations deep) and by the cancellations of the structures' moment
+arms. TOL = 1e-10 relative to each quantity's largest entry over the state leaves a margin of
+1e4 above the errors measured (docs/mujoco.md lists them), and is still 1e6 below any
+modelling difference (a wrong sign, frame or inertia gives O(1) errors; the rotor bodies'
+1e-14 kg, which MuJoCo requires, gives 4e-12 of the smallest mass-matrix entry).
+"""
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+import biobiped
+from biobiped import _core
+
+mujoco = pytest.importorskip("mujoco")
+import biobiped.mujoco as bm  # noqa: E402
+
+N_STATES = 1000
+TOL = 1e-10
+MODES = (0, 1, 2, 3)
+RUNS = (0, 1, 2, 3, 4)
+
+
+def config(run, mode, **edits):
+    c = biobiped.experiment(run)
+    c.trunk_mode = mode
+    if mode == 0 and c.trunk_height <= 0:
+        c.trunk_height = 0.6  # a held trunk needs a height (runs 0, 3, 4 start on the ground)
+    for k, v in edits.items():
+        setattr(c, k, v)
+    return c
+
+
+def compiled(c):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", bm.ExportWarning)
+        xml = bm.export(c)
+    m = mujoco.MjModel.from_xml_string(xml)
+    return m, mujoco.MjData(m)
+
+
+def random_states(c, n, rng):
+    """n states in our layout: trunk, joints and rotors over the ranges a run visits and
+    beyond (speeds of several rad/s); u-SEA motor angles of both signs."""
+    x0, _ = biobiped.sim.initial_state(c)
+    nt = c.trunk_mode and {1: 1, 2: 3, 3: 2}[c.trunk_mode]
+    nq = nt + 6
+    X = np.tile(x0, (n, 1))
+    lo = {"z": 0.2, "x": -1.0, "pitch": -0.6}
+    hi = {"z": 0.9, "x": 1.0, "pitch": 0.6}
+    for i, key in enumerate(("z", "x", "pitch")[:nt]):
+        X[:, i] = rng.uniform(lo[key], hi[key], n)
+    jlo, jhi = np.array([-1.0, -2.2, -0.9]), np.array([1.5, 0.1, 0.8])
+    for l in range(2):
+        X[:, nt + 3 * l:nt + 3 * l + 3] = rng.uniform(jlo, jhi, (n, 3))
+        X[:, 2 * nq + 3 * l:2 * nq + 3 * l + 3] = rng.uniform(-1.5, 3.0, (n, 3))
+        X[:, 2 * nq + 6 + 3 * l:2 * nq + 9 + 3 * l] = rng.uniform(-20, 20, (n, 3))
+    X[:, nq:2 * nq] = rng.uniform(-5, 5, (n, nq))
+    return X
+
+
+def mapping(c, m):
+    """MuJoCo dof of each of our coordinates (links, then rotors) and its scale."""
+    coords = bm.coordinates(c)
+    idx = np.array([m.joint(name).dofadr[0] for _, name, _, _ in coords])
+    scale = np.array([s for _, _, s, _ in coords])
+    assert sorted(idx) == list(range(m.nv)), "every MuJoCo dof is one of ours"
+    return idx, scale
+
+
+def dense_ten_J(m, d):
+    J = np.zeros((m.ntendon, m.nv))
+    for t in range(m.ntendon):
+        a, k = m.ten_J_rowadr[t], m.ten_J_rownnz[t]
+        J[t, m.ten_J_colind[a:a + k]] = d.ten_J[a:a + k]
+    return J
+
+
+def ours_tendons(c, x):
+    """Our length and Jacobian (in our coordinates: links then rotors) of every exported
+    tendon, by name, from the structures' own evaluate()."""
+    nt = len(bm.ROOT_JOINTS[c.trunk_mode])
+    nq = nt + 6
+    out = {}
+    for l, leg in enumerate(c.legs):
+        q = x[nt + 3 * l:nt + 3 * l + 3]
+        th = x[2 * nq + 3 * l:2 * nq + 3 * l + 3]
+        for name in biobiped.STRUCTURES:
+            s = getattr(leg, name)
+            if s is None:
+                continue
+            J = np.zeros(nq + 6)
+            kind = biobiped.structures.KINDS[name]
+            joints = [bm.JOINT_NAMES.index(j) for j in biobiped.SPANS[name]]
+            if kind == "bsea":
+                L = th[0] - q[0]
+                J[nt + 3 * l] = -1.0
+                J[nq + 3 * l] = 1.0
+            elif kind == "biarticular":
+                ev = s.evaluate(q[joints[0]], q[joints[1]])
+                L = float(ev["length"])
+                ma = np.asarray(ev["moment_arm"])
+                J[nt + 3 * l + joints[0]] = -ma[0]
+                J[nt + 3 * l + joints[1]] = -ma[1]
+            else:
+                j = joints[0]
+                ev = s.evaluate(q[j], th[j]) if kind == "usea" else s.evaluate(q[j])
+                L = float(ev["length"])
+                J[nt + 3 * l + j] = -float(ev["moment_arm"])
+                if kind == "usea":
+                    L += s.r_m * abs(th[j])
+                    J[nq + 3 * l + j] = s.r_m * np.sign(th[j])
+            out[f"{bm.LEG_NAMES[l]}_{name}"] = (L, J)
+    return out
+
+
+def relerr(a, b):
+    a, b = np.asarray(a), np.asarray(b)
+    scale = max(np.max(np.abs(a)), np.max(np.abs(b)), 1e-300)
+    return float(np.max(np.abs(a - b)) / scale)
+
+
+def identities(run, mode, n, seed=0):
+    """The largest relative differences over n random states (a dict)."""
+    c = config(run, mode, winding_band=0.0, motor_efficiency=np.ones((2, 3)),
+               joint_coulomb=np.zeros((2, 3)), motor_coulomb=np.zeros((2, 3)),
+               ground_enabled=0, mirror_legs=0)
+    m, d = compiled(c)
+    idx, sc = mapping(c, m)
+    nt = len(bm.ROOT_JOINTS[mode])
+    nq = nt + 6
+    fields, legs = c._c_fields(), c._leg_tuples()
+    rng = np.random.default_rng(seed + 97 * run + 13 * mode)
+    X = random_states(c, n, rng)
+    err = dict.fromkeys(("M", "bias", "passive", "length", "ten_J", "contact_pos",
+                         "contact_vel", "qacc"), 0.0)
+    Mf = np.zeros((m.nv, m.nv))
+    names = [m.tendon(t).name for t in range(m.ntendon)]
+    sites = [f"{leg}_{p}" for leg in bm.LEG_NAMES for p in ("heel", "toe")]
+    damp_link = np.concatenate([np.zeros(nt), np.ravel(c.joint_damping)])
+    damp_rotor = np.ravel(c.motor_damping)
+    for x in X:
+        ours = _core.sim_dynamics(fields, legs, x)
+        bm.set_state(c, m, d, x)
+        d.ctrl[:] = [ours["voltage"][l][j] for l in range(2) for j in range(3)]
+        mujoco.mj_forward(m, d)
+        mujoco.mj_fullM(m, d, Mf)
+        Mmj = sc[:, None] * Mf[np.ix_(idx, idx)] * sc[None, :]
+        Mours = np.zeros((nq + 6, nq + 6))
+        Mours[:nq, :nq] = ours["M"]
+        Mours[nq:, nq:] = np.diag(np.ravel(c.motor_inertia))
+        err["M"] = max(err["M"], relerr(Mmj, Mours))
+        bias = np.concatenate([ours["bias"], np.zeros(6)])
+        err["bias"] = max(err["bias"], relerr(sc * d.qfrc_bias[idx], bias))
+        qd, thd = x[nq:2 * nq], x[2 * nq + 6:2 * nq + 12]
+        passive = np.concatenate([ours["tau_structures"] - damp_link * qd,
+                                  np.ravel(ours["rotor_load"]) - damp_rotor * thd])
+        err["passive"] = max(err["passive"], relerr(sc * d.qfrc_passive[idx], passive))
+        J = dense_ten_J(m, d)[:, idx] * sc[None, :]
+        ot = ours_tendons(c, x)
+        assert set(ot) == set(names)
+        for t, name in enumerate(names):
+            L, Jo = ot[name]
+            err["length"] = max(err["length"], abs(d.ten_length[t] - L) / abs(L))
+            err["ten_J"] = max(err["ten_J"], relerr(J[t], Jo))
+        v6 = np.zeros(6)
+        for k, s in enumerate(sites):
+            sid = m.site(s).id
+            pos = d.site_xpos[sid][[0, 2]]
+            mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, sid, v6, 0)
+            err["contact_pos"] = max(err["contact_pos"], relerr(pos, ours["contact_pos"][k]))
+            err["contact_vel"] = max(err["contact_vel"],
+                                     relerr(v6[[3, 5]], ours["contact_vel"][k]))
+        acc = np.concatenate([ours["qdd"], np.ravel(ours["thdd"])])
+        err["qacc"] = max(err["qacc"], relerr(d.qacc[idx] / sc, acc))
+    return err
+
+
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("run", RUNS)
+def test_identities(run, mode):
+    err = identities(run, mode, N_STATES)
+    bad = {k: v for k, v in err.items() if not v <= TOL}
+    assert not bad, f"run {run}, trunk_mode {mode}: {bad} (all: {err})"
+
+
+def test_identity_tolerance_catches_a_wrong_model():
+    """The identities are not vacuous: the trunk's inertia about its hip axis instead of its
+    centre of mass (a convention slip) shows at O(1e-2), far above TOL."""
+    c = config(3, 2, winding_band=0.0, ground_enabled=0, mirror_legs=0)
+    m, d = compiled(c)
+    idx, sc = mapping(c, m)
+    mc = np.array(c.trunk_com)
+    m.body_inertia[m.body("trunk").id] += c.trunk_mass * (mc @ mc)
+    x, _ = biobiped.sim.initial_state(c)
+    ours = _core.sim_dynamics(c._c_fields(), c._leg_tuples(), x)
+    bm.set_state(c, m, d, x)
+    mujoco.mj_forward(m, d)
+    Mf = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, Mf)
+    nq = len(ours["M"])
+    Mmj = (sc[:, None] * Mf[np.ix_(idx, idx)] * sc[None, :])[:nq, :nq]
+    assert relerr(Mmj, ours["M"]) > 1e-3
+
+
+def test_usea_winding_band_error():
+    """The u-SEA construction is exact for |theta| >= winding_band and, inside the band,
+    shorter than our smoothed winding by w(theta) r_m - |theta| r_m <= 3/8 band r_m (its
+    measured value is in docs/mujoco.md)."""
+    c = config(3, 1, ground_enabled=0)
+    m, d = compiled(c)
+    b = c.winding_band
+    r = c.legs[0].vas.r_m
+    t = m.tendon("left_vas").id
+    nt, nq = 1, 7
+    x, _ = biobiped.sim.initial_state(c)
+    worst_in, worst_out = 0.0, 0.0
+    for th in np.concatenate([np.linspace(-2 * b, 2 * b, 401), [0.0, 0.3, -0.7]]):
+        x[2 * nq + 1] = th
+        bm.set_state(c, m, d, x)
+        mujoco.mj_forward(m, d)
+        ev = c.legs[0].vas.evaluate(x[nt + 1], abs(th))
+        w = abs(th) if abs(th) >= b else b * (0.375 + (th / b) ** 2 * (0.75 - 0.125 * (th / b) ** 2))
+        ours_dl = float(ev["length"]) - c.legs[0].vas.rest_length + w * r
+        dl_mj = d.ten_length[t] - m.tendon_lengthspring[t][1]
+        if abs(th) < b:
+            worst_in = max(worst_in, ours_dl - dl_mj)
+            assert -1e-15 <= ours_dl - dl_mj <= 3 / 8 * b * r * (1 + 1e-9)
+        else:
+            worst_out = max(worst_out, abs(ours_dl - dl_mj))
+    assert worst_out < 1e-15
+    assert worst_in == pytest.approx(3 / 8 * b * r, rel=1e-9)  # reached at theta = 0
+
+
+@pytest.mark.parametrize("mode", MODES)
+@pytest.mark.parametrize("run", RUNS)
+def test_export_loads_and_steps_without_warnings(run, mode):
+    m, d = compiled(config(run, mode))
+    x, _ = biobiped.sim.initial_state(config(run, mode))
+    bm.set_state(config(run, mode), m, d, x)
+    for _ in range(200):
+        mujoco.mj_step(m, d)
+    assert all(w.number == 0 for w in d.warning), [w.number for w in d.warning]
+    assert np.all(np.isfinite(d.qpos))
+    names = {m.joint(i).name for i in range(m.njnt)}
+    assert {"left_hip", "right_ankle", "left_knee_rotor"} <= names
+    assert ("root_pitch" in names) == (mode == 2)
+    assert ("root_z" in names) == (mode != 0)
+
+
+def test_export_names_what_it_cannot_express():
+    c = biobiped.experiment(3)
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        xml = bm.export(c)
+    assert rec and all(issubclass(w.category, bm.ExportWarning) for w in rec)
+    messages = " | ".join(str(w.message) for w in rec)
+    for feature in ("motor_efficiency", "frictionloss", "winding_band", "Hunt-Crossley", "control"):
+        assert feature in messages
+    assert "Not exact: motor_efficiency" in xml
+    exact = config(1, 0, winding_band=0.0, motor_efficiency=np.ones((2, 3)),
+                   joint_coulomb=np.zeros((2, 3)), motor_coulomb=np.zeros((2, 3)))
+    assert [f for f, _ in bm.export_notes(exact)] == [bm.export_notes(exact)[0][0]]
+    assert "control" in bm.export_notes(exact)[0][0]
+
+
+def test_export_refuses_what_is_not_a_config():
+    with pytest.raises(TypeError, match="config: expected a biobiped.SimConfig"):
+        bm.export({"trunk_mode": 1})
+
+
+def test_export_is_deterministic_and_reads_back_exactly():
+    c = biobiped.experiment(4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", bm.ExportWarning)
+        a, b = bm.export(c), bm.export(c.copy())
+    assert a == b
+    m = mujoco.MjModel.from_xml_string(a)
+    assert m.body_mass[m.body("left_shank").id] == c.seg_mass[0][1]
+    assert m.tendon_stiffness[m.tendon("left_gas").id] == c.legs[0].gas.k
+
+
+def test_import_biobiped_does_not_import_mujoco():
+    code = ("import sys, biobiped, biobiped.cli; biobiped.experiment(3); "
+            "print('mujoco' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True, env={**__import__("os").environ})
+    assert out.stdout.strip() == "False"
+
+
+def test_cli_export_mjcf(tmp_path, capsys):
+    from biobiped.cli import main
+    path = tmp_path / "robot.xml"
+    assert main(["export", "mjcf", "--experiment", "3", "-o", str(path), "--check"]) == 0
+    m = mujoco.MjModel.from_xml_path(str(path))
+    assert m.nu == 6 and m.nq == 13
+    assert "not exact: motor_efficiency" in capsys.readouterr().out
+    assert main(["export", "mjcf", "--experiment", "1", "--trunk-mode", "planar",
+                 "-o", str(path)]) == 0
+    assert mujoco.MjModel.from_xml_path(str(path)).nq == 15
+    assert main(["export", "mjcf", "-o", str(tmp_path / "missing" / "robot.xml")]) == 2
+    assert "-o: the folder" in capsys.readouterr().err
