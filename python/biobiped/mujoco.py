@@ -262,7 +262,8 @@ def export(config, *, warn: bool = True) -> str:
     ti = float(c.trunk_inertia)
     a(f'      <inertial pos="{_p3(c.trunk_com)}" mass="{_f(c.trunk_mass)}" '
       f'diaginertia="{_vec(ti, ti, ti)}"/>')
-    a(f'      <geom name="trunk" type="box" size="0.05 {_f(LEG_OFFSET + 0.03)} 0.1" '
+    hz = max(abs(float(c.trunk_com[1])), 0.05)  # a box from the hip axis through the com
+    a(f'      <geom name="trunk" type="box" size="0.05 {_f(LEG_OFFSET + 0.03)} {_f(hz)}" '
       f'pos="{_p3(c.trunk_com)}" rgba="0.5 0.55 0.6 0.6"/>')
     for l in range(2):
         _leg(a, c, l)
