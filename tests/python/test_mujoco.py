@@ -19,12 +19,15 @@ qvel_mj = T qvel, so M = T^T M_mj T and Q = T^T Q_mj (biobiped.mujoco.coordinate
 
 Tolerances. Every quantity is computed by two independent codes in double precision from the
 same parameters (the MJCF writes every number with repr, which reads back bit for bit):
-the differences are rounding, a few 1e-16 of each quantity's scale, amplified by the
-recursions (at most ~20 operations deep) and by the cancellations of the structures' moment
-arms. TOL = 1e-10 relative to each quantity's largest entry over the state leaves a margin of
-1e4 above the errors measured (docs/mujoco.md lists them), and is still 1e6 below any
-modelling difference (a wrong sign, frame or inertia gives O(1) errors; the rotor bodies'
-1e-14 kg, which MuJoCo requires, gives 4e-12 of the smallest mass-matrix entry).
+the differences are rounding, amplified by the recursions and by cancellation. Measured over
+the 20 cases x 1,000 states (docs/mujoco.md): M 3.2e-13, bias 5.4e-14, passive 3.4e-15,
+lengths 5.6e-15, ten_J 1.2e-11 (a moment arm computed as a cross product that nearly cancels
+when the tendon passes close to a joint axis, relative to the row's largest entry), contact
+points 1.1e-13, qacc 2.2e-12 (the mass matrix's condition number, ~1e4, on the rounding).
+TOL = 1e-10 relative to each quantity's largest entry is above all of them (by 8x for ten_J,
+by 45x or more for the rest) and far below any modelling difference: a wrong sign, frame or
+inertia convention gives 1e-3 to O(1) (test_identity_tolerance_catches_a_wrong_model); the
+rotor bodies' 1e-14 kg, which MuJoCo requires, give 4e-12 of the smallest mass-matrix entry.
 """
 import subprocess
 import sys
