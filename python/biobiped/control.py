@@ -15,7 +15,9 @@ import math
 
 import numpy as np
 
-__all__ = ["ApexHeightController", "plot_apex", "controller_model", "CONTROLLER_POSTURES"]
+__all__ = ["ApexHeightController", "plot_apex", "controller_model", "CONTROLLER_POSTURES",
+           "as_model", "total_mass", "push_state", "BALANCE_POSTURE", "balance_model",
+           "BalanceController"]
 
 #: The postures the controller was tuned on (issue 11), in degrees (hip, knee, ankle): the
 #: simulator's defaults before issue 8 put the foot under the hip. With the guide postures the
@@ -179,3 +181,120 @@ def plot_apex(controller, ax=None, title=None):
     ax.legend(loc="lower right", fontsize=8)
     ax.grid(alpha=0.3)
     return fig
+
+
+# ---- locomotion in the plane (issue 22; docs/locomotion.md) ---------------------------------
+
+def as_model(model=3, name: str = "model"):
+    """A copy of ``model``: a :class:`biobiped.SimConfig`, or an experiment number (0..4) for
+    ``biobiped.experiment(n)``. The controllers and the Gymnasium environment take their robot
+    this way, so that a model read from a file (issue 20) passes as a SimConfig."""
+    from . import sim
+    if isinstance(model, sim.SimConfig):
+        return model.copy()
+    if isinstance(model, (int, np.integer)) and not isinstance(model, bool):
+        return sim.experiment(int(model))
+    raise TypeError(f"{name}: expected a SimConfig or an experiment number, got "
+                    f"{type(model).__name__}")
+
+
+def total_mass(config) -> float:
+    """The robot's mass [kg]: the trunk and both legs' segments."""
+    f = config.fields()
+    return float(f["trunk_mass"] + np.sum(f["seg_mass"]))
+
+
+def push_state(config, impulse: float, x0=None) -> np.ndarray:
+    """The state ``x0`` (default: the initial state) after a horizontal push of ``impulse``
+    [N s] at the trunk (> 0 forward): the trunk's forward speed ``xdot`` changes by impulse /
+    total mass, every other entry as it was. The push is an instantaneous change of speed of
+    the whole robot (the joints keep their speeds); pass it to ``Simulator.reset(x0=...)`` or
+    ``simulate(..., x0=...)``. Needs a free trunk ("planar" or "boom")."""
+    from . import sim
+    x, names = sim.initial_state(config)
+    if x0 is not None:
+        x = np.array(x0, dtype=float)
+        if x.shape != (len(names),):
+            raise ValueError(f"x0: expected {len(names)} entries ({config.trunk_mode!r} trunk), "
+                             f"got shape {x.shape}")
+    key = "xdot (hip forward speed)"
+    if key not in names:
+        raise ValueError(f"config: a push needs a free trunk (trunk_mode 'planar' or 'boom'), "
+                         f"not {config.option('trunk_mode')!r}")
+    impulse = float(impulse)
+    if not math.isfinite(impulse):
+        raise ValueError(f"impulse: must be finite (got {impulse})")
+    x = np.array(x, dtype=float)
+    x[names.index(key)] += impulse / total_mass(config)
+    return x
+
+
+#: The balance controller's standing posture (hip, knee, ankle) [deg]: flat-footed (the sole
+#: level at pitch 0: hip + knee + ankle = 0) with the centre of mass 1.8 cm in front of the
+#: ankle, the ankle just below SOL's rest angle (3 deg). docs/locomotion.md, "Balance", says
+#: why the guide's posture on the toes cannot stand and why this one.
+BALANCE_POSTURE = (-1.0, -2.0, 3.0)
+
+
+def balance_model(model=3, posture=BALANCE_POSTURE):
+    """``model`` (a SimConfig or an experiment number) on the planar root, standing in
+    ``posture`` [deg] (both postures: the motion is the controller's), with set-points that
+    balance every structure at each joint (``setpoint_rule="balance"``: PL's 370 N at the
+    nearly straight knee is then carried by VAS instead of folding the knee)."""
+    cfg = as_model(model)
+    cfg.trunk_mode = "planar"
+    cfg.setpoint_rule = "balance"
+    p = np.radians(np.broadcast_to(np.asarray(posture, dtype=float), (2, 3)))
+    cfg.posture_stretched = p
+    cfg.posture_bent = p
+    return cfg
+
+
+class BalanceController:
+    """Standing balance on a free trunk through the motors' set-points (every motor on its
+    model PD law, Table IV's gains):
+
+    - **hip** (pitch servo): ``theta_hip = q_hip + pitch_gain pitch + pitch_rate_gain
+      pitchdot``, a torque of the hip b-SEA that turns the trunk back to upright (the b-SEA's
+      stiffness makes the motor angle's lead over the hip a torque);
+    - **knee**: ``theta_knee = theta_set + knee_gain (q_set - q) - knee_rate_gain qdot``
+      (VAS is an extensor: winding it extends the knee);
+    - **ankle** (ankle strategy, the balance proper): ``theta_ankle = theta_set + x_gain e +
+      xdot_gain xdot`` with e the hip's forward offset from where it stood over the feet at
+      the first call; SOL pulls the body back when it moves forward. The SOL motor angle stays
+      at or above ``ankle_floor`` (the winding reverses at 0).
+
+    ``theta_set`` are the model's stretched set-points (``balance_model`` gives balanced
+    ones). A callable for ``simulate(..., controller=)``; :meth:`set_points` is the same law
+    for a :class:`Simulator` loop. C twin: examples/balance_control.h."""
+
+    def __init__(self, config, *, pitch_gain: float = 2.0, pitch_rate_gain: float = 0.3,
+                 knee_gain: float = 5.0, knee_rate_gain: float = 0.1, x_gain: float = 10.0,
+                 xdot_gain: float = 5.0, ankle_floor: float = 0.01):
+        from .simulator import Simulator
+        cfg = as_model(config, "config")
+        sp = Simulator(cfg, rate=0.0).result().setpoints
+        self.theta_set = np.array(sp["theta_stretched"], dtype=float)
+        self.q_set = np.array(cfg.posture_stretched, dtype=float)
+        self.pitch_gain, self.pitch_rate_gain = float(pitch_gain), float(pitch_rate_gain)
+        self.knee_gain, self.knee_rate_gain = float(knee_gain), float(knee_rate_gain)
+        self.x_gain, self.xdot_gain = float(x_gain), float(xdot_gain)
+        self.ankle_floor = float(ankle_floor)
+        self.x_ref = None
+
+    def set_points(self, obs) -> np.ndarray:
+        """The motors' reference angles (2, 3) [rad] for the observation ``obs``."""
+        q, qdot = obs["q"], obs["qdot"]
+        e = obs["x"] - float(np.mean(obs["foot_x"]))
+        if self.x_ref is None:
+            self.x_ref = e
+        e -= self.x_ref
+        th = self.theta_set.copy()
+        th[:, 0] = q[:, 0] + self.pitch_gain * obs["pitch"] + self.pitch_rate_gain * obs["pitchdot"]
+        th[:, 1] += self.knee_gain * (self.q_set[:, 1] - q[:, 1]) - self.knee_rate_gain * qdot[:, 1]
+        th[:, 2] = np.maximum(th[:, 2] + self.x_gain * e + self.xdot_gain * obs["xdot"],
+                              self.ankle_floor)
+        return th
+
+    def __call__(self, t, obs):
+        return {"theta_desired": self.set_points(obs), "thetadot_desired": np.zeros((2, 3))}

@@ -1,0 +1,57 @@
+"""Locomotion in the plane (issue 22): the controllers of biobiped.control on the planar root,
+each against its target or, where BioBiped1 cannot meet it, against what is measured
+(docs/locomotion.md has the figures and the verdicts)."""
+import numpy as np
+import pytest
+
+import biobiped
+from biobiped.control import (BalanceController, as_model, balance_model, push_state,
+                              total_mass)
+
+
+def _stand(impulse, duration=10.0):
+    cfg = balance_model(3)
+    c = BalanceController(cfg)
+    res = biobiped.simulate(cfg, duration, controller=c, x0=push_state(cfg, impulse), rate=100)
+    return res, np.degrees(np.abs(res.pitch))
+
+
+def test_as_model_and_push_state():
+    cfg = as_model(3)
+    assert cfg.experiment == 3 and as_model(cfg) is not cfg
+    with pytest.raises(TypeError, match="model"):
+        as_model("3")
+    assert abs(total_mass(cfg) - 10.0) < 1e-9
+    cfg = balance_model(3)
+    x0, names = biobiped.sim.initial_state(cfg)
+    x = push_state(cfg, 2.0)
+    i = names.index("xdot (hip forward speed)")
+    assert x[i] == pytest.approx(0.2) and np.array_equal(np.delete(x, i), np.delete(x0, i))
+    with pytest.raises(ValueError, match="free trunk"):
+        push_state(biobiped.experiment(3), 2.0)
+    with pytest.raises(ValueError, match="impulse"):
+        push_state(cfg, float("nan"))
+
+
+def test_balance_stands_10_s():
+    res, pitch = _stand(0.0)
+    assert pitch.max() < 2.0          # measured 0.005 deg
+    assert abs(res.x[-1]) < 0.01      # measured 4.5 mm
+    assert abs(res.grf[-1] / (total_mass(res.config) * 9.81) - 1) < 0.01
+
+
+def test_balance_recovers_from_a_2_Ns_forward_push():
+    res, pitch = _stand(2.0)
+    assert pitch.max() < 2.0          # measured 0.081 deg
+    assert res.x.max() < 0.05         # the hip goes 2.8 cm forward and comes back
+    assert abs(res.x[-1]) < 0.01
+
+
+def test_balance_backward_push_limit():
+    """SOL is the only active ankle structure and only pulls (a u-SEA): the ankle cannot push
+    the body forward beyond TA's passive pull and the weight's moment, so a backward push is
+    recovered only when small. Measured: 0.5 N s recovered, 1 N s falls after 1.8 s."""
+    res, pitch = _stand(-0.5, 5.0)
+    assert pitch.max() < 2.0
+    res, pitch = _stand(-1.0, 4.0)
+    assert pitch.max() > 10.0
