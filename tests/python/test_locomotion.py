@@ -1,6 +1,9 @@
 """Locomotion in the plane (issue 22): the controllers of biobiped.control on the planar root,
 each against its target or, where BioBiped1 cannot meet it, against what is measured
 (docs/locomotion.md has the figures and the verdicts)."""
+import re
+import subprocess
+
 import numpy as np
 import pytest
 
@@ -9,11 +12,17 @@ from biobiped.control import (BalanceController, as_model, balance_model, push_s
                               total_mass)
 
 
-def _stand(impulse, duration=10.0):
+def _stand(impulse, duration=10.0, rate=100):
     cfg = balance_model(3)
     c = BalanceController(cfg)
-    res = biobiped.simulate(cfg, duration, controller=c, x0=push_state(cfg, impulse), rate=100)
+    res = biobiped.simulate(cfg, duration, controller=c, x0=push_state(cfg, impulse), rate=rate)
     return res, np.degrees(np.abs(res.pitch))
+
+
+@pytest.fixture(scope="module")
+def pushed():
+    """The 2 N s forward push, sampled every control period (as the C example reads it)."""
+    return _stand(2.0, rate=1000)
 
 
 def test_as_model_and_push_state():
@@ -40,8 +49,8 @@ def test_balance_stands_10_s():
     assert abs(res.grf[-1] / (total_mass(res.config) * 9.81) - 1) < 0.01
 
 
-def test_balance_recovers_from_a_2_Ns_forward_push():
-    res, pitch = _stand(2.0)
+def test_balance_recovers_from_a_2_Ns_forward_push(pushed):
+    res, pitch = pushed
     assert pitch.max() < 2.0          # measured 0.081 deg
     assert res.x.max() < 0.05         # the hip goes 2.8 cm forward and comes back
     assert abs(res.x[-1]) < 0.01
@@ -55,3 +64,17 @@ def test_balance_backward_push_limit():
     assert pitch.max() < 2.0
     res, pitch = _stand(-1.0, 4.0)
     assert pitch.max() > 10.0
+
+
+def test_c_balance_equals_python(examples, pushed):
+    """examples/balance.c (examples/balance_control.h, through the control callback) gives
+    the Python controller's run to the printed digits."""
+    out = subprocess.run([examples / "balance", "2", "10"], check=True, capture_output=True,
+                         text=True).stdout
+    res, pitch = pushed
+    m = re.search(r"largest \|pitch\| ([\d.]+) deg, within 2 deg throughout, hip x from "
+                  r"(-?[\d.]+) to (-?[\d.]+) m, at the end (-?[\d.]+) m", out)
+    assert m, out
+    assert m.group(1) == f"{pitch[1:].max():.4f}"
+    assert [float(g) for g in m.groups()[1:]] == pytest.approx(
+        [res.x.min(), res.x.max(), res.x[-1]], abs=1.5e-4)
