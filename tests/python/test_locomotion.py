@@ -78,3 +78,25 @@ def test_c_balance_equals_python(examples, pushed):
     assert m.group(1) == f"{pitch[1:].max():.4f}"
     assert [float(g) for g in m.groups()[1:]] == pytest.approx(
         [res.x.min(), res.x.max(), res.x[-1]], abs=1.5e-4)
+
+
+def _seconds_within(res, degrees):
+    p = np.degrees(np.abs(res.pitch))
+    return res.t[np.argmax(p > degrees)] if (p > degrees).any() else res.t[-1]
+
+
+def test_hopping_on_the_planar_root_is_not_reached():
+    """No hopping controller holds the pitch on the planar root yet (docs/locomotion.md,
+    "Hopping"): what is measured, so that a controller that does better shows here. The
+    built-in motion, synchronous and alternate (phase (0, 0.5)), and the guide-tuned
+    apex-height controller lose 10 deg of pitch within 0.6 s (measured 0.52, 0.38, 0.59 s)."""
+    from biobiped.control import ApexHeightController, controller_model
+    for phase, measured in (((0.0, 0.0), 0.52), ((0.0, 0.5), 0.381)):
+        cfg = biobiped.experiment(3)
+        cfg.trunk_mode, cfg.phase = "planar", phase
+        res = biobiped.simulate(cfg, 1.5, rate=1000)
+        assert _seconds_within(res, 10.0) == pytest.approx(measured, abs=0.05)
+    cfg = controller_model(3)
+    cfg.trunk_mode = "planar"
+    res = biobiped.simulate(cfg, 1.5, controller=ApexHeightController([(0.0, 0.10)]), rate=1000)
+    assert _seconds_within(res, 10.0) == pytest.approx(0.587, abs=0.05)
