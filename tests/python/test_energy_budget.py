@@ -51,12 +51,19 @@ def test_table_and_parts():
     json.dumps(b.to_dict())
 
 
-def test_first_law_at_every_sample():
-    for n, gear in ((1, "physical"), (3, "physical"), (4, "paper")):
+@pytest.mark.parametrize("n, gear, trunk", [(1, "physical", None), (3, "physical", None),
+                                            (4, "paper", None), (3, "physical", "boom"),
+                                            (3, "physical", "planar")])
+def test_first_law_at_every_sample(n, gear, trunk):
+    # the free roots too: the budget's kinetic and potential stores include the trunk's x and
+    # pitch, and its contact flows the feet's points on a moving, turning trunk
+    if True:
         cfg = bb.experiment(n)
         cfg.gear_model = gear
+        if trunk is not None:
+            cfg.trunk_mode = trunk
         cfg.energy_budget = 1                  # the field, as simulate(budget=True) sets it
-        r = bb.simulate(cfg, duration=1.5, rate=200)
+        r = bb.simulate(cfg, duration=1.5 if trunk is None else 0.6, rate=200)
         b = r.energy_budget
         inp = loss = stored = scale = 0.0
         for k, role in b.roles.items():
