@@ -85,6 +85,11 @@ int bbm_option_value(const bb_sim_field *f, const char *name) {
   return value;
 }
 
+double bbm_neutral(const bb_sim_field *f) {
+  const double x = (f->rule == BB_RULE_POS || f->rule == BB_RULE_UNIT) ? 1.0 : 0.0;
+  return x > 0.0 && x < f->lo ? f->lo : (x > f->hi ? f->hi : x);
+}
+
 void bbm_info_default(bb_model_info *info) {
   static const char *const legs[BB_NLEG] = {"left", "right"};
   static const char *const segs[BB_NSEG] = {"thigh", "shank", "foot"};

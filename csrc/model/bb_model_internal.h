@@ -26,6 +26,10 @@ void bbm_path(const bb_sim_field *f, int r, int c, const int (*motor_pos)[BB_NJO
 const char *bbm_option_name(const bb_sim_field *f, int v);
 int bbm_option_value(const bb_sim_field *f, const char *name);
 
+/* The value of element of a motor's field f (a path under "legs[].motors[]") at a joint without
+ * a motor, which nothing reads: 1 for a field that must be > 0, else 0 (within f's range). */
+double bbm_neutral(const bb_sim_field *f);
+
 /* The structure kinds as the file names them ("bsea", "usea", "passive", "biarticular"). */
 extern const char *const bbm_kind_names[4];
 

@@ -35,7 +35,8 @@ typedef struct loader {
   cJSON *copies[BB_NLEG];     /* those copies (owned) */
   cJSON *structs[BB_NLEG][BB_NSTRUCT]; /* the structure object of each row, or NULL */
   int spos[BB_NLEG][BB_NSTRUCT];       /* its position in the leg's structures */
-  int motor_pos[BB_NLEG][BB_NJOINT];   /* the position of the motor of joint j */
+  int motor_pos[BB_NLEG][BB_NJOINT];   /* the position of the motor of joint j, -1: none */
+  int motor_mode[BB_NLEG][BB_NJOINT];  /* its bbtMotor: by its drives, BB_MOTOR_NONE without */
   bb_model_info info;
 } loader;
 
@@ -559,7 +560,10 @@ static int motors(loader *L, int l) {
   snprintf(path, sizeof path, "legs[%d].motors", l);
   if ((rc = want(L, list, cJSON_Array, path, "an array of motors"))) return rc;
   n = cJSON_GetArraySize(list);
-  for (j = 0; j < BB_NJOINT; j++) L->motor_pos[l][j] = -1;
+  for (j = 0; j < BB_NJOINT; j++) {
+    L->motor_pos[l][j] = -1;
+    L->motor_mode[l][j] = BB_MOTOR_NONE;
+  }
   for (i = 0, e = list->child; e != NULL; e = e->next, i++) {
     cJSON *drives, *target, *gear;
     char name[BB_MODEL_NAMELEN];
@@ -614,9 +618,7 @@ static int motors(loader *L, int l) {
       return fail(L, BB_ERR_INVALID, "legs[%d].motors[%d]: a second motor on joint '%s' "
                   "(legs[%d].motors[%d] drives it already)", l, i, L->info.joint[l][j], l,
                   L->motor_pos[l][j]);
-    if (row < 0)
-      return fail(L, BB_ERR_RANGE, "%s.joint: a motor geared directly to a joint (the rigid "
-                  "baseline); %s: each motor drives its joint's b-SEA or u-SEA", path, topo);
+    L->motor_mode[l][j] = row < 0 ? BB_MOTOR_DIRECT : BB_MOTOR_SEA;
     L->motor_pos[l][j] = i;
     copy_text(L->info.motor[l][j], BB_MODEL_NAMELEN, name);
     snprintf(path, sizeof path, "legs[%d].motors[%d]", l, i);
@@ -628,10 +630,9 @@ static int motors(loader *L, int l) {
                   L->info.gear_ratio[l][j]);
   }
   (void)n;
+  /* A joint without a motor (BB_MOTOR_NONE): no name, gear ratio 1 (bbm_info_default). */
   for (j = 0; j < BB_NJOINT; j++)
-    if (L->motor_pos[l][j] < 0)
-      return fail(L, BB_ERR_RANGE, "legs[%d].segments[%d].joint: joint '%s' has no motor; %s: "
-                  "a motor at every joint", l, j, L->info.joint[l][j], topo);
+    if (L->motor_pos[l][j] < 0) L->info.motor[l][j][0] = '\0';
   return BB_OK;
 }
 
@@ -754,6 +755,17 @@ static int fill_fields(loader *L, bb_sim_model *m) {
         cJSON *v = NULL;
         int left, scale;
         double x = 0.0;
+        /* The motor's mode is what its drives say (motors()); a joint without a motor has
+         * none of the motor's constants: neutral values that pass set-up and that nothing
+         * reads (docs/model-format.md, "Motors"). */
+        if (strcmp(f->name, "motor_mode") == 0) {
+          ((double *)((char *)m + f->offset))[r * f->cols + c] = L->motor_mode[r][c];
+          continue;
+        }
+        if (strncmp(f->json, "legs[].motors[]", 15) == 0 && L->motor_pos[r][c] < 0) {
+          ((double *)((char *)m + f->offset))[r * f->cols + c] = bbm_neutral(f);
+          continue;
+        }
         bbm_path(f, r, c, (const int(*)[BB_NJOINT])L->motor_pos,
                  (const char(*)[BB_NJOINT][BB_MODEL_NAMELEN])L->info.joint, path, sizeof path,
                  &left);

@@ -18,6 +18,7 @@ typedef struct writer {
   cJSON *doc, *legs[BB_NLEG];
   int mirror[BB_NLEG];             /* leg l written as the mirror of this leg, or -1 */
   double gear[BB_NLEG][BB_NJOINT]; /* the gear ratio written for each motor */
+  int motor_pos[BB_NLEG][BB_NJOINT]; /* the position of the motor of joint j, -1: none */
   int oom;
 } writer;
 
@@ -331,16 +332,26 @@ static void skeleton(writer *W) {
     motors = add(W, leg, "motors", cJSON_CreateArray());
     if (motors == NULL) return;
     for (j = 0; j < BB_NJOINT; j++) {
-      cJSON *mo = cJSON_CreateObject(), *drives;
+      const double mm = W->m->motor_mode[l][j]; /* (set up or not: no cast of any double) */
+      const int mode = mm == BB_MOTOR_NONE ? BB_MOTOR_NONE
+                       : mm == BB_MOTOR_DIRECT ? BB_MOTOR_DIRECT : BB_MOTOR_SEA;
       const int st = bb_motor_structure(j);
+      cJSON *mo, *drives;
+      char name[BB_MODEL_NAMELEN];
+      if (mode == BB_MOTOR_NONE) continue; /* a joint without a motor */
+      mo = cJSON_CreateObject();
       if (mo == NULL || !cJSON_AddItemToArray(motors, mo)) {
         cJSON_Delete(mo);
         W->oom = 1;
         return;
       }
-      add(W, mo, "name", cJSON_CreateString(W->info.motor[l][j]));
+      W->motor_pos[l][j] = cJSON_GetArraySize(motors) - 1;
+      snprintf(name, sizeof name, "%s_motor", W->info.joint[l][j]);
+      add(W, mo, "name", cJSON_CreateString(W->info.motor[l][j][0] ? W->info.motor[l][j] : name));
       drives = add(W, mo, "drives", cJSON_CreateObject());
-      if (drives)
+      if (drives && mode == BB_MOTOR_DIRECT)
+        add(W, drives, "joint", cJSON_CreateString(W->info.joint[l][j]));
+      else if (drives)
         add(W, drives, "structure", cJSON_CreateString(W->info.structure[l][st][0]
                                                            ? W->info.structure[l][st]
                                                            : bb_structure_name(st)));
@@ -361,7 +372,11 @@ static int fields(writer *W, char *errbuf, size_t errlen) {
         char path[160], tpl[128];
         int left, scale, leg;
         cJSON *v;
-        bbm_path(f, r, c, NULL, NULL, path, sizeof path, &left);
+        /* The motor's mode is its drives (skeleton); a joint without a motor has no
+         * constants to write. */
+        if (strcmp(f->name, "motor_mode") == 0) continue;
+        if (strncmp(f->json, "legs[].motors[]", 15) == 0 && W->motor_pos[r][c] < 0) continue;
+        bbm_path(f, r, c, (const int(*)[BB_NJOINT])W->motor_pos, NULL, path, sizeof path, &left);
         bbm_template(f, tpl, sizeof tpl, &scale);
         /* The names of the joints in postures, as the skeleton wrote them. */
         if (strstr(f->json, "<joint>"))
@@ -461,6 +476,10 @@ int bb_model_save(const bb_sim_model *m, const bb_model_info *info, char **text,
     W->info.name[BB_MODEL_TEXTLEN - 1] = W->info.description[BB_MODEL_TEXTLEN - 1] = '\0';
   } else {
     bbm_info_default(&W->info);
+  }
+  for (l = 0; l < BB_NLEG; l++) {
+    int j;
+    for (j = 0; j < BB_NJOINT; j++) W->motor_pos[l][j] = -1;
   }
   choose_gears(W);
   choose_reach(W);

@@ -18,6 +18,11 @@
  * the W-matrix is then kp, kd (the back-EMF cancels while the loop is not saturated), and the
  * error norm's armature voltage (kp' err_theta + (kd' + k_v) err_thetadot) is R / k_t times
  * the torque error. Nothing else changes.
+ *
+ * The angle and speed a law reads are the motor's (bbs_motor_angle): the rotor's, or the
+ * joint's for a direct motor, whose built-in set-points are then the postures themselves and
+ * whose references (trajectories, set-points) are joint angles. A none motor has no control:
+ * its command is 0 V with no reference.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -379,6 +384,16 @@ static void interpolated(const bbs_inputs *in, int l, int j, double t, double *t
   }
 }
 
+/* A none motor has nothing to control: 0 V, no reference. */
+static BBS_NOINLINE void control_absent(const bb_sim_model *m, int l, bbs_command cmd[BB_NJOINT]) {
+  int j;
+  for (j = 0; j < BB_NJOINT; j++)
+    if (m->motor_kind[l][j] == BB_MOTOR_NONE) {
+      cmd[j].u = cmd[j].kp = cmd[j].kd = 0.0;
+      cmd[j].theta_ref = cmd[j].thetadot_ref = NAN;
+    }
+}
+
 void bbs_control_leg(const bb_sim_model *m, const bbs_inputs *in, int l, double t,
                      const double theta[BB_NJOINT], const double thetadot[BB_NJOINT],
                      bbs_command cmd[BB_NJOINT]) {
@@ -427,6 +442,7 @@ void bbs_control_leg(const bb_sim_model *m, const bbs_inputs *in, int l, double 
     cmd[j].theta_ref = ref[j];
     cmd[j].thetadot_ref = refd[j];
   }
+  if (!m->all_sea) control_absent(m, l, cmd);
 }
 
 /* Whether both legs' inputs are equal bit for bit (bbs_inputs.legs_alike). */
@@ -449,8 +465,8 @@ void bbs_inputs_update(const bb_sim_model *m, bbs_inputs *in, const bb_sim_ctrl 
     double th[BB_NJOINT], thd[BB_NJOINT];
     bbs_command cmd[BB_NJOINT];
     for (j = 0; j < BB_NJOINT; j++) {
-      th[j] = x[bbs_th(m, l, j)];
-      thd[j] = x[bbs_thd(m, l, j)];
+      th[j] = x[bbs_motor_angle(m, l, j)];
+      thd[j] = x[bbs_motor_speed(m, l, j)];
     }
     /* Where the references are now, under the inputs so far. */
     bbs_control_leg(m, in, l, t, th, thd, cmd);

@@ -19,7 +19,7 @@ typedef struct leg_vars {
   double wind[BB_NJOINT], w1[BB_NJOINT], w2[BB_NJOINT];
 } leg_vars;
 
-static void gather_leg(const bb_sim_model *m, int l, const double *x, leg_vars *v) {
+BB_INLINE void gather_leg(const bb_sim_model *m, int l, const double *x, leg_vars *v) {
   int j;
   for (j = 0; j < BB_NJOINT; j++) {
     v->q[j] = x[bbs_q(m, l, j)];
@@ -56,7 +56,7 @@ int bbs_mirrored(const bb_sim_model *m, const bbs_inputs *in, const double *x) {
 
 /* Leg 1's share of an evaluation, copied from leg 0's (bbs_evaluate with one leg): all of it
  * (full), or what the derivative needs. */
-static void mirror_eval(const bb_sim_model *m, int full, bbs_eval *e, double *tau) {
+BB_INLINE void mirror_eval(const bb_sim_model *m, int full, bbs_eval *e, double *tau) {
 #define COPY_ROW(field) memcpy(e->field[1], e->field[0], sizeof e->field[0])
   int j;
   COPY_ROW(thdd);
@@ -83,9 +83,23 @@ static void mirror_eval(const bb_sim_model *m, int full, bbs_eval *e, double *ta
   }
 }
 
-/* bbs_evaluate (full = 1) and bbs_derivative (0). */
-static int evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
-                    int full, bbs_eval *e, double *dxdt) {
+/* The motors' angles and speeds of leg l of a model that is not all sea: a direct motor's are
+ * its joint's (bbs_motor_angle). */
+static void motor_vars(const bb_sim_model *m, int l, const leg_vars *v, double th[BB_NJOINT],
+                       double thd[BB_NJOINT]) {
+  int j;
+  for (j = 0; j < BB_NJOINT; j++) {
+    const int direct = m->motor_kind[l][j] == BB_MOTOR_DIRECT;
+    th[j] = direct ? v->q[j] : v->th[j];
+    thd[j] = direct ? v->qd[j] : v->thd[j];
+  }
+}
+
+/* bbs_evaluate (full = 1) and bbs_derivative (0); modes = 0 for an all-sea model (the code it
+ * ran before motor_mode existed), 1 for any (each motor by its mode). */
+BB_INLINE int evaluate_impl(const bb_sim_model *m, const bbs_inputs *in, double t,
+                            const double *x, int full, bbs_eval *e, double *dxdt,
+                            const int modes) {
   const int nq = m->nq, nleg = bbs_mirrored(m, in, x) ? 1 : BB_NLEG;
   bbs_tree tr;
   double fext[BBS_NBODY][3], tau[BBS_MAXQ];
@@ -115,8 +129,15 @@ static int evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const
     else
       bbu_leg_eval_forces(&m->legs[l], v.q, cq, sq, v.wind, v.qd, v.thd, &e->leg[l]);
     bbs_joints(m, l, v.q, v.qd, full, e, tau);
-    bbs_control_leg(m, in, l, t, v.th, v.thd, cmd);
-    bbs_motors(m, l, v.thd, v.w1, v.w2, cmd, full, e);
+    if (modes) {
+      double th[BB_NJOINT], thd[BB_NJOINT];
+      motor_vars(m, l, &v, th, thd);
+      bbs_control_leg(m, in, l, t, th, thd, cmd);
+      bbs_motors_by_mode(m, l, thd, v.w1, v.w2, cmd, full, e, tau);
+    } else {
+      bbs_control_leg(m, in, l, t, v.th, v.thd, cmd);
+      bbs_motors(m, l, v.thd, v.w1, v.w2, cmd, full, e);
+    }
   }
   if (nleg == 1) mirror_eval(m, full, e, tau);
   /* Everything an output sample needs is there: without dxdt, the link dynamics (bias
@@ -134,7 +155,23 @@ static int evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const
     }
     for (i = 0; i < 2; i++) dxdt[bbs_slip(m, l, i)] = e->slipd[2 * l + i];
   }
+  /* The rotor states of a none or direct motor are constants (its thdd is 0 already). */
+  if (modes)
+    for (l = 0; l < BB_NLEG; l++)
+      for (j = 0; j < BB_NJOINT; j++)
+        if (m->motor_kind[l][j] != BB_MOTOR_SEA) dxdt[bbs_th(m, l, j)] = 0.0;
   return BB_OK;
+}
+
+static BBS_NOINLINE int evaluate_modes(const bb_sim_model *m, const bbs_inputs *in, double t,
+                                       const double *x, int full, bbs_eval *e, double *dxdt) {
+  return evaluate_impl(m, in, t, x, full, e, dxdt, 1);
+}
+
+static int evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
+                    int full, bbs_eval *e, double *dxdt) {
+  if (!m->all_sea) return evaluate_modes(m, in, t, x, full, e, dxdt);
+  return evaluate_impl(m, in, t, x, full, e, dxdt, 0);
 }
 
 int bbs_evaluate(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
@@ -154,13 +191,13 @@ int bb_sim_derivative(const bb_sim_model *m, double t, const double *x, double *
   return bbs_derivative(m, NULL, t, x, &e, dxdt);
 }
 
-/* The leg's motor angles and speeds from the state. */
+/* The leg's motor angles and speeds from the state (a direct motor's: its joint's). */
 static void leg_motors(const bb_sim_model *m, int l, const double *x, double th[BB_NJOINT],
                        double thd[BB_NJOINT]) {
   int j;
   for (j = 0; j < BB_NJOINT; j++) {
-    th[j] = x[bbs_th(m, l, j)];
-    thd[j] = x[bbs_thd(m, l, j)];
+    th[j] = x[bbs_motor_angle(m, l, j)];
+    thd[j] = x[bbs_motor_speed(m, l, j)];
   }
 }
 
@@ -216,6 +253,9 @@ void bbs_power(const bb_sim_model *m, const bbs_inputs *in, double t, const doub
       power[l][j] = u * (u - m->motor_kv[l][j] * thd[BB_NJOINT * l + j]) /
                     m->motor_resistance[l][j];
     }
+    if (!m->all_sea) /* a none motor's is 0 exactly (not -0 from its rotor's speed) */
+      for (j = 0; j < BB_NJOINT; j++)
+        if (m->motor_kind[l][j] == BB_MOTOR_NONE) power[l][j] = 0.0;
   }
   if (nleg == 1) memcpy(power[1], power[0], sizeof power[0]);
 }
@@ -265,8 +305,11 @@ double bb_sim_mechanical_energy(const bb_sim_model *m, const double *x) {
     E += tr.I[i].m * m->gravity * cy;
   }
   for (l = 0; l < BB_NLEG; l++) {
+    /* The rotors of sea motors (a direct motor's is its joint's armature, in the mass
+     * matrix; a none motor has none). */
     for (j = 0; j < BB_NJOINT; j++)
-      E += 0.5 * m->motor_inertia[l][j] * x[bbs_thd(m, l, j)] * x[bbs_thd(m, l, j)];
+      if (m->motor_kind[l][j] == BB_MOTOR_SEA)
+        E += 0.5 * m->motor_inertia[l][j] * x[bbs_thd(m, l, j)] * x[bbs_thd(m, l, j)];
     spring_energy(m, l, x, &E);
     /* Ground springs. */
     for (c = 0; c < 2; c++) {

@@ -305,6 +305,22 @@ void bbs_tolerances(const bb_sim_model *m, double *atol) {
  * large voltages, so errors of the rotor speed that rtol allows become large errors of the
  * current and the consumed energy (and a PD law amplifies them by its gains: those of the law
  * in force, none for a voltage input, which the state does not change within a step). */
+/* The largest armature-voltage error of bbs_error_norm for a model that is not all sea: a
+ * direct motor's angle and speed are its joint's (bbs_motor_angle). */
+static BBS_NOINLINE double voltage_error_modes(const bb_sim_model *m, const bbs_eval *e,
+                                               const double *err) {
+  double worst = 0.0;
+  int l, j;
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++) {
+      const double d = e->law_kp[l][j] * err[bbs_motor_angle(m, l, j)] +
+                       (e->law_kd[l][j] + m->motor_kv[l][j]) * err[bbs_motor_speed(m, l, j)];
+      const double r = fabs(d) / (m->rtol * m->voltage_limit);
+      if (r > worst) worst = r;
+    }
+  return worst;
+}
+
 double bbs_error_norm(const bb_sim_model *m, const bbs_eval *e, const double *atol,
                       const double *x, const double *x1, const double *err) {
   double sum = 0.0, worst = 0.0;
@@ -317,6 +333,7 @@ double bbs_error_norm(const bb_sim_model *m, const bbs_eval *e, const double *at
     const double r = err[i] / sc;
     sum += r * r;
   }
+  if (!m->all_sea) return fmax(sqrt(sum / m->nstate), voltage_error_modes(m, e, err));
   for (l = 0; l < BB_NLEG; l++)
     for (j = 0; j < BB_NJOINT; j++) {
       const double d = e->law_kp[l][j] * err[bbs_th(m, l, j)] +

@@ -57,7 +57,26 @@ static inline int bbs_slip(const bb_sim_model *m, int l, int c) {
   return 2 * m->nq + 12 + 2 * l + c;
 }
 
+/* The state indices of the angle and the speed the control of motor (l, j) reads, and its
+ * back-EMF sees: the rotor's (sea and none motors) or the joint's (a direct motor's rotor turns
+ * with its joint; its own rotor states are constants). */
+static inline int bbs_motor_angle(const bb_sim_model *m, int l, int j) {
+  return m->motor_kind[l][j] == BB_MOTOR_DIRECT ? bbs_q(m, l, j) : bbs_th(m, l, j);
+}
+static inline int bbs_motor_speed(const bb_sim_model *m, int l, int j) {
+  return m->motor_kind[l][j] == BB_MOTOR_DIRECT ? bbs_qd(m, l, j) : bbs_thd(m, l, j);
+}
+
 /* ---- small helpers ------------------------------------------------------------------------ */
+
+/* Out of line: the paths of the variants of a model (a free trunk, motors that are not all
+ * sea), so that BioBiped1's own path keeps the code, the results bit for bit and the
+ * instruction count it had before they existed. */
+#if defined(__GNUC__)
+#define BBS_NOINLINE __attribute__((noinline))
+#else
+#define BBS_NOINLINE
+#endif
 
 /* Whether n doubles at a and b are equal bit for bit (the mirrored legs' test). */
 static inline int bbs_same(const double *a, const double *b, size_t n) {
@@ -213,7 +232,8 @@ void bbs_observe(const bb_sim_model *m, const bbs_inputs *in, double t, const do
 /* The electrical power u i [W] of every motor at time t, with the voltage saturated: all the
  * consumed energy's quadrature needs (the hot loop of a run). It depends on the motors'
  * states alone: mot is the state's motor block, the six motor angles and then the six motor
- * speeds (x + bbs_th(m, 0, 0)). */
+ * speeds (x + bbs_th(m, 0, 0)), where a direct motor's entries hold its joint's angle and
+ * speed instead (bbs_motor_angle); a none motor's power is exactly 0. */
 void bbs_power(const bb_sim_model *m, const bbs_inputs *in, double t, const double *mot,
                double power[BB_NLEG][BB_NJOINT]);
 
@@ -358,13 +378,24 @@ void bbs_inputs_update(const bb_sim_model *m, bbs_inputs *in, const bb_sim_ctrl 
 void bbs_joints(const bb_sim_model *m, int l, const double ql[BB_NJOINT],
                 const double qdl[BB_NJOINT], int jacobian, bbs_eval *e, double *tau);
 
-/* The motors of leg l under the commands cmd: saturated voltage, current, torque, power
- * (eq. (1)), the rotor acceleration (eq. (2) with the gear and the elastic load of the
- * structure, whose winding derivatives are w1 = dw/dtheta and w2 = d2w/dtheta2) and, if
- * jacobian is 1, its stiff part (rotor_a, rotor_b) into e. thetadot: the leg's motor speeds. */
+/* The motors of leg l of an all-sea model (m->all_sea) under the commands cmd: saturated
+ * voltage, current, torque, power (eq. (1)), the rotor acceleration (eq. (2) with the gear and
+ * the elastic load of the structure, whose winding derivatives are w1 = dw/dtheta and
+ * w2 = d2w/dtheta2) and, if jacobian is 1, its stiff part (rotor_a, rotor_b) into e.
+ * thetadot: the leg's motor speeds. */
 void bbs_motors(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
                 const double w1[BB_NJOINT], const double w2[BB_NJOINT],
                 const bbs_command cmd[BB_NJOINT], int jacobian, bbs_eval *e);
+
+/* The same for any model, each motor by its motor_mode (thetadot: a direct motor's speed is
+ * its joint's, bbs_motor_speed): a none motor is off (every output 0, its rotor's acceleration
+ * and stiff part 0); a direct motor adds the gear's share of its torque to the joint's
+ * generalized force tau[bbs_q(m, l, j)] and, if jacobian is 1, its stiffness and damping to
+ * the joint's (link_stiffness, link_damping), its rotor at rest. */
+void bbs_motors_by_mode(const bb_sim_model *m, int l, const double thetadot[BB_NJOINT],
+                        const double w1[BB_NJOINT], const double w2[BB_NJOINT],
+                        const bbs_command cmd[BB_NJOINT], int jacobian, bbs_eval *e,
+                        double *tau);
 
 /* ---- integration (bb_sim_integrate.c) ----------------------------------------------------- */
 
@@ -436,6 +467,23 @@ static inline void bbs_hermite(int n, double h, double s, const double *x0, cons
                h11 = s3 - s2;
   int i;
   for (i = 0; i < n; i++) y[i] = h00 * x0[i] + h10 * h * f0[i] + h01 * x1[i] + h11 * h * f1[i];
+}
+
+/* The state at fraction s of a step (bbs_hermite over every state), with the constant rotor
+ * states of none and direct motors kept exactly (the interpolant's weights sum to 1 only to
+ * rounding). */
+static inline void bbs_interpolate(const bb_sim_model *m, double h, double s, const double *x0,
+                                   const double *f0, const double *x1, const double *f1,
+                                   double *y) {
+  int l, j;
+  bbs_hermite(m->nstate, h, s, x0, f0, x1, f1, y);
+  if (m->all_sea) return;
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++)
+      if (m->motor_kind[l][j] != BB_MOTOR_SEA) {
+        y[bbs_th(m, l, j)] = x1[bbs_th(m, l, j)];
+        y[bbs_thd(m, l, j)] = x1[bbs_thd(m, l, j)];
+      }
 }
 
 /* ---- metrics (bb_sim_metrics.c) ----------------------------------------------------------- */

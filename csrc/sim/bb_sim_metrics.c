@@ -106,6 +106,21 @@ void bbs_meter_finish(const bbs_meter *mt, bb_sim_metrics *out) {
   out->mean_peak_grf = mt->ngrf ? mt->grf_peak_sum / mt->ngrf : 0.0;
 }
 
+/* A direct motor turns with its joint: its entries of the interpolated motor block mot at
+ * fraction s of the step are its joint's angle and speed. */
+static BBS_NOINLINE void direct_motors(const bb_sim_model *m, double h, double s,
+                                       const double *x0, const double *f0, const double *x1,
+                                       const double *f1, double *mot) {
+  int l, j;
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++)
+      if (m->motor_kind[l][j] == BB_MOTOR_DIRECT) {
+        const int a = bbs_q(m, l, j), v = bbs_qd(m, l, j), k = BB_NJOINT * l + j;
+        bbs_hermite(1, h, s, x0 + a, f0 + a, x1 + a, f1 + a, mot + k);
+        bbs_hermite(1, h, s, x0 + v, f0 + v, x1 + v, f1 + v, mot + BB_NMOTOR + k);
+      }
+}
+
 /* The quadrature of the consumed energy over [sa, sb] of a step, added to e1 and, when it is
  * not NULL, to e2 (the same terms, so that both sums see the same rounding). */
 static void energy_quadrature(const bb_sim_model *m, const bbs_inputs *in, double t0, double h,
@@ -113,7 +128,8 @@ static void energy_quadrature(const bb_sim_model *m, const bbs_inputs *in, doubl
                               const double *x1, const double *f1, double e1[BB_NLEG][BB_NJOINT],
                               double e2[BB_NLEG][BB_NJOINT]) {
   static const double node[2] = {0.5 - 0.28867513459481287, 0.5 + 0.28867513459481287};
-  /* The power depends on the motors' states alone: interpolate those. */
+  /* The power depends on the motors' states alone (a direct motor's are its joint's):
+   * interpolate those. */
   const int mo = bbs_th(m, 0, 0), nmo = 2 * BB_NLEG * BB_NJOINT;
   double mot[2 * BB_NLEG * BB_NJOINT];
   int g, l, j;
@@ -121,6 +137,7 @@ static void energy_quadrature(const bb_sim_model *m, const bbs_inputs *in, doubl
     const double sg = sa + (sb - sa) * node[g];
     double power[BB_NLEG][BB_NJOINT];
     bbs_hermite(nmo, h, sg, x0 + mo, f0 + mo, x1 + mo, f1 + mo, mot);
+    if (!m->all_sea) direct_motors(m, h, sg, x0, f0, x1, f1, mot);
     bbs_power(m, in, t0 + sg * h, mot, power);
     for (l = 0; l < BB_NLEG; l++)
       for (j = 0; j < BB_NJOINT; j++)

@@ -50,6 +50,12 @@ const bb_sim_field *bb_sim_field_find(const char *name) {
   X(trunk_mode, BB_TRUNK_PLANAR, "planar", "free in the plane: height, forward position and "  \
     "pitch")                                                                                   \
   X(trunk_mode, BB_TRUNK_BOOM, "boom", "on a boom: height and forward position free, upright") \
+  X(motor_mode, BB_MOTOR_SEA, "sea", "drives its joint's series elastic structure (b-SEA or "  \
+    "u-SEA)")                                                                                  \
+  X(motor_mode, BB_MOTOR_NONE, "none", "no motor: its structure is anchored at the "           \
+    "stretched set-point, no power")                                                           \
+  X(motor_mode, BB_MOTOR_DIRECT, "direct", "geared rigidly to the joint: no series elasticity, " \
+    "rotor inertia as armature")                                                               \
   X(gear_model, BB_GEAR_PAPER, "paper", "eq. (2) as printed: mu times the load both ways")     \
   X(gear_model, BB_GEAR_PHYSICAL, "physical",                                                  \
     "four-quadrant: load / mu when the motor drives, mu load when back-driven")                \
@@ -123,18 +129,46 @@ int bb_sim_option_value(const char *field, const char *name, int *value, char *e
                    name, option_list(field, list, sizeof list));
 }
 
-/* Every option field holds one of its named values. */
+/* Every option field holds one of its named values; every element of a double option field
+ * (motor_mode) exactly one of them. */
 static int check_option_fields(const bb_sim_model *m, char *errbuf, size_t errlen) {
-  int k;
+  int k, e;
   for (k = 0; k < bb_sim_nfield(); k++) {
     const bb_sim_field *f = bb_sim_field_at(k);
     char list[256];
     int v;
-    if (f->kind != 'i' || option_list(f->name, list, sizeof list)[0] == '\0') continue;
+    if (option_list(f->name, list, sizeof list)[0] == '\0') continue;
+    if (f->kind == 'd') {
+      const double *x = (const double *)((const char *)m + f->offset);
+      for (e = 0; e < f->rows * f->cols; e++)
+        if (!(x[e] >= INT_MIN && x[e] <= INT_MAX && x[e] == (double)(int)x[e]) ||
+            bb_sim_option_name(f->name, (int)x[e]) == NULL)
+          return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s[%d][%d]: must be %s, got %g",
+                           f->name, e / f->cols, e % f->cols, list, x[e]);
+      continue;
+    }
     memcpy(&v, (const char *)m + f->offset, sizeof v);
     if (bb_sim_option_name(f->name, v) == NULL)
       return bbu_error(BB_ERR_RANGE, errbuf, errlen, "%s: must be %s, got %d", f->name, list, v);
   }
+  return BB_OK;
+}
+
+/* A directly geared motor has no series elastic structure: its own (bb_motor_structure) must
+ * be detached. */
+static int check_motors(const bb_sim_model *m, char *errbuf, size_t errlen) {
+  int l, j;
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++) {
+      const int s = bbu_motor_structure(j);
+      if (m->motor_mode[l][j] == BB_MOTOR_DIRECT && (m->legs[l].enabled & BB_MASK(s)))
+        return bbu_error(BB_ERR_INVALID, errbuf, errlen,
+                         "motor_mode[%d][%d]: a direct motor drives the %s itself, without "
+                         "series elasticity; detach its %s %s (legs[%d].enabled) or make it "
+                         "sea", l, j, bbu_joint_name(j),
+                         bb_structure_kind(s) == BB_KIND_BSEA ? "b-SEA" : "u-SEA",
+                         bb_structure_name(s), l);
+    }
   return BB_OK;
 }
 
@@ -450,7 +484,16 @@ int bb_sim_setup(bb_sim_model *m, char *errbuf, size_t errlen) {
       return rc;
     }
   }
-  if ((rc = check_offsets(m, errbuf, errlen))) return rc;
+  if ((rc = check_offsets(m, errbuf, errlen)) || (rc = check_motors(m, errbuf, errlen)))
+    return rc;
+  m->all_sea = 1;
+  for (l = 0; l < BB_NLEG; l++) {
+    int j;
+    for (j = 0; j < BB_NJOINT; j++) {
+      m->motor_kind[l][j] = (int)m->motor_mode[l][j];
+      if (m->motor_kind[l][j] != BB_MOTOR_SEA) m->all_sea = 0;
+    }
+  }
   for (l = 0; l < BB_NLEG; l++) {
     if ((rc = setpoints(m, l, m->posture_stretched[l], m->theta_stretched[l],
                         m->clamped_stretched[l], "posture_stretched", errbuf, errlen)))

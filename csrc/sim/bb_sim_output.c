@@ -43,8 +43,9 @@ static inline double trunk_coordinate(const bb_sim_model *m, const double *x, in
     m->trunk_mode != BB_TRUNK_FIXED ? x[m->nq] : 0.0)                                          \
   X(q, "", "rad", JOINT, "joint angle", x[bbs_q(m, l, i)])                                     \
   X(qdot, "", "rad/s", JOINT, "joint speed", x[bbs_qd(m, l, i)])                               \
-  X(theta, "", "rad", JOINT, "motor angle (joint side)", x[bbs_th(m, l, i)])                   \
-  X(thetadot, "", "rad/s", JOINT, "motor speed", x[bbs_thd(m, l, i)])                          \
+  X(theta, "", "rad", JOINT, "motor angle (joint side; a direct motor's is its joint's)",           \
+    x[bbs_motor_angle(m, l, i)])                                                                 \
+  X(thetadot, "", "rad/s", JOINT, "motor speed", x[bbs_motor_speed(m, l, i)])                   \
   X(theta_des, "", "rad", JOINT, "reference motor angle of the PD law (NaN: voltage input)",   \
     e->theta_des[l][i])                                                                        \
   X(tau_joint, "", "N m", JOINT, "the structures' torque on the joint, eq. (24)-(26)",         \

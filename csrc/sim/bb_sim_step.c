@@ -44,6 +44,13 @@ int bb_sim_initial_state(const bb_sim_model *m, double *x, char *errbuf, size_t 
                         &x[bbs_q(m, l, j)], &rate);
       x[bbs_th(m, l, j)] = th[j];
       x[bbs_thd(m, l, j)] = thd[j];
+      /* The constant rotor states of the other modes: a none motor's structure anchored at
+       * the stretched posture's set-point, a direct motor's slots at the joint's angle. */
+      if (m->motor_kind[l][j] != BB_MOTOR_SEA) {
+        x[bbs_th(m, l, j)] =
+            m->motor_kind[l][j] == BB_MOTOR_NONE ? m->theta_stretched[l][j] : x[bbs_q(m, l, j)];
+        x[bbs_thd(m, l, j)] = 0.0;
+      }
     }
   }
   if (m->trunk_mode != BB_TRUNK_FIXED) { /* x and the pitch stay 0 */
@@ -167,7 +174,7 @@ static void finish_instant(const bb_sim_model *m, bb_sim_data *d) {
   }
   {
     const double s = (d->t - d->t0) / d->h_front;
-    bbs_hermite(m->nstate, d->h_front, s, d->x0, d->f0, d->x1, d->f1, d->x);
+    bbs_interpolate(m, d->h_front, s, d->x0, d->f0, d->x1, d->f1, d->x);
     bbs_evaluate(m, &d->in, d->t, d->x, &d->e, NULL);
     if (s > d->s_done)
       bbs_energy_add(m, &d->in, d->t0, d->h_front, d->s_done, s, d->x0, d->f0, d->x1,
@@ -190,14 +197,14 @@ static void process_front(const bb_sim_model *m, bb_sim_data *d, double target) 
     bbs_energy_add(m, &d->in, d->t0, h, d->s_done, frac, d->x0, d->f0, d->x1, d->f1,
                    d->energy, d->steady);
     d->s_done = frac;
-    bbs_hermite(m->nstate, h, frac, d->x0, d->f0, d->x1, d->f1, xs);
+    bbs_interpolate(m, h, frac, d->x0, d->f0, d->x1, d->f1, xs);
     bbs_evaluate(m, &d->in, tau, xs, &es, NULL);
     write_row(m, d, tau, xs, &es, d->energy);
     d->so.next++;
   }
   while (sample_due(&d->sm, bound, &tau)) {
     bbs_obs o;
-    bbs_hermite(m->nstate, h, (tau - d->t0) / h, d->x0, d->f0, d->x1, d->f1, xs);
+    bbs_interpolate(m, h, (tau - d->t0) / h, d->x0, d->f0, d->x1, d->f1, xs);
     bbs_observe(m, &d->in, tau, xs, &o);
     bbs_meter_sample(&d->meter, &d->met, tau, &o);
     d->sm.next++;

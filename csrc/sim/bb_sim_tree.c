@@ -75,14 +75,10 @@ static inline bbs_inertia body_inertia(double m, double cx, double cy, double ic
  * freedom bbs_q(m, l, b)) to the trunk (b = 0) or to the segment above it. */
 static inline int body(int l, int b) { return 1 + BB_NSEG * l + b; }
 
-/* The boom's and the planar trunk's passes are kept out of line, so that the fixed trunk's
- * and the guide's keep the code they had before those existed (bit for bit their results, and
- * their instruction count: docs/simulator.md, "The trunk"). */
-#if defined(__GNUC__)
-#define BBS_NOINLINE __attribute__((noinline))
-#else
-#define BBS_NOINLINE
-#endif
+/* The boom's and the planar trunk's passes are kept out of line (BBS_NOINLINE), so that the
+ * fixed trunk's and the guide's keep the code they had before those existed (bit for bit
+ * their results, and their instruction count: docs/simulator.md, "The trunk"); so is the
+ * armature of direct motors (motor_mode). */
 static inline int parent_body(int i) { return (i - 1) % BB_NSEG == 0 ? 0 : i - 1; }
 
 /* The legs' kinematics below the trunk's pose and velocity. */
@@ -371,8 +367,34 @@ static BBS_NOINLINE void dynamics_free_root(const bb_sim_model *m, const double 
   tree_dynamics(m, x, t, fext, bias, mass, 1);
 }
 
+/* The rotors of direct motors on their joints' diagonal (armature): a rotor geared rigidly to
+ * its joint adds its reflected inertia motor_inertia to the joint's own (every leg's: a
+ * mirrored tree's leg 1 diagonal is leg 0's, and so are the identical legs' motors). */
+static BBS_NOINLINE void add_armature(const bb_sim_model *m, double mass[BBS_MAXQ][BBS_MAXQ]) {
+  int l, j;
+  for (l = 0; l < BB_NLEG; l++)
+    for (j = 0; j < BB_NJOINT; j++)
+      if (m->motor_kind[l][j] == BB_MOTOR_DIRECT)
+        mass[bbs_q(m, l, j)][bbs_q(m, l, j)] += m->motor_inertia[l][j];
+}
+
+/* The same with the armature of direct motors (a model that is not all sea). */
+static BBS_NOINLINE void dynamics_armature(const bb_sim_model *m, const double *x,
+                                           const bbs_tree *t, double fext[BBS_NBODY][3],
+                                           double *bias, double mass[BBS_MAXQ][BBS_MAXQ]) {
+  if (t->trunk_dof > 0)
+    dynamics_free_root(m, x, t, fext, bias, mass);
+  else
+    tree_dynamics(m, x, t, fext, bias, mass, 0);
+  add_armature(m, mass);
+}
+
 void bbs_tree_dynamics(const bb_sim_model *m, const double *x, const bbs_tree *t,
                        double fext[BBS_NBODY][3], double *bias, double mass[BBS_MAXQ][BBS_MAXQ]) {
+  if (!m->all_sea) {
+    dynamics_armature(m, x, t, fext, bias, mass);
+    return;
+  }
   if (t->trunk_dof > 0) {
     dynamics_free_root(m, x, t, fext, bias, mass);
     return;

@@ -9,7 +9,9 @@
  * name. This version's simulator (sim.h) is BioBiped1's topology: a fixed or vertical root,
  * two legs on the hip axis of three segments each, heel and toe contacts on the last one,
  * the structures of BB_STRUCTURES (each user-named structure takes the row of its kind and
- * span) and one motor per joint driving that joint's b-SEA or u-SEA. A file that describes
+ * span) and at most one motor per joint: driving that joint's b-SEA or u-SEA (motor_mode sea),
+ * or geared directly to the joint (direct); a joint without one is motor_mode none (its
+ * b-SEA or u-SEA, if any, then anchored; docs/simulator.md). A file that describes
  * anything else is refused with a message naming its JSON path and saying so.
  *
  * Loading validates everything once, before anything runs: the JSON syntax (line and column),
@@ -54,7 +56,8 @@ typedef struct bb_model_info {
   char joint[BB_NLEG][BB_NJOINT][BB_MODEL_NAMELEN];
   double reach[BB_NLEG][BB_NSEG];                /* [m] */
   char structure[BB_NLEG][BB_NSTRUCT][BB_MODEL_NAMELEN]; /* "" where the file declares none */
-  char motor[BB_NLEG][BB_NJOINT][BB_MODEL_NAMELEN];      /* the motor of joint j */
+  char motor[BB_NLEG][BB_NJOINT][BB_MODEL_NAMELEN];      /* the motor of joint j ("" when
+                                                            the joint has none) */
   double gear_ratio[BB_NLEG][BB_NJOINT];         /* of the motor of joint j, > 0 */
 } bb_model_info;
 

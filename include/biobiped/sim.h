@@ -66,6 +66,29 @@ typedef enum bbtGear {
   BB_GEAR_DISSIPATIVE = BB_GEAR_PHYSICAL /* the former name of BB_GEAR_PHYSICAL */
 } bbtGear;
 
+/* What the motor of a joint does (motor_mode, one per leg and joint; docs/simulator.md,
+ * "Motors: sea, none, direct"). The state keeps every motor's rotor angle and speed whatever
+ * the mode, so that its layout and the integrator's W-matrix are the same for every model:
+ * the rotor states of a none or a direct motor are constants (their derivatives are exactly
+ * zero, whatever values they hold). */
+typedef enum bbtMotor {
+  BB_MOTOR_SEA = 0,   /* drives its joint's series elastic structure (the hip's b-SEA GLIL, the
+                         knee's u-SEA VAS, the ankle's u-SEA SOL; bb_motor_structure): the
+                         paper's robot, the default */
+  BB_MOTOR_NONE = 1,  /* no motor: no rotor, no voltage, no current, no power, no control. The
+                         motor's structure, if attached, is a passive spring to a fixed anchor:
+                         the u-SEA's pulley, the b-SEA's motor side, held at the rotor angle of
+                         the state (bb_sim_initial_state puts it at the stretched posture's
+                         set-point of setpoint_rule, theta_stretched, for the whole run) */
+  BB_MOTOR_DIRECT = 2 /* rigid, directly geared: the motor drives the joint through the gear,
+                         no series elasticity (the motor's structure must be detached). The
+                         rotor turns with the joint (its angle and speed are the joint's, the
+                         rotor states are unused), its inertia motor_inertia adds to the joint's
+                         diagonal of the mass matrix (armature), the joint gets the gear's share
+                         of k_t i minus the rotor's friction, and the PD law acts on the joint
+                         angle (the set-points are the postures themselves) */
+} bbtMotor;
+
 /* How the motor set-points of the two postures are derived at set-up (docs/simulator.md,
  * "Control"). Section V estimates the motor angles "by computing the equilibrium length of
  * the tendons for the desired joint angles" and keeps "the motor trajectories and control"
@@ -162,6 +185,9 @@ typedef enum bbtRule {
   BB_M(toe, 2, 2, "m", BB_RULE_ANY, 0, 10, "legs[].segments[2].contacts.toe",                  \
        "toe contact point (x, y) in the ankle frame of the foot")                              \
   /* motors, reflected to the joint side */                                                    \
+  BB_M(motor_mode, 2, 3, "1", BB_RULE_NONNEG, 1, 2, "legs[].motors[].drives",                  \
+       "bbtMotor, an option field of doubles: 0 sea (drives its u-SEA or b-SEA), 1 none (no "   \
+       "motor; its structure anchored), 2 direct (geared rigidly to the joint)")               \
   BB_M(motor_resistance, 2, 3, "Ohm", BB_RULE_POS, 1e-4, 1e6, "legs[].motors[].resistance",    \
        "armature resistance R_a")                                                              \
   BB_M(motor_kt, 2, 3, "N m/A", BB_RULE_POS, 1e-6, 1e4, "legs[].motors[].kt x gear_ratio",     \
@@ -292,6 +318,9 @@ typedef struct bb_sim_model {
   /* 1 where no motor angle holds the posture in equilibrium (the other structures pull the
    * joint the way the tendon would) and the set-point is the tendon just unloaded instead. */
   int clamped_stretched[BB_NLEG][BB_NJOINT], clamped_bent[BB_NLEG][BB_NJOINT];
+  int motor_kind[BB_NLEG][BB_NJOINT]; /* motor_mode as a bbtMotor */
+  int all_sea;        /* 1: every motor is BB_MOTOR_SEA (the paper's robot, whose code path is
+                         that of the simulator before motor_mode existed) */
   int legs_identical; /* 1: the legs' parameters are equal bit for bit (mirror_legs can act) */
   int nq;      /* link degrees of freedom: 6 (trunk fixed), 7 (guide), 8 (boom), 9 (planar) */
   int nstate;  /* length of the state vector */
@@ -325,9 +354,10 @@ int bb_sim_field_check(const bb_sim_field *f, double x, const char *where, char 
                        size_t errlen);
 
 /* The named values of the option fields (the int fields that select a reading or a mode:
- * trunk_mode, gear_model, gain_unit, setpoint_rule, energy_window, integrator), declared
- * once; set-up refuses a value that is not listed, naming the field and its values, and the
- * Python layer takes the names. */
+ * trunk_mode, gear_model, gain_unit, setpoint_rule, energy_window, integrator; and the one
+ * per-motor option, the double matrix motor_mode, each element of which must be exactly one
+ * of its values), declared once; set-up refuses a value that is not listed, naming the field
+ * (the element) and its values, and the Python layer takes the names. */
 typedef struct bb_sim_option {
   const char *field, *name; /* e.g. "gear_model", "physical" */
   int value;                /* the enum value, e.g. BB_GEAR_PHYSICAL */
