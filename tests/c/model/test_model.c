@@ -189,6 +189,82 @@ static void m_direct(cJSON *d) {
   cJSON_AddStringToObject(dr, "joint", "hip");
 }
 static void m_no_motor(cJSON *d) { cJSON_DeleteItemFromArray(cJSON_GetObjectItem(leg0(d), "motors"), 2); }
+static void m_direct_alone(cJSON *d) {
+  m_direct(d);
+  set(item(d, "structures", 0), "enabled", cJSON_CreateFalse());
+}
+
+/* Load text mutated by mutate into m (and info). */
+static int load_mutated(const char *text, size_t n, void (*mutate)(cJSON *), bb_sim_model *m,
+                        bb_model_info *info, char *err, size_t errlen) {
+  cJSON *doc = cJSON_ParseWithLength(text, n);
+  char *out;
+  int rc;
+  mutate(doc);
+  out = cJSON_Print(doc);
+  rc = bb_model_load(out, strlen(out), NULL, m, info, err, errlen);
+  free(out);
+  cJSON_Delete(doc);
+  return rc;
+}
+
+/* A joint without a motor (motor_mode none) and a motor geared directly to its joint (direct)
+ * load, round-trip bit for bit and run. */
+static void test_motor_modes(void) {
+  static void (*const mutate[2])(cJSON *) = {m_no_motor, m_direct_alone};
+  const int joint[2] = {BB_ANKLE, BB_HIP}, mode[2] = {BB_MOTOR_NONE, BB_MOTOR_DIRECT};
+  size_t n;
+  char *text = read_text(MODEL, &n), err[512], why[128] = "";
+  int k, l;
+  BB_CHECK(text != NULL);
+  if (text == NULL) return;
+  for (k = 0; k < 2; k++) {
+    bb_sim_model a, b;
+    bb_model_info ia, ib;
+    char *saved = NULL, *again = NULL;
+    int rc = load_mutated(text, n, mutate[k], &a, &ia, err, sizeof err);
+    BB_CHECK_MSG(rc == BB_OK, "%s", err);
+    if (rc != BB_OK) continue;
+    for (l = 0; l < BB_NLEG; l++) /* the right leg mirrors the left */
+      BB_CHECK(a.motor_mode[l][joint[k]] == mode[k] && a.motor_mode[l][BB_KNEE] == BB_MOTOR_SEA);
+    BB_CHECK((ia.motor[0][joint[k]][0] == '\0') == (mode[k] == BB_MOTOR_NONE));
+    BB_CHECK(bb_model_save(&a, &ia, &saved, NULL, err, sizeof err) == BB_OK);
+    BB_CHECK_MSG(bb_model_load(saved, strlen(saved), NULL, &b, &ib, err, sizeof err) == BB_OK,
+                 "%s", err);
+    BB_CHECK_MSG(same_model(&a, &b, why, sizeof why), "%s", why);
+    BB_CHECK(bb_model_save(&b, &ib, &again, NULL, err, sizeof err) == BB_OK);
+    BB_CHECK(saved && again && strcmp(saved, again) == 0);
+    if (mode[k] == BB_MOTOR_NONE)
+      BB_CHECK(saved && strstr(saved, "\"ankle_motor\"") == NULL);
+    else
+      BB_CHECK(saved && strstr(saved, "\"joint\"") != NULL);
+    rc = bb_sim_run(&a, NULL, 0.5, NULL, NULL, NULL, NULL, NULL, err, sizeof err);
+    BB_CHECK_MSG(rc == BB_OK, "%s", err);
+    bb_model_free(saved);
+    bb_model_free(again);
+  }
+  free(text);
+}
+
+/* Every shipped model loads (each variant) and runs 1 s. */
+static void test_shipped_models(void) {
+  static const char *const files[] = {"models/biobiped1.json",
+                                      "models/biobiped1_no_ankle_motors.json",
+                                      "models/biobiped1_rigid.json",
+                                      "models/biobiped1_planar.json"};
+  size_t i;
+  for (i = 0; i < sizeof files / sizeof files[0]; i++) {
+    bb_sim_model m;
+    bb_sim_metrics met;
+    char err[512];
+    int rc = bb_model_load_file(files[i], NULL, &m, NULL, err, sizeof err);
+    BB_CHECK_MSG(rc == BB_OK, "%s", err);
+    if (rc != BB_OK) continue;
+    rc = bb_sim_run(&m, NULL, 1.0, NULL, &met, NULL, NULL, NULL, err, sizeof err);
+    BB_CHECK_MSG(rc == BB_OK, "%s: %s", files[i], err);
+    printf("  %s: 1 s, %ld steps, energy per leg %.2f J\n", files[i], met.nsteps, met.energy_leg);
+  }
+}
 static void m_planar(cJSON *d) { set(cJSON_GetObjectItem(d, "root"), "type", cJSON_CreateString("planar")); }
 static void m_boom(cJSON *d) { set(cJSON_GetObjectItem(d, "root"), "type", cJSON_CreateString("boom")); }
 
@@ -254,8 +330,8 @@ static void test_refusals(void) {
   expect(text, n, m_three_legs, BB_ERR_RANGE, "legs: 3 legs; this version's simulator supports only BioBiped1's topology");
   expect(text, n, m_four_segments, BB_ERR_RANGE, "legs[0].segments: 4 segments; this version's simulator supports only BioBiped1's topology");
   expect(text, n, m_no_row, BB_ERR_RANGE, "legs[0].structures[0]: a bsea at knee maps to no free row of BB_STRUCTURES; this version's simulator");
-  expect(text, n, m_direct, BB_ERR_RANGE, "legs[0].motors[0].drives.joint: a motor geared directly to a joint");
-  expect(text, n, m_no_motor, BB_ERR_RANGE, "legs[0].segments[2].joint: joint 'ankle' has no motor; this version's simulator");
+  /* A direct motor beside its joint's b-SEA (still attached): the b-SEA would have no motor. */
+  expect(text, n, m_direct, BB_ERR_INVALID, "legs[0].motors[0].drives (motor_mode[0][0]): a direct motor drives the hip itself, without series elasticity; detach its b-SEA glil");
   expect(text, n, m_kt, BB_ERR_RANGE, "legs[0].motors[1].kt x gear_ratio (motor_kt[0][1]): must be >= 1e-06");
   expect(text, n, m_rm, BB_ERR_INVALID, "legs[0].structures[3].r_m: unknown key");
   expect(text, n, m_missing, BB_ERR_INVALID, "ground.alpha: missing (required)");
@@ -323,6 +399,8 @@ int main(void) {
   BB_RUN(test_round_trip);
   BB_RUN(test_refusals);
   BB_RUN(test_free_roots);
+  BB_RUN(test_motor_modes);
+  BB_RUN(test_shipped_models);
   BB_RUN(test_bad_text);
   return tst_summary("test_model");
 }
