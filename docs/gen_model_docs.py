@@ -51,6 +51,11 @@ def options():
 
 FILE_NAMES = {("trunk_mode", "guide"): "vertical"}
 
+#: Fields that a model file holds as its structure, not as a value at their path.
+DERIVED = {"motor_mode": 'what the motor drives: {"structure": NAME} its joint\'s b-SEA or '
+                         'u-SEA (sea), {"joint": NAME} the joint directly through the gear '
+                         '(direct); a joint without a motor is none'}
+
 
 def num(x):
     return int(x) if float(x).is_integer() and abs(x) < 1e15 else x
@@ -224,6 +229,9 @@ def schema():
         obj, key, item = target(f)
         if key is None:
             continue
+        if f["name"] in DERIVED:  # not a value in the file: what its structure says
+            obj["properties"][key]["description"] = DERIVED[f["name"]] + f" (field {f['name']})"
+            continue
         if f["kind"] == "i":
             if f["name"] in opts:
                 names = [FILE_NAMES.get((f["name"], o), o) for o in opts[f["name"]]]
@@ -276,6 +284,9 @@ def schema():
 
 
 def rule_text(f):
+    if f["name"] in DERIVED:
+        return ('`{"structure": NAME}` (sea), `{"joint": NAME}` (direct); no motor object: '
+                'none')
     unit = f" {f['unit']}" if f["unit"] not in ("", "1") else ""
     lo, hi = f"{f['lo']:g}", f"{f['hi']:g}"
     if f["kind"] == "i":

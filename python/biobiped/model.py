@@ -31,7 +31,8 @@ def models_dir() -> str:
 
 
 #: The shipped models by name -> file path.
-MODELS = {"biobiped1": os.path.join(models_dir(), "biobiped1.json")}
+MODELS = {name: os.path.join(models_dir(), name + ".json") for name in (
+    "biobiped1", "biobiped1_no_ankle_motors", "biobiped1_rigid", "biobiped1_planar")}
 
 
 def _legs(leg_dicts):

@@ -160,6 +160,13 @@ class SimConfig:
         kind, shape, _, _ = FIELDS[name]
         if isinstance(value, str) and name in OPTIONS:
             value = OPTIONS[name][_choice(name, value, tuple(OPTIONS[name]))]
+            if kind == "d" and shape != ():  # a per-motor option: one name for every motor
+                value = np.full(shape, float(value))
+        elif kind == "d" and name in OPTIONS and not isinstance(value, np.ndarray):
+            # Names per motor, e.g. motor_mode = [["sea", "sea", "none"]] * 2.
+            value = np.vectorize(
+                lambda v: float(OPTIONS[name][_choice(name, v, tuple(OPTIONS[name]))])
+                if isinstance(v, str) else v, otypes=[object])(np.array(value, dtype=object))
         if kind == "i":
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
                 raise TypeError(f"{name}: expected an int, got {type(value).__name__}")
@@ -214,12 +221,17 @@ class SimConfig:
             out.append(tuple(getattr(leg, n) for n in STRUCTURES))
         return tuple(out)
 
-    def option(self, name: str) -> str:
+    def option(self, name: str):
         """The name of an option field's current value: ``cfg.option("gear_model")`` is
-        "physical" or "paper" (see :data:`OPTIONS`)."""
+        "physical" or "paper" (see :data:`OPTIONS`); of a per-motor option, a (leg, joint)
+        array of names: ``cfg.option("motor_mode")[0]`` is ``["sea", "sea", "none"]`` for a
+        left leg without an ankle motor."""
         if name not in OPTIONS:
             raise KeyError(f"{name}: not an option field; option fields: {', '.join(OPTIONS)}")
-        return option_name(name, self._fields[name])
+        value = self._fields[name]
+        if isinstance(value, np.ndarray):
+            return np.vectorize(lambda v: option_name(name, int(v)), otypes=[object])(value)
+        return option_name(name, value)
 
     def __repr__(self):
         exp = f"experiment {self.experiment}, " if self.experiment is not None else ""

@@ -110,10 +110,11 @@ REFUSALS = [
      r"^legs\[0\]\.segments: 4 segments; this version's simulator supports only BioBiped1's"),
     (lambda d: LEG(d)["structures"][0].update(joints=["knee"]),
      r"^legs\[0\]\.structures\[0\]: a bsea at knee maps to no free row of BB_STRUCTURES; this version"),
+    # A direct motor beside its joint's attached b-SEA (a joint without a motor, and a direct
+    # motor with its b-SEA detached, load: tests/python/test_motor_modes.py).
     (lambda d: LEG(d)["motors"][0].update(drives={"joint": "hip"}),
-     r"^legs\[0\]\.motors\[0\]\.drives\.joint: a motor geared directly to a joint"),
-    (lambda d: LEG(d)["motors"].pop(2),
-     r"^legs\[0\]\.segments\[2\]\.joint: joint 'ankle' has no motor; this version's simulator"),
+     r"^legs\[0\]\.motors\[0\]\.drives \(motor_mode\[0\]\[0\]\): a direct motor drives the "
+     r"hip itself"),
     (lambda d: d["ground"].pop("alpha"), r"^ground\.alpha: missing \(required\)"),
     (lambda d: LEG(d)["structures"][3].update(r_m=0.04), r"^legs\[0\]\.structures\[3\]\.r_m: unknown key"),
     (lambda d: d["integrator"].update(h_min=0.01), r"^integrator\.h_min \(h_min\): must be < h_max"),
