@@ -326,7 +326,23 @@ SWEEP_METRICS.update({
 DEFAULT_METRICS = ("energy.leg", "duty_factor", "ground_clearance", "max_voltage")
 
 
+#: The suffix of a grid name that attaches (1) or removes (0) a structure on every leg:
+#: ``"gas.attached": [1, 0]`` (biobiped.ablate's axes).
+ATTACHED = ".attached"
+
+
+def _attached_name(name):
+    """The structure of a ``"NAME.attached"`` grid name, or None for any other name."""
+    from .structures import STRUCTURES
+    if isinstance(name, str) and name.endswith(ATTACHED) and \
+            name[:-len(ATTACHED)] in STRUCTURES:
+        return name[:-len(ATTACHED)]
+    return None
+
+
 def _grid_unit(name):
+    if _attached_name(name) is not None:
+        return "1"
     if name in FIELDS:
         return FIELDS[name][2]
     from .design.hop_problem import _param_unit
@@ -335,8 +351,9 @@ def _grid_unit(name):
 
 def _check_grid(config, grid):
     """The grid as (names, value arrays), or the error naming the entry that is wrong. Names
-    are the hop problem's design variables ("gas.k", "vas.q0", ...: both legs alike) or scalar
-    float fields of SimConfig ("period", "ground_friction", ...)."""
+    are the hop problem's design variables ("gas.k", "vas.q0", ...: both legs alike), scalar
+    float fields of SimConfig ("period", "ground_friction", ...) or "NAME.attached" (1 keeps
+    structure NAME on every leg, 0 removes it)."""
     from .design.hop_problem import HOP_VARIABLES, _check_hop_vary, _hop_get
     if not isinstance(grid, dict) or not grid:
         raise TypeError("grid: expected a non-empty dict name -> 1-D list of values")
@@ -344,7 +361,14 @@ def _check_grid(config, grid):
     for name, vals in grid.items():
         if not isinstance(name, str):
             raise TypeError(f"grid: expected names (str), got {name!r}")
-        if name in FIELDS:
+        structure = _attached_name(name)
+        if structure is not None:
+            missing = [i for i, leg in enumerate(config.legs) if getattr(leg, structure) is None]
+            if missing:
+                raise ValueError(f"grid[{name!r}]: the configuration does not attach "
+                                 f"{structure} on leg {missing[0]}; an attached axis can only "
+                                 f"remove a structure (attach it to config.legs first)")
+        elif name in FIELDS:
             kind, shape, _, _ = FIELDS[name]
             if kind != "d" or shape != ():
                 raise ValueError(f"grid[{name!r}]: only scalar float fields of SimConfig can "
@@ -360,6 +384,9 @@ def _check_grid(config, grid):
             raise TypeError(f"grid[{name!r}]: expected a 1-D list of numbers") from None
         if v.ndim != 1 or v.size == 0 or not np.all(np.isfinite(v)):
             raise ValueError(f"grid[{name!r}]: expected a non-empty 1-D list of finite numbers")
+        if structure is not None and not np.all((v == 0.0) | (v == 1.0)):
+            raise ValueError(f"grid[{name!r}]: expected values 1 (attached) or 0 (removed), "
+                             f"got {[float(x) for x in v]}")
         names.append(name)
         values.append(v)
     return tuple(names), tuple(values)
@@ -368,10 +395,16 @@ def _check_grid(config, grid):
 def _apply(config, names, point):
     """A copy of config with the grid point (one value per name) set."""
     from .design.hop_problem import _hop_apply
-    hop = {n: float(v) for n, v in zip(names, point) if n not in FIELDS}
+    hop = {n: float(v) for n, v in zip(names, point)
+           if n not in FIELDS and _attached_name(n) is None}
     out = _hop_apply(config, hop) if hop else config.copy()
     for n, v in zip(names, point):
-        if n in FIELDS:
+        structure = _attached_name(n)
+        if structure is not None:
+            if v == 0.0:
+                for leg in out.legs:
+                    setattr(leg, structure, None)
+        elif n in FIELDS:
             setattr(out, n, float(v))
     return out
 
@@ -726,7 +759,9 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
         name -> 1-D list of values; the sweep runs the outer product, in the dict's order.
         Names are those of :func:`biobiped.design.optimize_hop_energy` ("gas.k",
         "gas.attach_x", "vas.q0", ...: set on both legs; :data:`design.HOP_VARIABLES`) or
-        scalar float fields of :class:`SimConfig` ("period", "ground_friction", ...).
+        scalar float fields of :class:`SimConfig` ("period", "ground_friction", ...), or
+        ``"NAME.attached"`` with values 1 and 0: structure NAME (attached on every leg of
+        ``config``) kept or removed from both legs (the axes of :func:`biobiped.ablate`).
     metrics : sequence of str
         Names of :data:`SWEEP_METRICS` (default: energy per leg, duty factor, ground clearance,
         largest voltage). A ``budget.*`` metric turns the runs' energy budget on
