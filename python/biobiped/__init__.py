@@ -16,6 +16,8 @@ bindings:
 - :func:`simulate_many` and :func:`sweep_hop` (:mod:`biobiped.batch`): many runs at once, in
   C threads or on any executor (a Dask cluster too), and design-space sweeps with checkpoints.
 - :mod:`biobiped.design`: design optimization on NLopt (curve fits, set-points, any problem).
+- :func:`ablate` (:mod:`biobiped.ablation`): which structures are essential? Every subset of
+  a set of structures through :func:`sweep_hop`, ranked (docs/ablation.md).
 - :func:`load_model` and :class:`Model` (:mod:`biobiped.model`): a robot in a JSON model file
   (docs/model-format.md); BioBiped1 is ``models/biobiped1.json``.
 
@@ -28,8 +30,10 @@ from .sim import experiment, simulate, SimConfig, SimResult, SimulationError
 from .simulator import Simulator
 from .batch import simulate_many, sweep_hop
 from .model import Model, load_model
+from . import ablation
+from .ablation import ablate
 
 __all__ = ["BSEA", "USEA", "Passive", "Biarticular", "Leg", "Evaluation", "STRUCTURES",
            "JOINTS", "SPANS", "presets", "curves", "sim", "design", "experiment", "simulate",
            "SimConfig", "SimResult", "SimulationError", "Simulator", "simulate_many",
-           "sweep_hop", "Model", "load_model"]
+           "sweep_hop", "Model", "load_model", "ablation", "ablate"]

@@ -1,0 +1,315 @@
+"""Which structures are essential? Every subset of a set of structures, removed from both legs.
+
+>>> import biobiped
+>>> a = biobiped.ablate(biobiped.experiment(3), duration=10.0)   # PL, TA, GAS, RF, BF: 32 runs
+>>> print(a.table())                  # ranked: hopping runs by energy per leg first
+>>> a.rows[0]["present"], a.rows[0]["energy.leg"]
+>>> a.figure().savefig("ablation.png")
+
+The study is one :func:`biobiped.sweep_hop` over axes ``"NAME.attached"`` = (1, 0), one per
+chosen structure: the same executors, chunks, checkpoints, progress bar, Ctrl-C and caps, and
+numbers bit for bit those of :func:`biobiped.simulate` on each subset's configuration
+(:func:`subset`). A chosen structure that ``config`` does not attach (run 3 has no GAS, RF or
+BF) is taken, with its parameters, from ``source`` (default: BioBiped1's base model, run 0, in
+which every structure is attached), so the full set is ``config`` plus those; the row of the
+structures ``config`` attaches itself is ``config`` as given (``baseline``).
+
+A run **hops** when it succeeds, leg 0 has at least ``min_flights`` flight phases after the
+metrics' transient (the sweep's rule, :attr:`biobiped.batch.SweepResult.hopping`: one per two
+cycles of the built-in motion, ``max(1, floor(0.5 * (duration - metrics_skip) / period))``,
+11 for a 10 s run of BioBiped1), **and** its hop height is above :data:`MIN_HOP_HEIGHT` (0: the
+hip's mean apex over those flights is above its standing height). The second condition is
+there because a leg that sinks into a crouch has feet that chatter off the ground dozens of
+times (BioBiped1 run 3 without PL and TA: 78 "flights" in 10 s with the hip 0.35 m below
+standing); such a row is marked "crouched". A run that diverges, runs out of steps or cannot
+be set up is *failed*, with the reason in its row. docs/ablation.md has BioBiped1's answer.
+"""
+from __future__ import annotations
+
+import itertools
+import json
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import batch
+from .batch import ATTACHED, _apply
+from .sim import SimConfig
+from .structures import STRUCTURES
+
+__all__ = ["ablate", "subset", "AblationResult", "DEFAULT_STRUCTURES", "DEFAULT_MOTORS",
+           "METRICS", "MOTOR_MODES_AVAILABLE", "MIN_HOP_HEIGHT"]
+
+#: The structures varied by default: BioBiped1's passive and biarticular ones and its ankle
+#: u-SEA's companions (PL, TA, GAS, RF, BF); GLIL, VAS and SOL carry the motors' work.
+DEFAULT_STRUCTURES = ("pl", "ta", "gas", "rf", "bf")
+
+#: The motors the paper suggests omitting (``motors=``): not available in this version.
+DEFAULT_MOTORS = ("knee", "ankle")
+
+#: False: this version has no per-motor mode, so ``motors=`` is refused.
+MOTOR_MODES_AVAILABLE = False
+
+#: The least hop height [m] (mean apex hip height over flights minus the standing hip
+#: height) of a run that hops; below it the trunk only sinks and the feet chatter.
+MIN_HOP_HEIGHT = 0.0
+
+#: What each row records (names of :data:`biobiped.batch.SWEEP_METRICS`).
+METRICS = ("energy.leg", "energy.hip", "energy.knee", "energy.ankle", "duty_factor",
+           "ground_clearance", "hop_height", "peak_grf", "max_voltage", "flights")
+
+
+def _structures(structures):
+    if isinstance(structures, str):
+        structures = [s for s in structures.split(",") if s.strip()]
+    try:
+        names = [s.strip().lower() if isinstance(s, str) else s for s in structures]
+    except TypeError:
+        raise TypeError(f"structures: expected a sequence of structure names, got "
+                        f"{type(structures).__name__}") from None
+    if not names:
+        raise ValueError(f"structures: name at least one of {', '.join(STRUCTURES)}")
+    for s in names:
+        if not isinstance(s, str) or s not in STRUCTURES:
+            raise ValueError(f"structures: {s!r} is not a structure; known: "
+                             f"{', '.join(STRUCTURES)}")
+    dup = sorted({s for s in names if names.count(s) > 1})
+    if dup:
+        raise ValueError(f"structures: {', '.join(dup)} given twice")
+    return tuple(names)
+
+
+def _motors(motors):
+    if motors is None:
+        return ()
+    if isinstance(motors, str):
+        motors = [m for m in motors.split(",") if m.strip()]
+    motors = tuple(motors)
+    if motors:
+        raise ValueError(f"motors: this version cannot remove motors yet (no per-motor mode in "
+                         f"the model; asked for {', '.join(map(str, motors))}); vary structures "
+                         f"only")
+    return motors
+
+
+def _default_source(config):
+    from .model import Model, load_model
+    from .sim import experiment
+    if isinstance(config, Model) and config.path is not None:
+        return load_model(config.path)          # the file's base: its declared structures
+    return experiment(0)
+
+
+def _full_config(config, structures, source):
+    """config with every chosen structure attached on every leg: its own where it has them,
+    else the source's (same leg index)."""
+    full = config.copy()
+    for s in structures:
+        for i, leg in enumerate(full.legs):
+            if getattr(leg, s) is not None:
+                continue
+            if source is None:
+                source = _default_source(config)
+            if i >= len(source.legs) or getattr(source.legs[i], s) is None:
+                raise ValueError(f"structures: {s} is attached neither in config (leg {i}) nor "
+                                 f"in source, so it has no parameters to add")
+            setattr(leg, s, getattr(source.legs[i], s))
+    return full
+
+
+def subset(config, present, structures=DEFAULT_STRUCTURES, source=None) -> SimConfig:
+    """The configuration of one row: ``config`` with every chosen structure in ``present``
+    attached (from ``source`` where config has none, as :func:`ablate` does) and the other
+    chosen ones removed from both legs. Built by the sweep's own code (``batch._apply``), so
+    ``biobiped.simulate(subset(...))`` gives the row's numbers bit for bit."""
+    from .design.hop_problem import _hop_config
+    config = _hop_config(config)
+    structures = _structures(structures)
+    present = set(_structures(present)) if present else set()
+    extra = present - set(structures)
+    if extra:
+        raise ValueError(f"present: {', '.join(sorted(extra))} not among structures")
+    full = _full_config(config, structures, source)
+    names = [s + ATTACHED for s in structures]
+    return _apply(full, names, [1.0 if s in present else 0.0 for s in structures])
+
+
+@dataclass(eq=False)
+class AblationResult:
+    """The study: one row per subset, ranked.
+
+    ``rows``: dicts, best first: ``rank`` (1 = best), ``present`` and ``removed`` (structure
+    names), ``hops`` (module docstring), ``failed``, ``message`` (why it failed, "" else), ``baseline`` (the
+    structures of the config as given), and every metric of :data:`METRICS` (SI; None where the
+    run failed). Ranked: hopping runs by energy per leg, then non-hopping runs by energy per
+    leg, then failures. ``sweep``: the :class:`biobiped.batch.SweepResult` behind it (axes
+    ``"NAME.attached"``)."""
+
+    structures: tuple
+    rows: list
+    sweep: object
+    duration: float
+    min_flights: int
+    info: dict = field(default_factory=dict)
+
+    def row(self, present) -> dict:
+        """The row whose present structures are ``present`` (any order)."""
+        want = set(present)
+        for r in self.rows:
+            if set(r["present"]) == want:
+                return r
+        raise KeyError(f"present: no row with exactly {sorted(want)}")
+
+    def to_dict(self) -> dict:
+        """JSON-ready: the study's settings and its ranked rows."""
+        return {"structures": list(self.structures), "motors": [], "duration_s": self.duration,
+                "runs": len(self.rows), "min_flights": self.min_flights,
+                "hopping": sum(r["hops"] for r in self.rows),
+                "failed": sum(r["failed"] for r in self.rows),
+                "metrics": {m: batch.SWEEP_METRICS[m][0] for m in METRICS},
+                "info": dict(self.info), "rows": self.rows}
+
+    def to_json(self, **kw) -> str:
+        return json.dumps(self.to_dict(), **kw)
+
+    def table(self) -> str:
+        """The ranked table as Markdown (energies in J, clearance and hop height in mm)."""
+        head = ("| rank | present | removed | hops | E/leg [J] | E knee [J] | E ankle [J] | "
+                "duty | clearance [mm] | hop height [mm] | peak GRF [BW] | flights | note |")
+        lines = [head, "|" + "---|" * (head.count("|") - 1)]
+
+        def f(v, scale=1.0, fmt=".3f"):
+            return "" if v is None else format(v * scale, fmt)
+        for r in self.rows:
+            note = r["message"] if r["failed"] else "; ".join(
+                (["baseline"] if r["baseline"] else []) +
+                ([] if r["hops"] or r["hop_height"] is None or r["hop_height"] > MIN_HOP_HEIGHT
+                 else ["crouched"]))
+            lines.append(
+                f"| {r['rank']} | {'+'.join(r['present']) or '(none)'} | "
+                f"{'+'.join(r['removed']) or '(none)'} | "
+                f"{'failed' if r['failed'] else ('yes' if r['hops'] else 'no')} | "
+                f"{f(r['energy.leg'])} | {f(r['energy.knee'])} | {f(r['energy.ankle'])} | "
+                f"{f(r['duty_factor'])} | {f(r['ground_clearance'], 1e3, '.1f')} | "
+                f"{f(r['hop_height'], 1e3, '.1f')} | {f(r['peak_grf'], 1.0, '.2f')} | "
+                f"{'' if r['flights'] is None else int(r['flights'])} | {note} |")
+        return "\n".join(lines)
+
+    def figure(self):
+        """Energy per leg against the number of structures present (left) and the ranked
+        subsets (right); hopping runs filled, non-hopping ones open, failures as x at 0."""
+        import matplotlib.pyplot as plt
+        fig, (ax, bx) = plt.subplots(1, 2, figsize=(13, 0.6 + 0.22 * max(8, len(self.rows))),
+                                     gridspec_kw={"width_ratios": [1, 1.3]})
+        k = len(self.structures)
+        for r in self.rows:
+            n = len(r["present"])
+            jitter = 0.25 * (sum(1 << i for i, s in enumerate(self.structures)
+                                 if s in r["present"]) / max(1, 2**k - 1) - 0.5)
+            if r["failed"]:
+                ax.plot(n + jitter, 0.0, "x", color="tab:red", ms=8)
+            else:
+                ax.plot(n + jitter, r["energy.leg"], "o", ms=7,
+                        color="tab:blue" if r["hops"] else "tab:orange",
+                        mfc="tab:blue" if r["hops"] else "none")
+            if r["baseline"] and not r["failed"]:
+                ax.plot(n + jitter, r["energy.leg"], "s", ms=13, mfc="none", color="k")
+        ax.plot([], [], "o", color="tab:blue", label="hops")
+        ax.plot([], [], "o", color="tab:orange", mfc="none", label="does not hop")
+        ax.plot([], [], "x", color="tab:red", label="failed")
+        ax.plot([], [], "s", color="k", mfc="none", label="baseline (config as given)")
+        ax.set_xticks(range(k + 1))
+        ax.set_xlabel(f"structures present (of {', '.join(s.upper() for s in self.structures)})")
+        ax.set_ylabel("energy consumed per leg [J]")
+        ax.set_title(f"{len(self.rows)} subsets, {self.duration:g} s each")
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        y = np.arange(len(self.rows))[::-1]
+        e = [0.0 if r["failed"] else r["energy.leg"] for r in self.rows]
+        colors = ["tab:red" if r["failed"] else ("tab:blue" if r["hops"] else "tab:orange")
+                  for r in self.rows]
+        bx.barh(y, e, color=colors)
+        bx.set_yticks(y)
+        bx.set_yticklabels([("+".join(s.upper() for s in r["present"]) or "(none)") +
+                            (" *" if r["baseline"] else "") for r in self.rows], fontsize=7)
+        bx.set_xlabel("energy consumed per leg [J]")
+        bx.set_title("ranked (blue: hops, orange: does not, red: failed; * baseline)",
+                     fontsize=9)
+        bx.grid(axis="x", alpha=0.3)
+        fig.tight_layout()
+        return fig
+
+    def __repr__(self):
+        return (f"AblationResult({', '.join(self.structures)}: {len(self.rows)} runs, "
+                f"{sum(r['hops'] for r in self.rows)} hop, "
+                f"{sum(r['failed'] for r in self.rows)} failed)")
+
+
+def ablate(config, structures=DEFAULT_STRUCTURES, motors=(), duration: float = 10.0, *,
+           source=None, executor=None, threads=None, chunk=None, checkpoint=None,
+           progress=True, max_runs=None, max_bytes=None) -> AblationResult:
+    """Run ``config`` with every subset of ``structures`` (removed from both legs) and rank them.
+
+    Parameters
+    ----------
+    config : SimConfig, Model or int
+        The hopper (``biobiped.experiment(3)``, ``biobiped.load_model(path, variant=...)``) or
+        an experiment number.
+    structures : sequence of str
+        The structures to vary, names of :data:`biobiped.STRUCTURES` (default
+        :data:`DEFAULT_STRUCTURES`): 2**k runs.
+    motors : sequence of str
+        Motors to switch off; this version has no per-motor mode, so anything but () is
+        refused (ValueError).
+    duration : float
+        Simulated seconds of each run.
+    source : SimConfig, optional
+        Where a chosen structure that ``config`` does not attach takes its parameters from
+        (default: the model file's base for a Model with a path, else ``experiment(0)``).
+    executor, threads, chunk, checkpoint, progress, max_runs, max_bytes
+        As in :func:`biobiped.sweep_hop`, which runs the study. ``max_runs`` caps the subsets
+        (2**k), refused before anything runs.
+    """
+    from .design.hop_problem import _hop_config
+    config = _hop_config(config)
+    structures = _structures(structures)
+    _motors(motors)
+    n = 2 ** len(structures)
+    limit = batch._limit(max_runs, "max_runs", batch.MAX_RUNS)
+    if n > limit:
+        raise ValueError(f"structures: {len(structures)} structures make {n} subsets, more "
+                         f"than max_runs = {limit}; vary fewer or pass max_runs=")
+    if source is not None and not isinstance(source, SimConfig):
+        raise TypeError(f"source: expected a SimConfig, got {type(source).__name__}")
+    own = {s for s in structures if all(getattr(leg, s) is not None for leg in config.legs)}
+    full = _full_config(config, structures, source)
+    grid = {s + ATTACHED: [1.0, 0.0] for s in structures}
+    sw = batch.sweep_hop(full, grid, METRICS, duration, executor=executor, threads=threads,
+                         chunk=chunk, checkpoint=checkpoint, progress=progress,
+                         max_runs=max_runs, max_bytes=max_bytes)
+    hopping = sw.hopping
+    rows = []
+    for index in itertools.product((0, 1), repeat=len(structures)):
+        present = [s for s, i in zip(structures, index) if i == 0]
+        failed = bool(sw.failed[index])
+        row = {"present": present, "removed": [s for s in structures if s not in present],
+               "hops": bool(hopping[index]) and
+               float(sw["hop_height"].values[index]) > MIN_HOP_HEIGHT, "failed": failed,
+               "message": str(sw.messages[index]), "baseline": set(present) == own}
+        for m in METRICS:
+            v = float(sw[m].values[index])
+            row[m] = None if failed or not math.isfinite(v) else v
+        rows.append(row)
+
+    def key(r):
+        return (r["failed"], not r["hops"], math.inf if r["energy.leg"] is None
+                else r["energy.leg"], -len(r["present"]))
+    rows.sort(key=key)
+    for i, r in enumerate(rows, 1):
+        r["rank"] = i
+    rows = [{"rank": r.pop("rank"), **r} for r in rows]
+    info = {k: v for k, v in sw.info.items() if k in ("chunk", "chunks", "computed_chunks",
+                                                       "resumed_chunks", "wall_time")}
+    info["experiment"] = config.experiment
+    return AblationResult(structures, rows, sw, sw.duration, int(sw.info["min_flights"]), info)
