@@ -3,6 +3,7 @@ the checks of output folders and of matplotlib. Command modules import from here
 the package itself, so the command line has no import cycle."""
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import math
 import os
@@ -57,3 +58,70 @@ def plain(text):
     first = re.sub(r":\w+:`~?([^`]*)`", r"\1", first)
     first = re.sub(r"``([^`]*)``", r"\1", first)
     return " ".join(first.split())
+
+
+@contextlib.contextmanager
+def scheduler_executor(scheduler, threads, timeout):
+    """The executor of ``--scheduler`` (None: none, the C threads): a Dask cluster's at
+    tcp://HOST:PORT, or a LocalCluster of ``threads`` worker processes for 'local', closed on
+    exit. CLIError if Dask is missing or the scheduler does not answer within ``timeout`` s."""
+    if scheduler is None:
+        yield None
+        return
+    try:
+        import distributed
+    except ImportError:
+        raise CLIError("--scheduler needs Dask: pip install biobiped[dask]") from None
+    cluster = client = None
+    try:
+        if scheduler == "local":
+            cluster = distributed.LocalCluster(n_workers=threads or os.cpu_count(),
+                                               threads_per_worker=1, processes=True,
+                                               dashboard_address=None)
+            client = distributed.Client(cluster)
+        else:
+            try:
+                client = distributed.Client(scheduler, timeout=timeout)
+            except (OSError, TimeoutError, ValueError, TypeError) as e:
+                raise CLIError(f"--scheduler: cannot reach {scheduler!r}: "
+                               f"{e or type(e).__name__}") from None
+        yield client.get_executor()
+    finally:
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def check_batch_args(args):
+    """The options of a batch command (sweep, ablate) that have ranges: --duration, --threads,
+    --chunk, --scheduler-timeout, --scheduler; CLIError naming the first that is out of range."""
+    if not (0.0 < args.duration <= 3600.0):
+        raise CLIError(f"--duration: expected simulated seconds > 0 and <= 3600, got "
+                       f"{args.duration:g}")
+    if args.threads is not None and args.threads < 1:
+        raise CLIError(f"--threads: expected an int >= 1, got {args.threads}")
+    if args.chunk is not None and args.chunk < 1:
+        raise CLIError(f"--chunk: expected an int >= 1, got {args.chunk}")
+    timeout = args.scheduler_timeout
+    if not (0.0 < timeout <= 3600.0):
+        raise CLIError(f"--scheduler-timeout: expected seconds > 0 and <= 3600, got {timeout:g}")
+    if args.scheduler is not None and not args.scheduler.strip():
+        raise CLIError("--scheduler: expected tcp://HOST:PORT or 'local', got ''")
+
+
+def add_batch_args(p, scheduler_timeout):
+    """The options every batch command shares: --duration, --threads, --scheduler,
+    --scheduler-timeout, --chunk, --checkpoint, --json."""
+    p.add_argument("--duration", type=float, default=10.0, help="simulated seconds per run")
+    p.add_argument("--threads", type=int, default=None,
+                   help="C threads (default: every core); with --scheduler local, workers")
+    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
+                   help="a Dask scheduler to run on, or 'local' for a LocalCluster")
+    p.add_argument("--scheduler-timeout", type=float, default=scheduler_timeout,
+                   metavar="SECONDS", help="how long to wait for the scheduler to answer "
+                   f"(default {scheduler_timeout:g})")
+    p.add_argument("--chunk", type=int, default=None, help="runs per task and checkpoint")
+    p.add_argument("--checkpoint", default=None, metavar="FILE",
+                   help="save finished chunks to FILE (.npz) and resume from it")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")

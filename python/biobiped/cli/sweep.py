@@ -25,7 +25,8 @@ import math
 import os
 import sys
 
-from ._common import CLIError, need_matplotlib, out_dir
+from ._common import (CLIError, add_batch_args, check_batch_args, need_matplotlib, out_dir,
+                      scheduler_executor)
 
 #: Most runs one command starts (a 100 x 100 x 10 grid; biobiped.batch.MAX_RUNS, the Python
 #: API's default cap, is the same).
@@ -80,18 +81,7 @@ def cmd_sweep(args):
         raise CLIError(f"--vary: {runs} runs, more than {MAX_RUNS} (the most one command "
                        f"starts)")
     metrics = tuple(m.strip() for m in args.metrics.split(",") if m.strip())
-    if not (0.0 < args.duration <= 3600.0):
-        raise CLIError(f"--duration: expected simulated seconds > 0 and <= 3600, got "
-                       f"{args.duration:g}")
-    if args.threads is not None and args.threads < 1:
-        raise CLIError(f"--threads: expected an int >= 1, got {args.threads}")
-    if args.chunk is not None and args.chunk < 1:
-        raise CLIError(f"--chunk: expected an int >= 1, got {args.chunk}")
-    timeout = args.scheduler_timeout
-    if not (0.0 < timeout <= 3600.0):
-        raise CLIError(f"--scheduler-timeout: expected seconds > 0 and <= 3600, got {timeout:g}")
-    if args.scheduler is not None and not args.scheduler.strip():
-        raise CLIError("--scheduler: expected tcp://HOST:PORT or 'local', got ''")
+    check_batch_args(args)
     if args.checkpoint is not None:
         try:                            # before any cluster starts or any run
             batch._check_checkpoint(args.checkpoint)
@@ -101,26 +91,7 @@ def cmd_sweep(args):
         need_matplotlib()
     folder = out_dir(args.out)
     config = experiment(args.experiment)
-    cluster = client = None
-    executor = None
-    try:
-        if args.scheduler is not None:
-            try:
-                import distributed
-            except ImportError:
-                raise CLIError("--scheduler needs Dask: pip install biobiped[dask]") from None
-            if args.scheduler == "local":
-                cluster = distributed.LocalCluster(n_workers=args.threads or os.cpu_count(),
-                                                   threads_per_worker=1, processes=True,
-                                                   dashboard_address=None)
-                client = distributed.Client(cluster)
-            else:
-                try:
-                    client = distributed.Client(args.scheduler, timeout=timeout)
-                except (OSError, TimeoutError, ValueError, TypeError) as e:
-                    raise CLIError(f"--scheduler: cannot reach {args.scheduler!r}: "
-                                   f"{e or type(e).__name__}") from None
-            executor = client.get_executor()
+    with scheduler_executor(args.scheduler, args.threads, args.scheduler_timeout) as executor:
         try:
             s = batch.sweep_hop(config, grid, metrics or batch.DEFAULT_METRICS, args.duration,
                                 executor=executor, threads=args.threads, chunk=args.chunk,
@@ -129,11 +100,6 @@ def cmd_sweep(args):
             raise CLIError(str(e)) from None
         except OSError as e:            # the checkpoint could not be written mid-sweep
             raise CLIError(f"--checkpoint: {e}") from None
-    finally:
-        if client is not None:
-            client.close()
-        if cluster is not None:
-            cluster.close()
     files = [os.path.join(folder, "sweep.npz"), os.path.join(folder, "sweep.csv")]
     s.to_npz(files[0])
     s.to_csv(files[1])
@@ -174,17 +140,6 @@ def register(sub):
     p.add_argument("--metrics", default=",".join(("energy.leg", "duty_factor",
                                                   "ground_clearance", "max_voltage")),
                    help="comma-separated metrics (biobiped.batch.SWEEP_METRICS)")
-    p.add_argument("--duration", type=float, default=10.0, help="simulated seconds per run")
-    p.add_argument("--threads", type=int, default=None,
-                   help="C threads (default: every core); with --scheduler local, workers")
-    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:PORT",
-                   help="a Dask scheduler to run on, or 'local' for a LocalCluster")
-    p.add_argument("--scheduler-timeout", type=float, default=SCHEDULER_TIMEOUT,
-                   metavar="SECONDS", help="how long to wait for the scheduler to answer "
-                   f"(default {SCHEDULER_TIMEOUT:g})")
-    p.add_argument("--chunk", type=int, default=None, help="runs per task and checkpoint")
-    p.add_argument("--checkpoint", default=None, metavar="FILE",
-                   help="save finished chunks to FILE (.npz) and resume from it")
     p.add_argument("--out", default="sweep", metavar="DIR", help="output folder (sweep)")
-    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_batch_args(p, SCHEDULER_TIMEOUT)
     p.set_defaults(func=cmd_sweep)
