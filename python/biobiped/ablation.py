@@ -183,9 +183,9 @@ class AblationResult:
             return "" if v is None else format(v * scale, fmt)
         for r in self.rows:
             note = r["message"] if r["failed"] else "; ".join(
-                (["baseline"] if r["baseline"] else []) +
-                ([] if r["hops"] or r["hop_height"] is None or r["hop_height"] > MIN_HOP_HEIGHT
-                 else ["crouched"]))
+                (["baseline"] if r["baseline"] else []) + ([] if r["hops"] else
+                [f"{int(r['flights'])} < {self.min_flights} flights"]
+                if r["flights"] < self.min_flights else ["crouched (hop height <= 0)"]))
             lines.append(
                 f"| {r['rank']} | {'+'.join(r['present']) or '(none)'} | "
                 f"{'+'.join(r['removed']) or '(none)'} | "

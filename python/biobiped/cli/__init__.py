@@ -10,6 +10,8 @@ Commands:
     biobiped sweep --vary ...      the hopper over a grid of design parameters (NPZ, CSV, map)
     biobiped calibrate [--budget N] fit every reading of the paper to Table V (issue 8)
     biobiped export mjcf --experiment N -o robot.xml   the model as MuJoCo's MJCF (issue 21)
+    biobiped ablate [--experiment N] [--structures pl,ta,...]   every subset of the structures,
+                                   ranked: which are essential? (docs/ablation.md)
 
 One module per command in this package, each with a ``register(subparsers)`` function that
 adds its parsers (see ``COMMAND_MODULES``); what they share is in ``_common``, which imports
@@ -32,7 +34,7 @@ _need_matplotlib = need_matplotlib
 #: Modules that add commands, in help order.
 COMMAND_MODULES = ("biobiped.cli.curves", "biobiped.cli.hop", "biobiped.cli.optimize",
                    "biobiped.cli.demo", "biobiped.cli.table", "biobiped.cli.sweep",
-                   "biobiped.cli.calibrate", "biobiped.cli.export")
+                   "biobiped.cli.calibrate", "biobiped.cli.export", "biobiped.cli.ablate")
 _SUBCOMMAND_MODULES = COMMAND_MODULES
 
 __all__ = ["main", "build_parser", "CLIError", "knee_table", "cmd_table", "cmd_demo", "DEG"]
