@@ -622,3 +622,89 @@ def to_csv(path, arrays) -> None:
         f.write(",".join(header) + "\n")
         for row in zip(*columns):
             f.write(",".join(x if isinstance(x, str) else f"{x:.10g}" for x in row) + "\n")
+
+
+# ---- any structure of any model --------------------------------------------------------------
+
+#: The second input's values of a structure's family of curves (:func:`structure_curves`).
+FAMILY = 5
+
+
+def _model_structure(model, name, leg):
+    """(structure object, leg index, leg name, slot) of the structure called ``name`` in the
+    model file, on leg ``leg`` (a name of the file, or None: the first leg that declares it)."""
+    from .structures import STRUCTURES
+    info = model.names
+    if info is None:
+        raise ValueError("model: expected a model read from a file (biobiped.load_model)")
+    legs = info["legs"]
+    leg_names = [lg["name"] for lg in legs]
+    if leg is not None and leg not in leg_names:
+        raise ValueError(f"leg: {leg!r} is not a leg of {model.name}; its legs are "
+                         f"{', '.join(leg_names)}")
+    order = [leg_names.index(leg)] if leg is not None else range(len(legs))
+    declared = sorted({n for lg in legs for n in lg["structures"] if n})
+    for i in order:
+        names = legs[i]["structures"]
+        if name in names:
+            slot = STRUCTURES[names.index(name)]
+            obj = getattr(model.legs[i], slot)
+            if obj is None:
+                raise ValueError(f"structure: {name!r} is declared on leg {leg_names[i]} but "
+                                 f"not attached in this model (variant)")
+            return obj, i, leg_names[i], slot
+    where = f"on leg {leg}" if leg is not None else f"in {model.name}"
+    valid = sorted({n for n in legs[order[0]]["structures"] if n}) if leg is not None \
+        else declared
+    raise ValueError(f"structure: {name!r} is not a structure {where}; valid: "
+                     f"{', '.join(valid)}")
+
+
+def structure_curves(model, name, leg=None, points: int = 91) -> dict:
+    """The characteristic curves of the structure called ``name`` in a model file
+    (:func:`biobiped.load_model`; ``leg``: a leg's name, default the first leg declaring it).
+
+    The first input (``q``, or ``q1`` for a biarticular one) spans its joint's limits in
+    ``points`` values; the second (the motor angle ``theta`` of a u-SEA or b-SEA, ``q2`` of a
+    biarticular structure) takes :data:`FAMILY` values over its own joint's limits, one curve
+    each. Returns ``{"structure", "slot", "kind", "leg", "joints", "arrays"}``: arrays is a dict
+    quantity -> :class:`LabelledArray` (``tau_joint``, ``tau_motor`` of a motor-driven one,
+    ``force`` and ``lever`` of a tendon; a biarticular one's joint torques as ``tau_joint.1``
+    and ``tau_joint.2`` for its proximal and distal joint)."""
+    from .structures import JOINTS, KINDS, SPANS
+    obj, i, leg_name, slot = _model_structure(model, name, leg)
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or \
+            not 2 <= points <= 2001:
+        raise ValueError(f"points: expected an int from 2 to 2001, got {points!r}")
+    span = [JOINTS.index(j) for j in SPANS[slot]]
+    lo, hi = np.asarray(model.limit_lo)[i], np.asarray(model.limit_hi)[i]
+    first = np.linspace(lo[span[0]], hi[span[0]], int(points))
+    kind = KINDS[slot]
+    if kind == "biarticular":
+        coords = dict(q1=first, q2=np.linspace(lo[span[1]], hi[span[1]], FAMILY))
+        quantity = ("tau_joint", "force", "lever")
+    elif kind == "passive":
+        coords = dict(q=first)
+        quantity = ("tau_joint", "force", "lever")
+    else:
+        coords = dict(q=first, theta=np.linspace(lo[span[0]], hi[span[0]], FAMILY))
+        quantity = ("tau_joint", "tau_motor") + (("force", "lever") if kind == "usea" else ())
+    res = sample(obj, quantity, **coords)
+    arrays = {}
+    for q, arr in res.items():
+        if "joint" in arr.names and kind == "biarticular":
+            if q == "tau_joint":
+                for j in arr.axis("joint").values:
+                    part = arr.sel(joint=str(j))
+                    label = f"{part.label} at joint {SPANS[slot][int(j) - 1]}"
+                    arrays[f"tau_joint.{j}"] = LabelledArray(
+                        f"tau_joint.{j}", part.unit, label, part.axes, part.values,
+                        slack=part.slack)
+            continue                    # a biarticular lever per joint: the torques say it
+        if q == "lever" and arr.ndim > len(coords):
+            continue
+        arrays[q] = arr
+    if kind == "biarticular":
+        arrays["force"] = res["force"]
+    return {"structure": name, "slot": slot, "kind": kind, "leg": leg_name,
+            "joints": list(SPANS[slot]), "arrays": arrays}

@@ -72,3 +72,44 @@ def test_demo_writes_the_figures(tmp_path, capsys, monkeypatch):
     assert (tmp_path / "table5.txt").read_text() in text     # Table V is printed as written
     rows = json.loads((tmp_path / "table5.json").read_text())["rows"]
     assert [r["experiment"] for r in rows] == [1, 2, 3, 4] and rows[0]["duration_s"] == 10.0
+
+
+# ---- --model M --structure NAME: any structure of any model file ------------------------------
+
+def test_curves_of_a_structure_of_a_model_file(tmp_path, capsys):
+    import biobiped
+    from biobiped import curves as curves_mod
+    out = tmp_path / "s"
+    import os
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "models", "biobiped1.json")
+    assert main(["curves", "--model", path, "--structure", "gas", "--leg",
+                 "right", "--points", "21", "--out", str(out), "--json"]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert [p.split("/")[-1] for p in s["files"]] == ["gas_right.png", "gas_right.csv"]
+    assert s["kind"] == "biarticular" and s["joints"] == ["knee", "ankle"] and s["leg"] == "right"
+    assert set(s["ranges"]) == {"tau_joint.1", "tau_joint.2", "force"}
+    # The numbers are the model's own GAS, sampled over the knee's limits.
+    m = biobiped.load_model("biobiped1")
+    gas = m.legs[1].gas
+    lo, hi = m.limit_lo[1][1], m.limit_hi[1][1]
+    ref = curves_mod.sample(gas, "force", q1=np.linspace(lo, hi, 21),
+                            q2=np.linspace(m.limit_lo[1][2], m.limit_hi[1][2], 5))
+    assert s["ranges"]["force"] == [float(ref.values.min()), float(ref.values.max())]
+    assert (out / "gas_right.csv").read_text().count("\n") == 1 + 21 * 5
+    for name, kind in (("vas", "usea"), ("glil", "bsea"), ("pl", "passive")):
+        assert main(["curves", "--structure", name, "--points", "11", "--out", str(out),
+                     "--json"]) == 0
+        assert json.loads(capsys.readouterr().out)["kind"] == kind
+
+
+@pytest.mark.parametrize("extra, match", [
+    (["--structure", "achilles"], "--structure: 'achilles' is not a structure in BioBiped1; "
+                                  "valid: bf, gas, glil, pl, rf, sol, ta, vas"),
+    (["--structure", "gas", "--leg", "middle"], "--leg: 'middle' is not a leg of BioBiped1; "
+                                                "its legs are left, right"),
+    (["--leg", "left"], "--leg: needs --structure NAME"),
+    (["--model", "no-such.json", "--structure", "gas"], "--model: no model file"),
+])
+def test_curves_structure_refusals(extra, match, tmp_path, capsys):
+    assert main(["curves", "--out", str(tmp_path / "x"), *extra]) == 2
+    assert match in capsys.readouterr().err

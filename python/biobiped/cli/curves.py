@@ -1,12 +1,21 @@
 """``biobiped curves``: the paper's Fig. 5 and 6 as image files, with the data behind them.
 
     biobiped curves --out DIR [--format png,pdf,svg] [--points N] [--json]
+    biobiped curves --model M --structure NAME [--leg left|right] --out DIR [...]
 
 writes ``fig5.<fmt>`` and ``fig6.<fmt>`` for every format, and ``fig5.csv`` and ``fig6.csv``:
 the plotted numbers in long form (one row per point, one column per axis and quantity, in the
 plots' units, named in the header). CSV, not NPZ, because these tables are small (under 1 MB)
 and open in any spreadsheet, plotting tool or language without numpy; the same arrays in SI
 units and full precision are one call away in Python (:func:`biobiped.curves.fig5`).
+
+With ``--structure NAME``: the characteristic curves of the structure called NAME in the model
+file ``--model`` (a path or a shipped model's name, default biobiped1) on leg ``--leg`` (a leg's
+name in the file, default the first that declares it): its joint torque (both joints of a
+biarticular one), the motor torque of a u-SEA or b-SEA, the tendon force and lever, against the
+first joint's angle over its limits, one curve per value of the second input (the motor angle,
+or the second joint's angle). Writes ``NAME_LEG.<fmt>`` and ``NAME_LEG.csv``
+(:func:`biobiped.curves.structure_curves`).
 """
 from __future__ import annotations
 
@@ -84,10 +93,69 @@ def _print_summary(s):
         print(f"wrote {path}")
 
 
+def write_structure_figures(out_dir, model, name, leg=None, formats=("png",), points=91):
+    """The curves of one structure of a model file (:func:`curves.structure_curves`) as
+    images and CSV in ``out_dir``; a JSON-ready summary (files, ranges in SI units)."""
+    import matplotlib.pyplot as plt
+
+    from .. import plot
+    d = curves.structure_curves(model, name, leg, points)
+    arrays = d["arrays"]
+    fig, axes = plt.subplots(1, len(arrays), figsize=(4.6 * len(arrays), 4.0), squeeze=False)
+    for ax, arr in zip(axes[0], arrays.values()):
+        plot.lines(arr, along=arr.names[0], ax=ax)
+        ax.set_title(arr.label, fontsize=9)
+    fig.suptitle(f"{model.name}: {name} ({d['kind']}, {' - '.join(d['joints'])}) on leg "
+                 f"{d['leg']}")
+    fig.tight_layout()
+    stem = f"{name}_{d['leg']}"
+    files = []
+    for fmt in formats:
+        files.append(os.path.join(out_dir, f"{stem}.{fmt}"))
+        fig.savefig(files[-1], dpi=110)
+    plt.close(fig)
+    files.append(os.path.join(out_dir, f"{stem}.csv"))
+    curves.to_csv(files[-1], arrays.values())
+    return {"files": files, "model": model.name, "structure": name, "slot": d["slot"],
+            "kind": d["kind"], "leg": d["leg"], "joints": d["joints"],
+            "ranges": {q: [float(np.min(a.values)), float(np.max(a.values))]
+                       for q, a in arrays.items()},
+            "units": {q: a.unit for q, a in arrays.items()}}
+
+
+def _structure(args, formats, points, out):
+    from ..model import load_model
+    try:
+        model = load_model(args.model or "biobiped1")
+    except FileNotFoundError:
+        raise CLIError(f"--model: no model file or shipped model {args.model!r}") from None
+    except (OSError, ValueError) as e:
+        raise CLIError(f"--model: {e}") from None
+    try:
+        summary = write_structure_figures(out, model, args.structure, args.leg, formats, points)
+    except ValueError as e:
+        raise CLIError(f"--{e}") from None
+    if args.json:
+        print(json.dumps(summary, indent=1))
+    else:
+        print(f"{summary['model']}: {summary['structure']} ({summary['kind']}, "
+              f"{' - '.join(summary['joints'])}) on leg {summary['leg']}")
+        for q, (lo, hi) in summary["ranges"].items():
+            print(f"  {q}: {lo:.4g} .. {hi:.4g} {summary['units'][q]}")
+        for path in summary["files"]:
+            print(f"wrote {path}")
+    return 0
+
+
 def cmd_curves(args):
     formats, points = _formats(args.format), _points(args.points)
+    if args.structure is None and (args.model is not None or args.leg is not None):
+        raise CLIError(f"--{'model' if args.model is not None else 'leg'}: needs --structure "
+                       f"NAME (the structure whose curves to draw)")
     out = _out_dir(args.out)
     _need_matplotlib()
+    if args.structure is not None:
+        return _structure(args, formats, points, out)
     summary = write_figures(out, formats, points)
     if args.json:
         print(json.dumps(summary, indent=1))
@@ -106,4 +174,11 @@ def register(subparsers):
     p.add_argument("--points", default="91",
                    help="grid points along q and theta (default: 91, 1 deg steps)")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
+    p.add_argument("--model", default=None, metavar="M",
+                   help="with --structure: a model file or shipped model (default biobiped1)")
+    p.add_argument("--structure", default=None, metavar="NAME",
+                   help="draw this structure of the model file (its name in the file)")
+    p.add_argument("--leg", default=None, metavar="LEG",
+                   help="with --structure: the leg's name in the file (default: the first "
+                   "that declares it)")
     p.set_defaults(func=cmd_curves)
