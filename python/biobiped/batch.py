@@ -340,8 +340,25 @@ def _attached_name(name):
     return None
 
 
+#: The suffix of a grid name that keeps (1) or removes (0) a joint's motor on every leg:
+#: ``"ankle.motor": [1, 0]`` (0 sets its motor_mode to "none": no motor, its structure a
+#: passive spring held at the stretched posture's set-point; docs/simulator.md).
+MOTOR = ".motor"
+
+#: motor_mode's value of a joint without a motor (BB_MOTOR_NONE).
+_MOTOR_NONE = 1.0
+
+
+def _motor_joint(name):
+    """The joint index of a ``"JOINT.motor"`` grid name, or None for any other name."""
+    from .structures import JOINTS
+    if isinstance(name, str) and name.endswith(MOTOR) and name[:-len(MOTOR)] in JOINTS:
+        return JOINTS.index(name[:-len(MOTOR)])
+    return None
+
+
 def _grid_unit(name):
-    if _attached_name(name) is not None:
+    if _attached_name(name) is not None or _motor_joint(name) is not None:
         return "1"
     if name in FIELDS:
         return FIELDS[name][2]
@@ -352,8 +369,9 @@ def _grid_unit(name):
 def _check_grid(config, grid):
     """The grid as (names, value arrays), or the error naming the entry that is wrong. Names
     are the hop problem's design variables ("gas.k", "vas.q0", ...: both legs alike), scalar
-    float fields of SimConfig ("period", "ground_friction", ...) or "NAME.attached" (1 keeps
-    structure NAME on every leg, 0 removes it)."""
+    float fields of SimConfig ("period", "ground_friction", ...), "NAME.attached" (1 keeps
+    structure NAME on every leg, 0 removes it) or "JOINT.motor" (1 keeps the joint's motor on
+    every leg, 0 sets its motor_mode to "none")."""
     from .design.hop_problem import HOP_VARIABLES, _check_hop_vary, _hop_get
     if not isinstance(grid, dict) or not grid:
         raise TypeError("grid: expected a non-empty dict name -> 1-D list of values")
@@ -362,7 +380,14 @@ def _check_grid(config, grid):
         if not isinstance(name, str):
             raise TypeError(f"grid: expected names (str), got {name!r}")
         structure = _attached_name(name)
-        if structure is not None:
+        joint = _motor_joint(name)
+        if joint is not None:
+            modes = np.asarray(config.motor_mode)[:, joint]
+            if np.any(modes == _MOTOR_NONE):
+                raise ValueError(f"grid[{name!r}]: the configuration has no motor at that joint "
+                                 f"on leg {int(np.argmax(modes == _MOTOR_NONE))} (motor_mode "
+                                 f"'none'); a motor axis can only remove a motor")
+        elif structure is not None:
             missing = [i for i, leg in enumerate(config.legs) if getattr(leg, structure) is None]
             if missing:
                 raise ValueError(f"grid[{name!r}]: the configuration does not attach "
@@ -384,7 +409,8 @@ def _check_grid(config, grid):
             raise TypeError(f"grid[{name!r}]: expected a 1-D list of numbers") from None
         if v.ndim != 1 or v.size == 0 or not np.all(np.isfinite(v)):
             raise ValueError(f"grid[{name!r}]: expected a non-empty 1-D list of finite numbers")
-        if structure is not None and not np.all((v == 0.0) | (v == 1.0)):
+        if (structure is not None or joint is not None) and \
+                not np.all((v == 0.0) | (v == 1.0)):
             raise ValueError(f"grid[{name!r}]: expected values 1 (attached) or 0 (removed), "
                              f"got {[float(x) for x in v]}")
         names.append(name)
@@ -396,11 +422,16 @@ def _apply(config, names, point):
     """A copy of config with the grid point (one value per name) set."""
     from .design.hop_problem import _hop_apply
     hop = {n: float(v) for n, v in zip(names, point)
-           if n not in FIELDS and _attached_name(n) is None}
+           if n not in FIELDS and _attached_name(n) is None and _motor_joint(n) is None}
     out = _hop_apply(config, hop) if hop else config.copy()
     for n, v in zip(names, point):
-        structure = _attached_name(n)
-        if structure is not None:
+        structure, joint = _attached_name(n), _motor_joint(n)
+        if joint is not None:
+            if v == 0.0:
+                modes = np.array(out.motor_mode, dtype=float)
+                modes[:, joint] = _MOTOR_NONE
+                out.motor_mode = modes
+        elif structure is not None:
             if v == 0.0:
                 for leg in out.legs:
                     setattr(leg, structure, None)
@@ -761,7 +792,9 @@ def sweep_hop(config, grid: dict, metrics=DEFAULT_METRICS, duration: float = 10.
         "gas.attach_x", "vas.q0", ...: set on both legs; :data:`design.HOP_VARIABLES`) or
         scalar float fields of :class:`SimConfig` ("period", "ground_friction", ...), or
         ``"NAME.attached"`` with values 1 and 0: structure NAME (attached on every leg of
-        ``config``) kept or removed from both legs (the axes of :func:`biobiped.ablate`).
+        ``config``) kept or removed from both legs, or ``"JOINT.motor"`` with values 1 and 0:
+        the joint's motor kept or removed (motor_mode "none": its structure a passive spring)
+        on both legs (the axes of :func:`biobiped.ablate`).
     metrics : sequence of str
         Names of :data:`SWEEP_METRICS` (default: energy per leg, duty factor, ground clearance,
         largest voltage). A ``budget.*`` metric turns the runs' energy budget on
