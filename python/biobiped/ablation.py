@@ -1,18 +1,22 @@
-"""Which structures are essential? Every subset of a set of structures, removed from both legs.
+"""Which structures are essential? Every subset of a set of structures and motors, removed from
+both legs.
 
 >>> import biobiped
->>> a = biobiped.ablate(biobiped.experiment(3), duration=10.0)   # PL, TA, GAS, RF, BF: 32 runs
+>>> a = biobiped.ablate(biobiped.experiment(3), duration=10.0)
+>>> # PL, TA, GAS, RF, BF, and the knee and ankle motors on or off: 2**7 = 128 runs
 >>> print(a.table())                  # ranked: hopping runs by energy per leg first
 >>> a.rows[0]["present"], a.rows[0]["energy.leg"]
 >>> a.figure().savefig("ablation.png")
 
 The study is one :func:`biobiped.sweep_hop` over axes ``"NAME.attached"`` = (1, 0), one per
-chosen structure: the same executors, chunks, checkpoints, progress bar, Ctrl-C and caps, and
+chosen structure, and ``"JOINT.motor"`` = (1, 0), one per chosen motor (0: the joint's
+motor_mode "none", no motor; its u-SEA or b-SEA stays as a passive spring whose pulley is held
+at the stretched posture's set-point, docs/simulator.md "Motors: sea, none, direct"): the same executors, chunks, checkpoints, progress bar, Ctrl-C and caps, and
 numbers bit for bit those of :func:`biobiped.simulate` on each subset's configuration
 (:func:`subset`). A chosen structure that ``config`` does not attach (run 3 has no GAS, RF or
 BF) is taken, with its parameters, from ``source`` (default: BioBiped1's base model, run 0, in
 which every structure is attached), so the full set is ``config`` plus those; the row of the
-structures ``config`` attaches itself is ``config`` as given (``baseline``).
+structures ``config`` attaches itself, every motor on, is ``config`` as given (``baseline``).
 
 A run **hops** when it succeeds, leg 0 has at least ``min_flights`` flight phases after the
 metrics' transient (the sweep's rule, :attr:`biobiped.batch.SweepResult.hopping`: one per two
@@ -34,9 +38,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import batch
-from .batch import ATTACHED, _apply
+from .batch import ATTACHED, MOTOR, _MOTOR_NONE, _apply
 from .sim import SimConfig
-from .structures import STRUCTURES
+from .structures import JOINTS, STRUCTURES
 
 __all__ = ["ablate", "subset", "AblationResult", "DEFAULT_STRUCTURES", "DEFAULT_MOTORS",
            "METRICS", "MOTOR_MODES_AVAILABLE", "MIN_HOP_HEIGHT"]
@@ -45,11 +49,11 @@ __all__ = ["ablate", "subset", "AblationResult", "DEFAULT_STRUCTURES", "DEFAULT_
 #: u-SEA's companions (PL, TA, GAS, RF, BF); GLIL, VAS and SOL carry the motors' work.
 DEFAULT_STRUCTURES = ("pl", "ta", "gas", "rf", "bf")
 
-#: The motors the paper suggests omitting (``motors=``): not available in this version.
+#: The motors varied by default (on or off): those the paper suggests omitting.
 DEFAULT_MOTORS = ("knee", "ankle")
 
-#: False: this version has no per-motor mode, so ``motors=`` is refused.
-MOTOR_MODES_AVAILABLE = False
+#: True: motors can be removed (SimConfig.motor_mode "none").
+MOTOR_MODES_AVAILABLE = True
 
 #: The least hop height [m] (mean apex hip height over flights minus the standing hip
 #: height) of a run that hops; below it the trunk only sinks and the feet chatter.
@@ -80,17 +84,29 @@ def _structures(structures):
     return tuple(names)
 
 
-def _motors(motors):
+def _motors(motors, config=None):
     if motors is None:
         return ()
     if isinstance(motors, str):
         motors = [m for m in motors.split(",") if m.strip()]
-    motors = tuple(motors)
-    if motors:
-        raise ValueError(f"motors: this version cannot remove motors yet (no per-motor mode in "
-                         f"the model; asked for {', '.join(map(str, motors))}); vary structures "
-                         f"only")
-    return motors
+    try:
+        names = [m.strip().lower() if isinstance(m, str) else m for m in motors]
+    except TypeError:
+        raise TypeError(f"motors: expected a sequence of joint names, got "
+                        f"{type(motors).__name__}") from None
+    for m in names:
+        if not isinstance(m, str) or m not in JOINTS:
+            raise ValueError(f"motors: {m!r} is not a joint's motor; known: {', '.join(JOINTS)}")
+    dup = sorted({m for m in names if names.count(m) > 1})
+    if dup:
+        raise ValueError(f"motors: {', '.join(dup)} given twice")
+    if config is not None:
+        modes = np.asarray(config.motor_mode)
+        for m in names:
+            if np.any(modes[:, JOINTS.index(m)] == _MOTOR_NONE):
+                raise ValueError(f"motors: the configuration has no {m} motor (motor_mode "
+                                 f"'none') to remove")
+    return tuple(names)
 
 
 def _default_source(config):
@@ -118,10 +134,11 @@ def _full_config(config, structures, source):
     return full
 
 
-def subset(config, present, structures=DEFAULT_STRUCTURES, source=None) -> SimConfig:
+def subset(config, present, structures=DEFAULT_STRUCTURES, source=None, *,
+           motors_off=()) -> SimConfig:
     """The configuration of one row: ``config`` with every chosen structure in ``present``
-    attached (from ``source`` where config has none, as :func:`ablate` does) and the other
-    chosen ones removed from both legs. Built by the sweep's own code (``batch._apply``), so
+    attached (from ``source`` where config has none, as :func:`ablate` does), the other
+    chosen ones removed from both legs, and the motors of the joints ``motors_off`` removed. Built by the sweep's own code (``batch._apply``), so
     ``biobiped.simulate(subset(...))`` gives the row's numbers bit for bit."""
     from .design.hop_problem import _hop_config
     config = _hop_config(config)
@@ -130,9 +147,11 @@ def subset(config, present, structures=DEFAULT_STRUCTURES, source=None) -> SimCo
     extra = present - set(structures)
     if extra:
         raise ValueError(f"present: {', '.join(sorted(extra))} not among structures")
+    motors_off = _motors(motors_off, config)
     full = _full_config(config, structures, source)
-    names = [s + ATTACHED for s in structures]
-    return _apply(full, names, [1.0 if s in present else 0.0 for s in structures])
+    names = [s + ATTACHED for s in structures] + [m + MOTOR for m in motors_off]
+    return _apply(full, names, [1.0 if s in present else 0.0 for s in structures] +
+                  [0.0] * len(motors_off))
 
 
 @dataclass(eq=False)
@@ -140,30 +159,34 @@ class AblationResult:
     """The study: one row per subset, ranked.
 
     ``rows``: dicts, best first: ``rank`` (1 = best), ``present`` and ``removed`` (structure
-    names), ``hops`` (module docstring), ``failed``, ``message`` (why it failed, "" else), ``baseline`` (the
+    names), ``motors_off`` and ``motors_on`` (joints), ``hops`` (module docstring), ``failed``, ``message`` (why it failed, "" else), ``baseline`` (the
     structures of the config as given), and every metric of :data:`METRICS` (SI; None where the
     run failed). Ranked: hopping runs by energy per leg, then non-hopping runs by energy per
     leg, then failures. ``sweep``: the :class:`biobiped.batch.SweepResult` behind it (axes
-    ``"NAME.attached"``)."""
+    ``"NAME.attached"``, then ``"JOINT.motor"``)."""
 
     structures: tuple
+    motors: tuple
     rows: list
     sweep: object
     duration: float
     min_flights: int
     info: dict = field(default_factory=dict)
 
-    def row(self, present) -> dict:
-        """The row whose present structures are ``present`` (any order)."""
-        want = set(present)
+    def row(self, present, motors_off=()) -> dict:
+        """The row whose present structures are ``present`` and whose removed motors are
+        ``motors_off`` (any order)."""
+        want, off = set(present), set(motors_off)
         for r in self.rows:
-            if set(r["present"]) == want:
+            if set(r["present"]) == want and set(r["motors_off"]) == off:
                 return r
-        raise KeyError(f"present: no row with exactly {sorted(want)}")
+        raise KeyError(f"present: no row with exactly {sorted(want)} and motors off "
+                       f"{sorted(off)}")
 
     def to_dict(self) -> dict:
         """JSON-ready: the study's settings and its ranked rows."""
-        return {"structures": list(self.structures), "motors": [], "duration_s": self.duration,
+        return {"structures": list(self.structures), "motors": list(self.motors),
+                "duration_s": self.duration,
                 "runs": len(self.rows), "min_flights": self.min_flights,
                 "hopping": sum(r["hops"] for r in self.rows),
                 "failed": sum(r["failed"] for r in self.rows),
@@ -175,8 +198,9 @@ class AblationResult:
 
     def table(self) -> str:
         """The ranked table as Markdown (energies in J, clearance and hop height in mm)."""
-        head = ("| rank | present | removed | hops | E/leg [J] | E knee [J] | E ankle [J] | "
-                "duty | clearance [mm] | hop height [mm] | peak GRF [BW] | flights | note |")
+        head = ("| rank | present | removed | motors off | hops | E/leg [J] | E knee [J] | "
+                "E ankle [J] | duty | clearance [mm] | hop height [mm] | peak GRF [BW] | "
+                "flights | note |")
         lines = [head, "|" + "---|" * (head.count("|") - 1)]
 
         def f(v, scale=1.0, fmt=".3f"):
@@ -189,6 +213,7 @@ class AblationResult:
             lines.append(
                 f"| {r['rank']} | {'+'.join(r['present']) or '(none)'} | "
                 f"{'+'.join(r['removed']) or '(none)'} | "
+                f"{'+'.join(r['motors_off']) or '-'} | "
                 f"{'failed' if r['failed'] else ('yes' if r['hops'] else 'no')} | "
                 f"{f(r['energy.leg'])} | {f(r['energy.knee'])} | {f(r['energy.ankle'])} | "
                 f"{f(r['duty_factor'])} | {f(r['ground_clearance'], 1e3, '.1f')} | "
@@ -196,60 +221,81 @@ class AblationResult:
                 f"{'' if r['flights'] is None else int(r['flights'])} | {note} |")
         return "\n".join(lines)
 
+    #: Most rows the ranked bars of :meth:`figure` show.
+    FIGURE_ROWS = 40
+
+    def _label(self, r):
+        text = "+".join(x.upper() for x in r["present"]) or "(none)"
+        if r["motors_off"]:
+            text += " | no " + "+".join(r["motors_off"]) + " motor"
+        return text + (" *" if r["baseline"] else "")
+
     def figure(self):
-        """Energy per leg against the number of structures present (left) and the ranked
-        subsets (right); hopping runs filled, non-hopping ones open, failures as x at 0."""
+        """Energy per leg against the number of structures present (left; a marker per motor
+        combination, hopping runs filled, the others open, failures as x at 0) and the best
+        ranked rows (right, at most :attr:`FIGURE_ROWS`)."""
         import matplotlib.pyplot as plt
-        fig, (ax, bx) = plt.subplots(1, 2, figsize=(13, 0.6 + 0.22 * max(8, len(self.rows))),
-                                     gridspec_kw={"width_ratios": [1, 1.3]})
+        shown = self.rows[:self.FIGURE_ROWS]
+        fig, (ax, bx) = plt.subplots(1, 2, figsize=(14, 0.9 + 0.2 * max(12, len(shown))),
+                                     gridspec_kw={"width_ratios": [1, 1.2]})
         k = len(self.structures)
+        combos = [tuple(m for m, bit in zip(self.motors, bits) if bit)
+                  for bits in itertools.product((0, 1), repeat=len(self.motors))]
+        markers = dict(zip(combos, "o^vsDP"))
+        colors = dict(zip(combos, ("tab:blue", "tab:green", "tab:purple", "tab:brown",
+                                   "tab:olive", "tab:cyan")))
         for r in self.rows:
             n = len(r["present"])
-            jitter = 0.25 * (sum(1 << i for i, s in enumerate(self.structures)
-                                 if s in r["present"]) / max(1, 2**k - 1) - 0.5)
+            jitter = 0.3 * (sum(1 << i for i, s in enumerate(self.structures)
+                                if s in r["present"]) / max(1, 2**k - 1) - 0.5)
+            c = tuple(r["motors_off"])
             if r["failed"]:
                 ax.plot(n + jitter, 0.0, "x", color="tab:red", ms=8)
-            else:
-                ax.plot(n + jitter, r["energy.leg"], "o", ms=7,
-                        color="tab:blue" if r["hops"] else "tab:orange",
-                        mfc="tab:blue" if r["hops"] else "none")
-            if r["baseline"] and not r["failed"]:
-                ax.plot(n + jitter, r["energy.leg"], "s", ms=13, mfc="none", color="k")
-        ax.plot([], [], "o", color="tab:blue", label="hops")
-        ax.plot([], [], "o", color="tab:orange", mfc="none", label="does not hop")
+                continue
+            ax.plot(n + jitter, r["energy.leg"], markers[c], ms=7, color=colors[c],
+                    mfc=colors[c] if r["hops"] else "none")
+            if r["baseline"]:
+                ax.plot(n + jitter, r["energy.leg"], "s", ms=14, mfc="none", color="k")
+        for c in combos:
+            ax.plot([], [], markers[c], color=colors[c],
+                    label="all motors" if not c else "no " + "+".join(c) + " motor")
+        ax.plot([], [], "o", color="gray", label="filled: hops")
+        ax.plot([], [], "o", color="gray", mfc="none", label="open: does not hop")
         ax.plot([], [], "x", color="tab:red", label="failed")
-        ax.plot([], [], "s", color="k", mfc="none", label="baseline (config as given)")
+        ax.plot([], [], "s", color="k", mfc="none", ms=10, label="baseline (config as given)")
         ax.set_xticks(range(k + 1))
         ax.set_xlabel(f"structures present (of {', '.join(s.upper() for s in self.structures)})")
         ax.set_ylabel("energy consumed per leg [J]")
         ax.set_title(f"{len(self.rows)} subsets, {self.duration:g} s each")
         ax.legend(fontsize=8)
         ax.grid(alpha=0.3)
-        y = np.arange(len(self.rows))[::-1]
-        e = [0.0 if r["failed"] else r["energy.leg"] for r in self.rows]
-        colors = ["tab:red" if r["failed"] else ("tab:blue" if r["hops"] else "tab:orange")
-                  for r in self.rows]
-        bx.barh(y, e, color=colors)
+        y = np.arange(len(shown))[::-1]
+        e = [0.0 if r["failed"] else r["energy.leg"] for r in shown]
+        bx.barh(y, e, color=["tab:red" if r["failed"] else ("tab:blue" if r["hops"] else
+                                                             "tab:orange") for r in shown])
         bx.set_yticks(y)
-        bx.set_yticklabels([("+".join(s.upper() for s in r["present"]) or "(none)") +
-                            (" *" if r["baseline"] else "") for r in self.rows], fontsize=7)
+        bx.set_yticklabels([self._label(r) for r in shown], fontsize=7)
         bx.set_xlabel("energy consumed per leg [J]")
-        bx.set_title("ranked (blue: hops, orange: does not, red: failed; * baseline)",
+        top = f"the best {len(shown)} of {len(self.rows)}" if len(shown) < len(self.rows) \
+            else "ranked"
+        bx.set_title(f"{top} (blue: hops, orange: does not, red: failed; * baseline)",
                      fontsize=9)
         bx.grid(axis="x", alpha=0.3)
         fig.tight_layout()
         return fig
 
     def __repr__(self):
-        return (f"AblationResult({', '.join(self.structures)}: {len(self.rows)} runs, "
+        return (f"AblationResult({', '.join(self.structures + self.motors)}: "
+                f"{len(self.rows)} runs, "
                 f"{sum(r['hops'] for r in self.rows)} hop, "
                 f"{sum(r['failed'] for r in self.rows)} failed)")
 
 
-def ablate(config, structures=DEFAULT_STRUCTURES, motors=(), duration: float = 10.0, *,
-           source=None, executor=None, threads=None, chunk=None, checkpoint=None,
-           progress=True, max_runs=None, max_bytes=None) -> AblationResult:
-    """Run ``config`` with every subset of ``structures`` (removed from both legs) and rank them.
+def ablate(config, structures=DEFAULT_STRUCTURES, motors=DEFAULT_MOTORS,
+           duration: float = 10.0, *, source=None, executor=None, threads=None, chunk=None,
+           checkpoint=None, progress=True, max_runs=None, max_bytes=None) -> AblationResult:
+    """Run ``config`` with every subset of ``structures`` (removed from both legs) and of
+    ``motors`` (switched off on both legs), and rank them.
 
     Parameters
     ----------
@@ -258,45 +304,53 @@ def ablate(config, structures=DEFAULT_STRUCTURES, motors=(), duration: float = 1
         an experiment number.
     structures : sequence of str
         The structures to vary, names of :data:`biobiped.STRUCTURES` (default
-        :data:`DEFAULT_STRUCTURES`): 2**k runs.
+        :data:`DEFAULT_STRUCTURES`).
     motors : sequence of str
-        Motors to switch off; this version has no per-motor mode, so anything but () is
-        refused (ValueError).
+        The joints whose motors are varied on and off (default :data:`DEFAULT_MOTORS`, knee
+        and ankle; () for none): off is motor_mode "none", the motor's structure a passive
+        spring. 2**(len(structures) + len(motors)) runs.
     duration : float
         Simulated seconds of each run.
     source : SimConfig, optional
         Where a chosen structure that ``config`` does not attach takes its parameters from
         (default: the model file's base for a Model with a path, else ``experiment(0)``).
     executor, threads, chunk, checkpoint, progress, max_runs, max_bytes
-        As in :func:`biobiped.sweep_hop`, which runs the study. ``max_runs`` caps the subsets
-        (2**k), refused before anything runs.
+        As in :func:`biobiped.sweep_hop`, which runs the study. ``max_runs`` caps the subsets,
+        refused before anything runs.
     """
     from .design.hop_problem import _hop_config
     config = _hop_config(config)
     structures = _structures(structures)
-    _motors(motors)
-    n = 2 ** len(structures)
+    motors = _motors(motors, config)
+    k = len(structures) + len(motors)
+    n = 2 ** k
     limit = batch._limit(max_runs, "max_runs", batch.MAX_RUNS)
     if n > limit:
-        raise ValueError(f"structures: {len(structures)} structures make {n} subsets, more "
-                         f"than max_runs = {limit}; vary fewer or pass max_runs=")
+        raise ValueError(f"structures: {len(structures)} structures and {len(motors)} motors "
+                         f"make {n} subsets, more than max_runs = {limit}; vary fewer or pass "
+                         f"max_runs=")
     if source is not None and not isinstance(source, SimConfig):
         raise TypeError(f"source: expected a SimConfig, got {type(source).__name__}")
     own = {s for s in structures if all(getattr(leg, s) is not None for leg in config.legs)}
     full = _full_config(config, structures, source)
     grid = {s + ATTACHED: [1.0, 0.0] for s in structures}
+    grid.update({m + MOTOR: [1.0, 0.0] for m in motors})
     sw = batch.sweep_hop(full, grid, METRICS, duration, executor=executor, threads=threads,
                          chunk=chunk, checkpoint=checkpoint, progress=progress,
                          max_runs=max_runs, max_bytes=max_bytes)
     hopping = sw.hopping
     rows = []
-    for index in itertools.product((0, 1), repeat=len(structures)):
-        present = [s for s, i in zip(structures, index) if i == 0]
+    ns = len(structures)
+    for index in itertools.product((0, 1), repeat=k):
+        present = [s for s, i in zip(structures, index[:ns]) if i == 0]
+        off = [m for m, i in zip(motors, index[ns:]) if i == 1]
         failed = bool(sw.failed[index])
         row = {"present": present, "removed": [s for s in structures if s not in present],
+               "motors_off": off, "motors_on": [m for m in motors if m not in off],
                "hops": bool(hopping[index]) and
                float(sw["hop_height"].values[index]) > MIN_HOP_HEIGHT, "failed": failed,
-               "message": str(sw.messages[index]), "baseline": set(present) == own}
+               "message": str(sw.messages[index]),
+               "baseline": set(present) == own and not off}
         for m in METRICS:
             v = float(sw[m].values[index])
             row[m] = None if failed or not math.isfinite(v) else v
@@ -304,7 +358,7 @@ def ablate(config, structures=DEFAULT_STRUCTURES, motors=(), duration: float = 1
 
     def key(r):
         return (r["failed"], not r["hops"], math.inf if r["energy.leg"] is None
-                else r["energy.leg"], -len(r["present"]))
+                else r["energy.leg"], -len(r["present"]), len(r["motors_off"]))
     rows.sort(key=key)
     for i, r in enumerate(rows, 1):
         r["rank"] = i
@@ -312,4 +366,5 @@ def ablate(config, structures=DEFAULT_STRUCTURES, motors=(), duration: float = 1
     info = {k: v for k, v in sw.info.items() if k in ("chunk", "chunks", "computed_chunks",
                                                        "resumed_chunks", "wall_time")}
     info["experiment"] = config.experiment
-    return AblationResult(structures, rows, sw, sw.duration, int(sw.info["min_flights"]), info)
+    return AblationResult(structures, motors, rows, sw, sw.duration,
+                          int(sw.info["min_flights"]), info)

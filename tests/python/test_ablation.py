@@ -13,7 +13,7 @@ DUR = 1.0
 
 @pytest.fixture(scope="module")
 def study():
-    return biobiped.ablate(4, ("ta", "gas", "rf"), duration=DUR, threads=2, progress=False)
+    return biobiped.ablate(4, ("ta", "gas", "rf"), (), duration=DUR, threads=2, progress=False)
 
 
 def test_one_row_per_subset_ranked(study):
@@ -61,13 +61,13 @@ def test_removed_structure_is_absent():
     full = biobiped.simulate(biobiped.experiment(4), 0.5, rate=200.0)
     assert np.all(np.any(full.series["force"][:, :, ta], axis=0))    # on both legs
     # The row of that subset is this very run.
-    a = biobiped.ablate(4, ("ta", "gas"), duration=0.5, threads=1, progress=False)
+    a = biobiped.ablate(4, ("ta", "gas"), (), duration=0.5, threads=1, progress=False)
     assert a.row(["gas"])["energy.leg"] == r.metrics["energy_leg"]
 
 
 def test_executor_gives_the_same_rows(study):
     with ThreadPoolExecutor(2) as ex:
-        b = biobiped.ablate(4, ("ta", "gas", "rf"), duration=DUR, executor=ex, chunk=3,
+        b = biobiped.ablate(4, ("ta", "gas", "rf"), (), duration=DUR, executor=ex, chunk=3,
                             progress=False)
     assert b.rows == study.rows
 
@@ -75,7 +75,7 @@ def test_executor_gives_the_same_rows(study):
 def test_failures_are_reported_in_their_rows():
     cfg = biobiped.experiment(4)
     cfg.max_speed = 2.0                 # every run fails at once (step size)
-    a = biobiped.ablate(cfg, ("ta", "gas"), duration=DUR, threads=1, progress=False)
+    a = biobiped.ablate(cfg, ("ta", "gas"), (), duration=DUR, threads=1, progress=False)
     assert len(a.rows) == 4
     for r in a.rows:
         assert r["failed"] and not r["hops"] and r["energy.leg"] is None
@@ -83,7 +83,7 @@ def test_failures_are_reported_in_their_rows():
     assert "BB_ERR_STEPSIZE" in a.table()
     bad = biobiped.experiment(4)
     bad.trunk_mass = -1.0               # cannot be set up
-    a = biobiped.ablate(bad, ("gas",), duration=DUR, threads=1, progress=False)
+    a = biobiped.ablate(bad, ("gas",), ("ankle",), duration=DUR, threads=1, progress=False)
     assert all(r["failed"] and "BB_ERR_INVALID" in r["message"] and "trunk_mass" in r["message"]
                for r in a.rows)
 
@@ -91,6 +91,7 @@ def test_failures_are_reported_in_their_rows():
 def test_to_dict_table_and_figure(study, tmp_path):
     d = study.to_dict()
     assert d["runs"] == 8 and d["structures"] == ["ta", "gas", "rf"] and d["motors"] == []
+    assert study.table().splitlines()[0].startswith("| rank | present | removed | motors off |")
     assert d["rows"] == study.rows and d["metrics"]["energy.leg"] == "J"
     assert study.table().count("\n") == 2 + 8 - 1
     fig = study.figure()
@@ -102,12 +103,15 @@ def test_to_dict_table_and_figure(study, tmp_path):
     (dict(structures=("ta", "achilles")), r"structures: 'achilles' is not a structure"),
     (dict(structures=("ta", "gas", "ta")), r"structures: ta given twice"),
     (dict(structures=()), r"structures: name at least one"),
-    (dict(structures=("ta", "gas"), max_runs=3), r"structures: 2 structures make 4 subsets, "
-                                                 r"more than max_runs = 3"),
-    (dict(motors=("knee",)), r"motors: this version cannot remove motors yet"),
+    (dict(structures=("ta", "gas"), max_runs=7), r"structures: 2 structures and 2 motors make "
+                                                 r"16 subsets, more than max_runs = 7"),
+    (dict(motors=("knee", "toe")), r"motors: 'toe' is not a joint's motor; known: hip, knee, "
+                                   r"ankle"),
+    (dict(motors=("ankle", "ankle")), r"motors: ankle given twice"),
 ])
 def test_bad_arguments_are_refused_by_name(kw, match):
     kw.setdefault("structures", ("ta",))
+    kw.setdefault("motors", ("knee", "ankle"))
     with pytest.raises(ValueError, match=match):
         biobiped.ablate(4, duration=DUR, progress=False, **kw)
 
@@ -116,6 +120,29 @@ def test_structure_without_parameters_is_refused():
     src = biobiped.experiment(3)         # attaches no gas either
     with pytest.raises(ValueError, match=r"structures: gas is attached neither"):
         biobiped.ablate(3, ("gas",), duration=DUR, source=src, progress=False)
+    cfg = biobiped.experiment(3)
+    cfg.motor_mode[:, 2] = 1             # no ankle motor to remove
+    with pytest.raises(ValueError, match=r"motors: the configuration has no ankle motor"):
+        biobiped.ablate(cfg, ("gas",), ("ankle",), duration=DUR, progress=False)
+
+
+def test_motor_axes():
+    a = biobiped.ablate(3, ("ta",), ("knee", "ankle"), duration=DUR, threads=2, progress=False)
+    assert len(a.rows) == 2**3 and a.motors == ("knee", "ankle")
+    assert sorted((tuple(r["present"]), tuple(r["motors_off"])) for r in a.rows) == sorted(
+        (p, m) for p in ((), ("ta",)) for m in ((), ("knee",), ("ankle",), ("knee", "ankle")))
+    assert [r["motors_off"] for r in a.rows if r["baseline"]] == [[]]
+    for r in a.rows:
+        assert r["motors_on"] == [m for m in ("knee", "ankle") if m not in r["motors_off"]]
+        for m in r["motors_off"]:       # a motor that is off consumes exactly nothing
+            assert r[f"energy.{m}"] == 0.0
+    # A row without the ankle motor is simulate() of that configuration, bit for bit.
+    cfg = ablation.subset(3, ["ta"], ("ta",), motors_off=["ankle"])
+    assert cfg.option("motor_mode")[0].tolist() == ["sea", "sea", "none"]
+    m = biobiped.simulate(cfg, DUR).metrics
+    assert a.row(["ta"], ["ankle"])["energy.leg"] == m["energy_leg"]
+    assert a.row(["ta"], ["ankle"])["energy.knee"] == m["energy_joint"][1]
+    assert "| ankle |" in a.table() and "knee+ankle" in a.table()
 
 
 def test_sweep_attached_axis_checks():
@@ -124,6 +151,12 @@ def test_sweep_attached_axis_checks():
     with pytest.raises(ValueError, match=r"grid\['rf.attached'\]: the configuration does not "
                                          r"attach rf"):
         biobiped.sweep_hop(4, {"rf.attached": [1, 0]}, duration=DUR, progress=False)
+    with pytest.raises(ValueError, match=r"grid\['knee.motor'\]: expected values 1"):
+        biobiped.sweep_hop(4, {"knee.motor": [2]}, duration=DUR, progress=False)
+    cfg = biobiped.experiment(4)
+    cfg.motor_mode = "none"
+    with pytest.raises(ValueError, match=r"grid\['hip.motor'\]: the configuration has no motor"):
+        biobiped.sweep_hop(cfg, {"hip.motor": [1, 0]}, duration=DUR, progress=False)
     s = biobiped.sweep_hop(4, {"gas.attached": [1, 0]}, ("energy.leg",), DUR, threads=1,
                            progress=False)
     assert s.axes[0].unit == "1"

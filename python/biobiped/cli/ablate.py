@@ -1,19 +1,21 @@
 """``biobiped ablate``: which structures are essential? (biobiped.ablate)
 
     biobiped ablate [--model M] [--experiment N] [--structures pl,ta,gas,rf,bf]
-                    [--duration 10] [--threads N] [--scheduler tcp://HOST:PORT | local]
+                    [--motors knee,ankle | --motors none] [--duration 10] [--threads N] [--scheduler tcp://HOST:PORT | local]
                     [--chunk N] [--checkpoint FILE] [--max-runs N] [--out DIR] [--json]
 
 Simulates the model with every subset of the chosen structures (default PL, TA, GAS, RF and
-BF; 2**k runs) removed from both legs and prints the ranked table: hopping runs by energy
+BF) removed from both legs and of the chosen motors (default the knee's and the ankle's;
+``none``: no motor axis) switched off on both legs (motor_mode "none": the motor's u-SEA a
+passive spring, its pulley held at the stretched set-point), 2**(structures + motors) runs,
+and prints the ranked table: hopping runs by energy
 consumed per leg first, then the runs that do not hop, then failures with their reason. A run
 hops when leg 0 has at least one flight phase per two cycles after the transient and its hop
 height is positive (docs/ablation.md). ``--model`` is a model file or a shipped model's name
 (default biobiped1), ``--experiment N`` its variant ``runN`` (Table III's runs for BioBiped1);
 a chosen structure the variant does not attach takes its parameters from the file's base. With
 ``--out DIR``: ablation.json, ablation.md (the table) and ablation.png (energy against the
-structures present, hopping runs marked). ``--motors`` is refused: this version has no
-per-motor mode, so motors cannot be removed yet.
+structures present, hopping runs marked).
 """
 from __future__ import annotations
 
@@ -55,9 +57,15 @@ def _load(model, experiment):
 def cmd_ablate(args):
     from .. import ablation, batch
     from ..structures import STRUCTURES
-    if args.motors is not None:
-        raise CLIError(f"--motors: this version cannot remove motors yet (no per-motor mode in "
-                       f"the model); asked for {args.motors!r}. Vary structures only.")
+    from ..structures import JOINTS
+    motors = [] if args.motors.strip().lower() == "none" else _names(args.motors, "--motors")
+    for m in motors:
+        if m not in JOINTS:
+            raise CLIError(f"--motors: {m!r} is not a joint's motor; known: {', '.join(JOINTS)} "
+                           f"(or none)")
+    dup = sorted({m for m in motors if motors.count(m) > 1})
+    if dup:
+        raise CLIError(f"--motors: {', '.join(dup)} given twice")
     structures = _names(args.structures, "--structures")
     for s in structures:
         if s not in STRUCTURES:
@@ -69,9 +77,10 @@ def cmd_ablate(args):
     limit = args.max_runs if args.max_runs is not None else batch.MAX_RUNS
     if limit < 1:
         raise CLIError(f"--max-runs: expected an int >= 1, got {limit}")
-    if 2 ** len(structures) > limit:
-        raise CLIError(f"--structures: {len(structures)} structures make "
-                       f"{2 ** len(structures)} subsets, more than --max-runs {limit}")
+    n = 2 ** (len(structures) + len(motors))
+    if n > limit:
+        raise CLIError(f"--structures: {len(structures)} structures and {len(motors)} motors "
+                       f"make {n} subsets, more than --max-runs {limit}")
     check_batch_args(args)
     if args.checkpoint is not None:
         try:
@@ -85,12 +94,12 @@ def cmd_ablate(args):
     config, base = _load(args.model, args.experiment)
     with scheduler_executor(args.scheduler, args.threads, args.scheduler_timeout) as executor:
         try:
-            a = ablation.ablate(config, structures, duration=args.duration, source=base,
+            a = ablation.ablate(config, structures, motors, duration=args.duration, source=base,
                                 executor=executor, threads=args.threads, chunk=args.chunk,
                                 checkpoint=args.checkpoint, progress=not args.json,
                                 max_runs=limit)
         except ValueError as e:
-            raise CLIError(str(e)) from None
+            raise CLIError(f"--{e}") from None
         except OSError as e:
             raise CLIError(f"--checkpoint: {e}") from None
     summary = a.to_dict()
@@ -111,7 +120,9 @@ def cmd_ablate(args):
         print()
         return 0
     print(f"{args.model}{'' if args.experiment is None else f' run {args.experiment}'}: "
-          f"{len(a.rows)} subsets of {', '.join(structures)}, {args.duration:g} s each, in "
+          f"{len(a.rows)} subsets of {', '.join(structures)}"
+          f"{' and the motors of ' + ', '.join(motors) if motors else ''}, "
+          f"{args.duration:g} s each, in "
           f"{a.info['wall_time']:.1f} s; {summary['hopping']} hop, {summary['failed']} failed "
           f"(hops: >= {a.min_flights} flights of leg 0 and hop height > 0)")
     print(a.table())
@@ -130,8 +141,9 @@ def register(sub):
                    "file's base)")
     p.add_argument("--structures", default="pl,ta,gas,rf,bf",
                    help="comma-separated structures to vary (default: %(default)s)")
-    p.add_argument("--motors", default=None, metavar="knee,ankle",
-                   help="motors to switch off: refused, this version cannot remove motors yet")
+    p.add_argument("--motors", default="knee,ankle", metavar="knee,ankle",
+                   help="joints whose motors are varied on and off (default: %(default)s; "
+                   "none: no motor axis)")
     p.add_argument("--max-runs", type=int, default=None, metavar="N",
                    help="most subsets to run (default: biobiped.batch.MAX_RUNS)")
     p.add_argument("--out", default=None, metavar="DIR",
