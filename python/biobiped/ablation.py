@@ -11,7 +11,8 @@ both legs.
 The study is one :func:`biobiped.sweep_hop` over axes ``"NAME.attached"`` = (1, 0), one per
 chosen structure, and ``"JOINT.motor"`` = (1, 0), one per chosen motor (0: the joint's
 motor_mode "none", no motor; its u-SEA or b-SEA stays as a passive spring whose pulley is held
-at the stretched posture's set-point, docs/simulator.md "Motors: sea, none, direct"): the same executors, chunks, checkpoints, progress bar, Ctrl-C and caps, and
+at the stretched posture's set-point, docs/simulator.md "Motors: sea, none, direct"): the
+same executors, chunks, checkpoints, progress bar, Ctrl-C and caps, and
 numbers bit for bit those of :func:`biobiped.simulate` on each subset's configuration
 (:func:`subset`). A chosen structure that ``config`` does not attach (run 3 has no GAS, RF or
 BF) is taken, with its parameters, from ``source`` (default: BioBiped1's base model, run 0, in
@@ -43,7 +44,7 @@ from .sim import SimConfig
 from .structures import JOINTS, STRUCTURES
 
 __all__ = ["ablate", "subset", "AblationResult", "DEFAULT_STRUCTURES", "DEFAULT_MOTORS",
-           "METRICS", "MOTOR_MODES_AVAILABLE", "MIN_HOP_HEIGHT"]
+           "METRICS", "MIN_HOP_HEIGHT"]
 
 #: The structures varied by default: BioBiped1's passive and biarticular ones and its ankle
 #: u-SEA's companions (PL, TA, GAS, RF, BF); GLIL, VAS and SOL carry the motors' work.
@@ -51,9 +52,6 @@ DEFAULT_STRUCTURES = ("pl", "ta", "gas", "rf", "bf")
 
 #: The motors varied by default (on or off): those the paper suggests omitting.
 DEFAULT_MOTORS = ("knee", "ankle")
-
-#: True: motors can be removed (SimConfig.motor_mode "none").
-MOTOR_MODES_AVAILABLE = True
 
 #: The least hop height [m] (mean apex hip height over flights minus the standing hip
 #: height) of a run that hops; below it the trunk only sinks and the feet chatter.
@@ -138,7 +136,8 @@ def subset(config, present, structures=DEFAULT_STRUCTURES, source=None, *,
            motors_off=()) -> SimConfig:
     """The configuration of one row: ``config`` with every chosen structure in ``present``
     attached (from ``source`` where config has none, as :func:`ablate` does), the other
-    chosen ones removed from both legs, and the motors of the joints ``motors_off`` removed. Built by the sweep's own code (``batch._apply``), so
+    chosen ones removed from both legs, and the motors of the joints ``motors_off`` removed.
+    Built by the sweep's own code (``batch._apply``), so
     ``biobiped.simulate(subset(...))`` gives the row's numbers bit for bit."""
     from .design.hop_problem import _hop_config
     config = _hop_config(config)
@@ -159,7 +158,8 @@ class AblationResult:
     """The study: one row per subset, ranked.
 
     ``rows``: dicts, best first: ``rank`` (1 = best), ``present`` and ``removed`` (structure
-    names), ``motors_off`` and ``motors_on`` (joints), ``hops`` (module docstring), ``failed``, ``message`` (why it failed, "" else), ``baseline`` (the
+    names), ``motors_off`` and ``motors_on`` (joints), ``hops`` (module docstring),
+    ``failed``, ``message`` (why it failed, "" else), ``baseline`` (the
     structures of the config as given), and every metric of :data:`METRICS` (SI; None where the
     run failed). Ranked: hopping runs by energy per leg, then non-hopping runs by energy per
     leg, then failures. ``sweep``: the :class:`biobiped.batch.SweepResult` behind it (axes

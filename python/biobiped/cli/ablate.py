@@ -1,7 +1,8 @@
 """``biobiped ablate``: which structures are essential? (biobiped.ablate)
 
     biobiped ablate [--model M] [--experiment N] [--structures pl,ta,gas,rf,bf]
-                    [--motors knee,ankle | --motors none] [--duration 10] [--threads N] [--scheduler tcp://HOST:PORT | local]
+                    [--motors knee,ankle | --motors none] [--duration 10] [--threads N]
+                    [--scheduler tcp://HOST:PORT | local]
                     [--chunk N] [--checkpoint FILE] [--max-runs N] [--out DIR] [--json]
 
 Simulates the model with every subset of the chosen structures (default PL, TA, GAS, RF and
