@@ -10,8 +10,9 @@ Commands:
     biobiped sweep --vary ...      the hopper over a grid of design parameters (NPZ, CSV, map)
     biobiped calibrate [--budget N] fit every reading of the paper to Table V (issue 8)
     biobiped export mjcf --experiment N -o robot.xml   the model as MuJoCo's MJCF (issue 21)
-    biobiped ablate [--experiment N] [--structures pl,ta,...]   every subset of the structures,
-                                   ranked: which are essential? (docs/ablation.md)
+    biobiped ablate [--experiment N] [--structures pl,ta,...] [--motors knee,ankle]
+                                   every subset of the structures and motors, ranked: which
+                                   are essential? (docs/ablation.md)
 
 One module per command in this package, each with a ``register(subparsers)`` function that
 adds its parsers (see ``COMMAND_MODULES``); what they share is in ``_common``, which imports

@@ -133,7 +133,7 @@ def cmd_ablate(args):
 
 
 def register(sub):
-    p = sub.add_parser("ablate", help="which structures are essential: every subset, ranked",
+    p = sub.add_parser("ablate", help="which structures and motors are essential: every subset, ranked",
                        description=plain(__doc__.split("\n\n", 2)[2]))
     p.add_argument("--model", default="biobiped1",
                    help="model file or shipped model name (default: %(default)s)")
