@@ -47,7 +47,7 @@ import numpy as np
 
 from .structures import STRUCTURES, KINDS, SPANS, MOTORS
 
-__all__ = ["export", "export_notes", "ExportWarning", "coordinates", "load", "set_state",
+__all__ = ["export", "save", "export_notes", "ExportWarning", "coordinates", "load", "set_state",
            "LEG_NAMES", "JOINT_NAMES", "SEGMENT_NAMES", "INSTALL_HINT"]
 
 INSTALL_HINT = ('the MuJoCo bridge needs the mujoco package: pip install "biobiped[mujoco]"')
@@ -88,7 +88,7 @@ class ExportWarning(UserWarning):
 def _need_mujoco():
     try:
         import mujoco
-    except ImportError as e:  # pragma: no cover - depends on the environment
+    except ImportError as e:
         raise ImportError(INSTALL_HINT) from e
     return mujoco
 
@@ -141,6 +141,35 @@ def _usea_pulley(config, l, j):
     return None
 
 
+#: motor_mode's values (docs/simulator.md, "Motors: sea, none, direct").
+MOTOR_SEA, MOTOR_NONE, MOTOR_DIRECT = 0, 1, 2
+
+
+def _motor_mode(config, l, j):
+    """motor_mode of motor j of leg l: 0 sea (a rotor joint), 1 none (no rotor: its structure
+    anchored at the rotor angle of the initial state), 2 direct (no rotor: an actuator on the
+    joint, the rotor's inertia its armature)."""
+    return int(np.asarray(config.motor_mode, dtype=float)[l][j])
+
+
+def _winding(theta, band):
+    """The u-SEA's wound length per unit r_m: |theta|, smoothed within the band (bbs_winding)."""
+    a = abs(float(theta))
+    if band <= 0 or a >= band:
+        return a
+    t = a / band
+    return band * (0.375 + t * t * (0.75 - 0.125 * t * t))
+
+
+def _anchor(config, l, j):
+    """The rotor angle at which a motor without a motor (motor_mode none) anchors its
+    structure: the initial state's (bb_sim_initial_state: the stretched posture's set-point)."""
+    from .sim import initial_state
+    x0, _ = initial_state(config)
+    nq = len(ROOT_JOINTS[config.trunk_mode]) + 6
+    return float(x0[2 * nq + 3 * l + j])
+
+
 def coordinates(config):
     """How our state maps to the exported model's joints: a list of
     ``(state_index, joint_name, scale, kind)`` for every position coordinate (the trunk's,
@@ -157,6 +186,8 @@ def coordinates(config):
             out.append((nt + 3 * l + j, f"{LEG_NAMES[l]}_{JOINT_NAMES[j]}", 1.0, "link"))
     for l in range(2):
         for j in range(3):
+            if _motor_mode(config, l, j) != MOTOR_SEA:
+                continue  # no rotor joint: none anchors its structure, direct is the joint's
             u = _usea_pulley(config, l, j)
             out.append((2 * nq + 3 * l + j, f"{LEG_NAMES[l]}_{JOINT_NAMES[j]}_rotor",
                         float(u[1].r_m) if u else 1.0, "rotor"))
@@ -166,8 +197,9 @@ def coordinates(config):
 def _band_error(config):
     """The largest difference between eq. (4)'s |theta| r_m and our smoothed winding over the
     band: 3/8 band r_m at theta = 0 (csrc/sim/bb_sim_internal.h, bbs_winding) [m]."""
-    r = [s.r_m for leg in config.legs for n in STRUCTURES
-         if KINDS[n] == "usea" and (s := getattr(leg, n)) is not None]
+    r = [s.r_m for l, leg in enumerate(config.legs) for n in STRUCTURES
+         if KINDS[n] == "usea" and (s := getattr(leg, n)) is not None
+         and _motor_mode(config, l, JOINT_NAMES.index(MOTORS[n])) == MOTOR_SEA]
     return 3.0 / 8.0 * float(config.winding_band) * max(r, default=0.0)
 
 
@@ -193,7 +225,7 @@ def export_notes(config):
         notes.append(("limits_enabled (joint limits as spring-dampers)",
                       "exported as limited joints with solreflimit = (-stiffness, -damping): "
                       "MuJoCo's soft limit constraint, not the same force"))
-    if config.winding_band > 0:
+    if config.winding_band > 0 and _band_error(config) > 0:
         notes.append((f"winding_band {config.winding_band:g} rad (the u-SEA's smooth winding "
                       "reversal about theta = 0)",
                       "exported as |theta| exactly: within the band the exported u-SEA tendon "
@@ -298,8 +330,15 @@ def _leg(a, c, l):
         extra = ""
         if c.limits_enabled:
             extra = f' solreflimit="{_vec(-c.limit_stiffness, -c.limit_damping)}"'
+        damping, friction = float(c.joint_damping[l][j]), float(c.joint_coulomb[l][j])
+        if _motor_mode(c, l, j) == MOTOR_DIRECT:
+            # The rotor geared rigidly to the joint: its reflected inertia is the joint's
+            # armature, its viscous and dry friction add to the joint's.
+            damping += float(c.motor_damping[l][j])
+            friction += float(c.motor_coulomb[l][j])
+            extra += f' armature="{_f(c.motor_inertia[l][j])}"'
         a(f'{ind}<joint name="{leg}_{JOINT_NAMES[j]}" type="hinge" axis="{_vec(*HINGE_AXIS)}" '
-          f'damping="{_f(c.joint_damping[l][j])}" frictionloss="{_f(c.joint_coulomb[l][j])}" '
+          f'damping="{_f(damping)}" frictionloss="{_f(friction)}" '
           f'limited="{limited}" range="{_vec(c.limit_lo[l][j], c.limit_hi[l][j])}"{extra}/>')
         com = (c.seg_com_x[l][j], c.seg_com_y[l][j])
         ii = float(c.seg_inertia[l][j])
@@ -362,6 +401,21 @@ def _motor_body(a, c, l, jm, ind, seg_len, y=0.0):
     im, dm, cm = (float(c.motor_inertia[l][jm]), float(c.motor_damping[l][jm]),
                   float(c.motor_coulomb[l][jm]))
     u = _usea_pulley(c, l, jm)
+    mode = _motor_mode(c, l, jm)
+    if mode == MOTOR_DIRECT:
+        return  # the joint's armature and actuator (_leg, _actuators)
+    if mode == MOTOR_NONE:
+        # No rotor: a u-SEA's pulley-side site is fixed where the anchor angle's wound length
+        # puts it (a b-SEA's anchor is the fixed tendon's spring length, _tendons).
+        if u is not None and jm > 0:
+            sname, s = u
+            w = _winding(_anchor(c, l, jm), float(c.winding_band)) * float(s.r_m)
+            P = np.array([s.fixed[0], s.fixed[1] - seg_len])
+            d = np.asarray(s.fixed) - _rotate(s.q0, s.attach)
+            d = d / np.hypot(*d)
+            a(f'{ind}<site name="{leg}_{sname}_pulley" pos="{_p3(P + w * d)}" size="0.006" '
+              f'rgba="0.5 0.5 0.5 1"/>')
+        return
     if u is None or jm == 0:
         pos = (0.0, y, -seg_len)
         a(f'{ind}<body name="{name}" pos="{_vec(*pos)}">')
@@ -385,6 +439,14 @@ def _motor_body(a, c, l, jm, ind, seg_len, y=0.0):
     a(f"{ind}</body>")
 
 
+def _pulley_wound(c, l, name):
+    """A u-SEA without a motor has its pulley site only where the anchor has wound some
+    length (at zero the site would coincide with P, a zero-length segment)."""
+    s = getattr(c.legs[l], name)
+    j = JOINT_NAMES.index(MOTORS[name])
+    return s.r_m > 0 and _winding(_anchor(c, l, j), float(c.winding_band)) * float(s.r_m) > 0
+
+
 def _tendons(a, c):
     a("  <tendon>")
     for l in range(2):
@@ -396,16 +458,21 @@ def _tendons(a, c):
             kind = KINDS[name]
             if kind == "bsea":
                 j = JOINT_NAMES.index(SPANS[name][0])
+                none = _motor_mode(c, l, j) == MOTOR_NONE
+                # With no motor the rotor side is the anchor angle: length -q, rest -theta_a.
+                rest = -_anchor(c, l, j) if none else 0.0
                 a(f'    <fixed name="{leg}_{name}" stiffness="{_f(s.k)}" damping="{_f(s.d)}" '
-                  f'springlength="0">')
-                a(f'      <joint joint="{leg}_{JOINT_NAMES[j]}_rotor" coef="1"/>')
+                  f'springlength="{_f(rest)}">')
+                if not none:
+                    a(f'      <joint joint="{leg}_{JOINT_NAMES[j]}_rotor" coef="1"/>')
                 a(f'      <joint joint="{leg}_{JOINT_NAMES[j]}" coef="-1"/>')
                 a("    </fixed>")
                 continue
             L0 = _rest_length_biart(s) if kind == "biarticular" else _rest_length_mono(s)
             a(f'    <spatial name="{leg}_{name}" stiffness="{_f(s.k)}" '
               f'springlength="0 {_f(L0)}">')
-            if kind == "usea":
+            if kind == "usea" and (_motor_mode(c, l, JOINT_NAMES.index(MOTORS[name])) == MOTOR_SEA
+                                   or _pulley_wound(c, l, name)):
                 a(f'      <site site="{leg}_{name}_pulley"/>')
             a(f'      <site site="{leg}_{name}_fixed"/>')
             a(f'      <site site="{leg}_{name}_attach"/>')
@@ -419,13 +486,33 @@ def _actuators(a, c):
         for j in range(3):
             R, kt, kv = (float(c.motor_resistance[l][j]), float(c.motor_kt[l][j]),
                          float(c.motor_kv[l][j]))
+            mode = _motor_mode(c, l, j)
+            if mode == MOTOR_NONE:
+                continue
             u = _usea_pulley(c, l, j)
             gear = 1.0 / float(u[1].r_m) if (u is not None and j > 0) else 1.0
             name = f"{LEG_NAMES[l]}_{JOINT_NAMES[j]}"
-            a(f'    <general name="{name}_motor" joint="{name}_rotor" gear="{_f(gear)}" '
+            target = name if mode == MOTOR_DIRECT else f"{name}_rotor"
+            a(f'    <general name="{name}_motor" joint="{target}" gear="{_f(gear)}" '
               f'ctrllimited="true" ctrlrange="{_vec(-c.voltage_limit, c.voltage_limit)}" '
               f'gainprm="{_f(kt / R)}" biastype="affine" biasprm="0 0 {_f(-kt * kv / R)}"/>')
     a("  </actuator>")
+
+
+def save(config, path, *, warn: bool = True):
+    """Write the MJCF of ``config`` to ``path``. Raises OSError naming ``path`` if it cannot be
+    written (a missing folder, no permission)."""
+    import os
+    xml = export(config, warn=warn)
+    folder = os.path.dirname(os.path.abspath(os.fspath(path)))
+    if not os.path.isdir(folder):
+        raise FileNotFoundError(f"path: the folder {folder!r} does not exist")
+    try:
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(xml)
+    except OSError as e:
+        raise type(e)(f"path: cannot write {os.fspath(path)!r}: {e.strerror}") from None
+    return path
 
 
 def load(config):

@@ -31,6 +31,7 @@ rotor bodies' 1e-14 kg, which MuJoCo requires, give 4e-12 of the smallest mass-m
 """
 import subprocess
 import sys
+import zlib
 import warnings
 
 import numpy as np
@@ -66,9 +67,15 @@ def compiled(c):
     return m, mujoco.MjData(m)
 
 
+def sea(c, l, j):
+    return bm._motor_mode(c, l, j) == bm.MOTOR_SEA
+
+
 def random_states(c, n, rng):
     """n states in our layout: trunk, joints and rotors over the ranges a run visits and
-    beyond (speeds of several rad/s); u-SEA motor angles of both signs."""
+    beyond (speeds of several rad/s); u-SEA motor angles of both signs. The rotor slots of a
+    motor that is not sea keep the initial state's values (none: the anchor the export
+    fixes; direct: constants the dynamics does not read)."""
     x0, _ = biobiped.sim.initial_state(c)
     nt = c.trunk_mode and {1: 1, 2: 3, 3: 2}[c.trunk_mode]
     nq = nt + 6
@@ -80,8 +87,12 @@ def random_states(c, n, rng):
     jlo, jhi = np.array([-1.0, -2.2, -0.9]), np.array([1.5, 0.1, 0.8])
     for l in range(2):
         X[:, nt + 3 * l:nt + 3 * l + 3] = rng.uniform(jlo, jhi, (n, 3))
-        X[:, 2 * nq + 3 * l:2 * nq + 3 * l + 3] = rng.uniform(-1.5, 3.0, (n, 3))
-        X[:, 2 * nq + 6 + 3 * l:2 * nq + 9 + 3 * l] = rng.uniform(-20, 20, (n, 3))
+        th = rng.uniform(-1.5, 3.0, (n, 3))
+        thd = rng.uniform(-20, 20, (n, 3))
+        for j in range(3):
+            if sea(c, l, j):
+                X[:, 2 * nq + 3 * l + j] = th[:, j]
+                X[:, 2 * nq + 6 + 3 * l + j] = thd[:, j]
     X[:, nq:2 * nq] = rng.uniform(-5, 5, (n, nq))
     return X
 
@@ -120,9 +131,12 @@ def ours_tendons(c, x):
             kind = biobiped.structures.KINDS[name]
             joints = [bm.JOINT_NAMES.index(j) for j in biobiped.SPANS[name]]
             if kind == "bsea":
-                L = th[0] - q[0]
                 J[nt + 3 * l] = -1.0
-                J[nq + 3 * l] = 1.0
+                if sea(c, l, 0):
+                    L = th[0] - q[0]
+                    J[nq + 3 * l] = 1.0
+                else:  # anchored: the fixed tendon is -q, its rest length -theta_a
+                    L = -q[0]
             elif kind == "biarticular":
                 ev = s.evaluate(q[joints[0]], q[joints[1]])
                 L = float(ev["length"])
@@ -136,7 +150,8 @@ def ours_tendons(c, x):
                 J[nt + 3 * l + j] = -float(ev["moment_arm"])
                 if kind == "usea":
                     L += s.r_m * abs(th[j])
-                    J[nq + 3 * l + j] = s.r_m * np.sign(th[j])
+                    if sea(c, l, j):
+                        J[nq + 3 * l + j] = s.r_m * np.sign(th[j])
             out[f"{bm.LEG_NAMES[l]}_{name}"] = (L, J)
     return out
 
@@ -147,49 +162,91 @@ def relerr(a, b):
     return float(np.max(np.abs(a - b)) / scale)
 
 
+EXACT = dict(winding_band=0.0, motor_efficiency=np.ones((2, 3)), joint_coulomb=np.zeros((2, 3)),
+             motor_coulomb=np.zeros((2, 3)), ground_enabled=0, mirror_legs=0)
+
+
 def identities(run, mode, n, seed=0):
     """The largest relative differences over n random states (a dict)."""
-    c = config(run, mode, winding_band=0.0, motor_efficiency=np.ones((2, 3)),
-               joint_coulomb=np.zeros((2, 3)), motor_coulomb=np.zeros((2, 3)),
-               ground_enabled=0, mirror_legs=0)
+    return identities_of(config(run, mode, **EXACT), n, seed + 97 * run + 13 * mode)
+
+
+def mujoco_tendon_forces(m, d, spatial):
+    """Each spatial tendon's tension as MuJoCo applies it: with every other tendon's stiffness
+    off, mj_passive's spring force is -J_t^T f_t, so f_t = -(J_t . qfrc_spring) / |J_t|^2."""
+    k0 = m.tendon_stiffness.copy()
+    J = dense_ten_J(m, d)
+    f = {}
+    for t in spatial:
+        m.tendon_stiffness[:] = 0.0
+        m.tendon_stiffness[t] = k0[t]
+        mujoco.mj_passive(m, d)
+        jj = J[t] @ J[t]
+        f[t] = -(J[t] @ d.qfrc_spring) / jj if jj > 0 else 0.0
+    m.tendon_stiffness[:] = k0
+    mujoco.mj_passive(m, d)
+    return f
+
+
+def identities_of(c, n, seed=0):
+    """The largest relative differences over n random states of the model c (a dict); c has
+    what MuJoCo cannot express turned off (EXACT)."""
+    mode = c.trunk_mode
     m, d = compiled(c)
     idx, sc = mapping(c, m)
     nt = len(bm.ROOT_JOINTS[mode])
     nq = nt + 6
     fields, legs = c._c_fields(), c._leg_tuples()
-    rng = np.random.default_rng(seed + 97 * run + 13 * mode)
+    rng = np.random.default_rng(seed)
     X = random_states(c, n, rng)
-    err = dict.fromkeys(("M", "bias", "passive", "length", "ten_J", "contact_pos",
+    err = dict.fromkeys(("M", "bias", "passive", "length", "ten_J", "force", "contact_pos",
                          "contact_vel", "qacc"), 0.0)
     Mf = np.zeros((m.nv, m.nv))
     names = [m.tendon(t).name for t in range(m.ntendon)]
+    spatial = [t for t in range(m.ntendon) if m.tendon_num[t] and
+               m.wrap_type[m.tendon_adr[t]] == mujoco.mjtWrap.mjWRAP_SITE]
     sites = [f"{leg}_{p}" for leg in bm.LEG_NAMES for p in ("heel", "toe")]
+    direct = np.array([[bm._motor_mode(c, l, j) == bm.MOTOR_DIRECT for j in range(3)]
+                       for l in range(2)])
+    # Our rotor coordinates MuJoCo has (sea motors), as indices 3 l + j.
+    rot = [i - 2 * nq for i, _, _, kind in bm.coordinates(c) if kind == "rotor"]
     damp_link = np.concatenate([np.zeros(nt), np.ravel(c.joint_damping)])
-    damp_rotor = np.ravel(c.motor_damping)
+    damp_rotor = np.ravel(c.motor_damping)[rot]
+    act = [(bm.LEG_NAMES.index(m.actuator(i).name.split("_")[0]),
+            bm.JOINT_NAMES.index(m.actuator(i).name.split("_")[1])) for i in range(m.nu)]
     for x in X:
         ours = _core.sim_dynamics(fields, legs, x)
         bm.set_state(c, m, d, x)
-        d.ctrl[:] = [ours["voltage"][l][j] for l in range(2) for j in range(3)]
+        d.ctrl[:] = [ours["voltage"][l][j] for l, j in act]
         mujoco.mj_forward(m, d)
         mujoco.mj_fullM(m, d, Mf)
         Mmj = sc[:, None] * Mf[np.ix_(idx, idx)] * sc[None, :]
-        Mours = np.zeros((nq + 6, nq + 6))
-        Mours[:nq, :nq] = ours["M"]
-        Mours[nq:, nq:] = np.diag(np.ravel(c.motor_inertia))
+        Mours = np.zeros((nq + len(rot), nq + len(rot)))
+        Mours[:nq, :nq] = ours["M"]  # a direct motor's armature is on its joint's diagonal
+        Mours[nq:, nq:] = np.diag(np.ravel(c.motor_inertia)[rot])
         err["M"] = max(err["M"], relerr(Mmj, Mours))
-        bias = np.concatenate([ours["bias"], np.zeros(6)])
+        bias = np.concatenate([ours["bias"], np.zeros(len(rot))])
         err["bias"] = max(err["bias"], relerr(sc * d.qfrc_bias[idx], bias))
-        qd, thd = x[nq:2 * nq], x[2 * nq + 6:2 * nq + 12]
-        passive = np.concatenate([ours["tau_structures"] - damp_link * qd,
-                                  np.ravel(ours["rotor_load"]) - damp_rotor * thd])
+        qd = x[nq:2 * nq]
+        thd = x[2 * nq + 6:2 * nq + 12][rot]
+        damp = damp_link + np.concatenate([np.zeros(nt), np.ravel(np.where(direct, c.motor_damping, 0.0))])
+        passive = np.concatenate([ours["tau_structures"] - damp * qd,
+                                  np.ravel(ours["rotor_load"])[rot] - damp_rotor * thd])
         err["passive"] = max(err["passive"], relerr(sc * d.qfrc_passive[idx], passive))
         J = dense_ten_J(m, d)[:, idx] * sc[None, :]
         ot = ours_tendons(c, x)
         assert set(ot) == set(names)
         for t, name in enumerate(names):
             L, Jo = ot[name]
-            err["length"] = max(err["length"], abs(d.ten_length[t] - L) / abs(L))
+            Jo = np.concatenate([Jo[:nq], Jo[nq:][rot]])
+            err["length"] = max(err["length"], abs(d.ten_length[t] - L) / max(abs(L), 1e-300))
             err["ten_J"] = max(err["ten_J"], relerr(J[t], Jo))
+        fm = mujoco_tendon_forces(m, d, spatial)
+        fo = {f"{bm.LEG_NAMES[l]}_{s}": ours["force"][l][k] for l in range(2)
+              for k, s in enumerate(biobiped.STRUCTURES)}
+        scale = max([abs(fo[names[t]]) for t in spatial] + [abs(v) for v in fm.values()] + [1e-300])
+        for t in spatial:
+            err["force"] = max(err["force"], abs(fm[t] - fo[names[t]]) / scale)
         v6 = np.zeros(6)
         for k, s in enumerate(sites):
             sid = m.site(s).id
@@ -198,7 +255,7 @@ def identities(run, mode, n, seed=0):
             err["contact_pos"] = max(err["contact_pos"], relerr(pos, ours["contact_pos"][k]))
             err["contact_vel"] = max(err["contact_vel"],
                                      relerr(v6[[3, 5]], ours["contact_vel"][k]))
-        acc = np.concatenate([ours["qdd"], np.ravel(ours["thdd"])])
+        acc = np.concatenate([ours["qdd"], np.ravel(ours["thdd"])[rot]])
         err["qacc"] = max(err["qacc"], relerr(d.qacc[idx] / sc, acc))
     return err
 
@@ -209,6 +266,70 @@ def test_identities(run, mode):
     err = identities(run, mode, N_STATES)
     bad = {k: v for k, v in err.items() if not v <= TOL}
     assert not bad, f"run {run}, trunk_mode {mode}: {bad} (all: {err})"
+
+
+SHIPPED = ("biobiped1", "biobiped1_no_ankle_motors", "biobiped1_rigid", "biobiped1_planar")
+VARIANTS = (None, "run0", "run1", "run2", "run3", "run4")
+
+
+def shipped(model, variant, **edits):
+    c = biobiped.load_model(model, variant)
+    for k, v in edits.items():
+        setattr(c, k, v)
+    return c
+
+
+def _signature(model, variant):
+    """What the export of a model depends on: its fields and structures."""
+    c = shipped(model, variant)
+    return repr((c._c_fields(), c._leg_tuples()))
+
+
+def distinct_models():
+    """Every shipped model's variants, once per distinct model (a variant equal to another,
+    or to the file's default, is tested once)."""
+    seen, out = set(), []
+    for model in SHIPPED:
+        for v in VARIANTS:
+            sig = _signature(model, v)
+            if sig not in seen:
+                seen.add(sig)
+                out.append((model, v))
+    return out
+
+
+@pytest.mark.parametrize("model,variant", distinct_models())
+def test_identities_shipped_models(model, variant):
+    """The identities for each shipped model file and each of its distinct variants: motors
+    sea, none (the no-ankle-motors model's SOL anchored) and direct (the rigid model's
+    armature and joint actuators), every trunk mode the files use; tendon forces included."""
+    c = shipped(model, variant, **EXACT)
+    err = identities_of(c, N_STATES, seed=zlib.crc32(f"{model} {variant}".encode()))
+    bad = {k: v for k, v in err.items() if not v <= TOL}
+    assert not bad, f"{model} {variant}: {bad} (all: {err})"
+
+
+@pytest.mark.parametrize("model", SHIPPED)
+def test_shipped_model_exports_and_steps(model):
+    c = shipped(model, None)
+    m, d = compiled(c)
+    x, _ = biobiped.sim.initial_state(c)
+    bm.set_state(c, m, d, x)
+    for _ in range(200):
+        mujoco.mj_step(m, d)
+    assert all(w.number == 0 for w in d.warning)
+    assert np.all(np.isfinite(d.qpos))
+    modes = np.asarray(c.motor_mode)
+    names = {m.joint(i).name for i in range(m.njnt)}
+    for l, leg in enumerate(bm.LEG_NAMES):
+        for j, jn in enumerate(bm.JOINT_NAMES):
+            assert (f"{leg}_{jn}_rotor" in names) == (modes[l, j] == 0)
+            has_act = any(m.actuator(i).name == f"{leg}_{jn}_motor" for i in range(m.nu))
+            assert has_act == (modes[l, j] != 1)
+            if modes[l, j] == 2:
+                jid = m.joint(f"{leg}_{jn}").id
+                assert m.dof_armature[m.jnt_dofadr[jid]] == c.motor_inertia[l][j]
+                assert m.actuator(f"{leg}_{jn}_motor").trnid[0] == jid
 
 
 def test_identity_tolerance_catches_a_wrong_model():
@@ -327,3 +448,41 @@ def test_cli_export_mjcf(tmp_path, capsys):
     assert mujoco.MjModel.from_xml_path(str(path)).nq == 15
     assert main(["export", "mjcf", "-o", str(tmp_path / "missing" / "robot.xml")]) == 2
     assert "-o: the folder" in capsys.readouterr().err
+
+
+def test_cli_export_shipped_model(tmp_path, capsys):
+    from biobiped.cli import main
+    path = tmp_path / "rigid.xml"
+    assert main(["export", "mjcf", "biobiped1_rigid", "--variant", "run3", "-o", str(path),
+                 "--check"]) == 0
+    m = mujoco.MjModel.from_xml_path(str(path))
+    assert m.nu == 6 and m.nq == 7  # root_z and six joints: no rotor joints
+    assert main(["export", "mjcf", "no_such_model", "-o", str(path)]) == 2
+    assert "MODEL: no model file" in capsys.readouterr().err
+    assert main(["export", "mjcf", "--variant", "run1", "-o", str(path)]) == 2
+    assert "--variant: needs MODEL" in capsys.readouterr().err
+
+
+def test_save_refuses_an_unwritable_path(tmp_path):
+    c = biobiped.load_model("biobiped1")
+    with pytest.raises(FileNotFoundError, match="path: the folder"):
+        bm.save(c, tmp_path / "missing" / "robot.xml", warn=False)
+    with pytest.raises(IsADirectoryError, match="path: cannot write"):
+        bm.save(c, tmp_path, warn=False)
+    assert bm.save(c, tmp_path / "ok.xml", warn=False) == tmp_path / "ok.xml"
+
+
+def test_without_mujoco_the_bridge_says_how_to_install(monkeypatch, tmp_path, capsys):
+    """With the import of mujoco failing (sys.modules entry None), load and the CLI's --check
+    name the extra; export itself needs no mujoco, and the CLI says how to load the file."""
+    from biobiped.cli import main
+    monkeypatch.setitem(sys.modules, "mujoco", None)
+    c = biobiped.load_model("biobiped1")
+    with pytest.raises(ImportError, match=r'pip install "biobiped\[mujoco\]"'):
+        bm.load(c)
+    assert "<mujoco" in bm.export(c, warn=False)
+    path = tmp_path / "robot.xml"
+    assert main(["export", "mjcf", "biobiped1", "-o", str(path), "--check"]) == 2
+    assert 'pip install "biobiped[mujoco]"' in capsys.readouterr().err
+    assert main(["export", "mjcf", "biobiped1", "-o", str(path)]) == 0
+    assert 'pip install "biobiped[mujoco]"' in capsys.readouterr().out

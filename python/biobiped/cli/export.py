@@ -15,11 +15,25 @@ TRUNK_MODES = {"fixed": 0, "vertical": 1, "planar": 2, "boom": 3}
 def cmd_export_mjcf(args):
     from .. import sim
     from .. import mujoco as bm
-    cfg = sim.experiment(args.experiment)
+    if args.model is not None:
+        if args.experiment is not None:
+            raise CLIError("MODEL and --experiment: give one of them")
+        from ..model import load_model
+        try:
+            cfg = load_model(args.model, args.variant)
+        except FileNotFoundError:
+            raise CLIError(f"MODEL: no model file or shipped model {args.model!r}") from None
+        except ValueError as e:
+            raise CLIError(f"MODEL: {e}") from None
+    else:
+        if args.variant is not None:
+            raise CLIError("--variant: needs MODEL (a model file or a shipped model's name)")
+        cfg = sim.experiment(3 if args.experiment is None else args.experiment)
+    what = args.model if args.model is not None else f"experiment {cfg.experiment}"
     if args.trunk_mode is not None:
         cfg.trunk_mode = TRUNK_MODES[args.trunk_mode]
         if cfg.trunk_mode == 0 and cfg.trunk_height <= 0:
-            raise CLIError(f"--trunk-mode fixed: experiment {args.experiment} starts on the "
+            raise CLIError(f"--trunk-mode fixed: {what} starts on the "
                            f"ground (trunk_height {cfg.trunk_height:g}); a held trunk needs a "
                            "height > 0")
     with warnings.catch_warnings(record=True) as caught:
@@ -46,6 +60,11 @@ def cmd_export_mjcf(args):
     except OSError as e:
         raise CLIError(f"-o: cannot write {out!r}: {e.strerror}") from None
     print(f"biobiped export mjcf: wrote {out}")
+    if not args.check:
+        try:
+            import mujoco  # noqa: F401
+        except ImportError:
+            print(f"biobiped export mjcf: to load or simulate it, {bm.INSTALL_HINT}")
     return 0
 
 
@@ -53,8 +72,12 @@ def register(subparsers):
     p = subparsers.add_parser("export", help="export a model to another engine's format")
     sub = p.add_subparsers(dest="format", metavar="FORMAT", required=True)
     m = sub.add_parser("mjcf", help="MuJoCo's MJCF (docs/mujoco.md)")
-    m.add_argument("--experiment", type=int, choices=range(5), default=3, metavar="N",
-                   help="the paper's experiment 0..4 (default: 3)")
+    m.add_argument("model", nargs="?", default=None, metavar="MODEL",
+                   help="a model file or a shipped model's name (biobiped1, "
+                        "biobiped1_no_ankle_motors, biobiped1_rigid, biobiped1_planar)")
+    m.add_argument("--variant", default=None, help="one of MODEL's variants (e.g. run3)")
+    m.add_argument("--experiment", type=int, choices=range(5), default=None, metavar="N",
+                   help="the paper's experiment 0..4 instead of MODEL (default: 3)")
     m.add_argument("--trunk-mode", choices=tuple(TRUNK_MODES), default=None,
                    help="override the experiment's trunk mode")
     m.add_argument("-o", "--output", required=True, help="the MJCF file to write")
