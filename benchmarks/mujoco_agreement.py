@@ -10,12 +10,11 @@ control instant), MuJoCo's RK4 at a 10 us step (100 steps per control period, ru
 consumed energy, eq. (27) (positive electrical power u i of each motor, i = (u - k_v thetadot) / R),
 MuJoCo's integrated by the trapezoidal rule over its steps.
 
-On the ground (run 3, trunk on its guide): both engines with the same model and the same
-voltages do not stay comparable (the contact laws differ and the motion diverges), so the run
-is closed-loop in both: our built-in PD law with its raised-cosine reference, and the same law
-in MuJoCo's loop (a Python controller every 1 ms, held over it, ours likewise as held
-set-points would be unfair, so ours runs the built-in law continuously; MuJoCo the same law at
-1 ms ZOH). Reported: duty factor, ground clearance, energy. Not tuned.
+On the ground (run 3, trunk on its guide, ``ground_run3``): open-loop voltages would let the
+two runs drift apart once the contact laws differ, so the run is closed loop in both: our
+built-in PD law on its raised-cosine reference (continuous), and the same law in MuJoCo
+evaluated at every RK4 step from its state and held over the step, the 24 V saturation in
+both. Reported side by side, not tuned: duty factor, ground clearance, consumed energy.
 
     python benchmarks/mujoco_agreement.py [--plot docs/mujoco_agreement.png]
 """

@@ -36,6 +36,11 @@ along the line through the fixed point P. The tendon runs S -> P -> A, so its le
 constraint and no per-step update. The rotor's armature is I_m / r_m^2, its damping d_m / r_m^2,
 its friction loss c_m / r_m, and the actuator's gear 1 / r_m makes the actuator's length theta
 and its force the torque. What is not exact is listed by :func:`export_notes`.
+
+Motor modes (``motor_mode``): a ``none`` motor has no rotor joint and no actuator (its u-SEA's
+pulley site is fixed at the anchor angle's wound length, its b-SEA a fixed tendon -q with rest
+length -theta_a); a ``direct`` motor has no rotor body: its inertia is the joint's armature, its
+damping and friction add to the joint's, and its actuator drives the joint (gear 1).
 """
 from __future__ import annotations
 
@@ -215,7 +220,8 @@ def export_notes(config):
                       f"{'four-quadrant' if config.gear_model == 1 else 'as printed'} gear "
                       f"model, mu = {sorted(set(eff.ravel().tolist()))})",
                       "exported with efficiency 1: MuJoCo has no gear loss that depends on the "
-                      "direction of the power; the rotor feels the tendon's whole force"))
+                      "direction of the power; the rotor feels the tendon's whole force (a direct "
+                      "motor's joint the motor's whole torque)"))
     if np.any(np.asarray(config.joint_coulomb) > 0) or np.any(np.asarray(config.motor_coulomb) > 0):
         notes.append(("joint_coulomb, motor_coulomb (Coulomb friction c tanh(v / "
                       f"{config.friction_speed:g} rad/s))",

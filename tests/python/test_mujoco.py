@@ -2,7 +2,8 @@
 exported model's multibody dynamics equals the simulator's at random states.
 
 Identities, at N_STATES random states of joints, rotors and speeds for BioBiped1's runs 0-4
-in every trunk mode (fixed, guide, planar, boom):
+in every trunk mode (fixed, guide, planar, boom), and for every shipped model file and its
+distinct variants (motors sea, none and direct):
 
 - the joint-space mass matrix: ours against mujoco.mj_fullM;
 - the bias forces (gravity and velocity products): ours against qfrc_bias;
@@ -10,6 +11,8 @@ in every trunk mode (fixed, guide, planar, boom):
   viscous damping): ours against qfrc_passive;
 - every tendon's length and Jacobian (ten_length, ten_J) against our structures' lengths
   and moment arms (u-SEA: L(q) + r_m |theta|; b-SEA: theta - q);
+- every spatial tendon's tension, recovered from MuJoCo's mj_passive with the other tendons'
+  stiffness off, against our structures' forces (measured <= 2.6e-12 of the largest);
 - heel and toe positions and velocities against the sites';
 - the whole forward dynamics (structures, motors at the built-in control's voltages, no
   ground, no Coulomb friction, efficiency 1): our accelerations against qacc.
