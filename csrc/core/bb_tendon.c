@@ -1,5 +1,5 @@
 /*
- * The four actuator models (paper Section III, MODEL.md): set-up and closed-form evaluation.
+ * The four actuator models (paper Section III, docs/conventions.md): set-up and closed-form evaluation.
  *
  * Notation for a monoarticular tendon at joint angle q (c = cos q, s = sin q):
  *   A = R(q) a, l = P - A, L = |l|,

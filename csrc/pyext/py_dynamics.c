@@ -1,6 +1,6 @@
 /*
  * biobiped._core.sim_dynamics: a read-only window on the simulator's multibody dynamics at one
- * state, for cross-checks against other engines (tests/python/test_mujoco.py, issue 21).
+ * state, for cross-checks against other engines (tests/python/test_mujoco.py, docs/mujoco.md).
  *
  *   sim_dynamics(fields, legs, x) -> dict
  *

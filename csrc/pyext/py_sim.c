@@ -538,7 +538,7 @@ static PyObject *sim_run(PyObject *self, PyObject *args, PyObject *kwds) {
   return result;
 }
 
-/* ---- batches (issue 12) ---------------------------------------------------------------- */
+/* ---- batches (docs/batch.md) ------------------------------------------------------------ */
 
 /* The exception now set, taken out as a value (for a batch slot). */
 static PyObject *fetch_exception_value(void) {

@@ -1,5 +1,5 @@
 /*
- * Batches of simulations on threads (issue 12): bb_sim_run_many runs n jobs, each a
+ * Batches of simulations on threads (docs/batch.md): bb_sim_run_many runs n jobs, each a
  * bb_sim_run of its own model, on t threads.
  *
  * The only file of the library that uses more than C99: POSIX threads. Built with BB_NO_THREADS

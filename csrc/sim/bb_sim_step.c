@@ -220,7 +220,7 @@ static void front_piece(const bb_sim_model *m, bb_sim_data *d) {
  * and its energy and budget when the whole step is done; the current time moves there. The
  * metrics integrate whole steps (cut only where the integrator restarts and, for the steady
  * window, at metrics_skip), never at an output sample, so that no metric depends on the
- * output rate (issue 19); a sample's energy and flows are the committed ones plus the piece
+ * output rate; a sample's energy and flows are the committed ones plus the piece
  * of the step up to it, which feeds nothing back. The pieces are those of one long call
  * whatever the targets. */
 static void process_front(const bb_sim_model *m, bb_sim_data *d, double target) {

@@ -3,7 +3,7 @@
  *
  * Part of the public API; include <biobiped/biobiped.h> rather than this file.
  *
- * Conventions (docs/conventions.md, ../shared/MODEL.md):
+ * Conventions (docs/conventions.md):
  *   - SI units everywhere: m, rad, N, N m, N/m, N m/rad.
  *   - Planar model in the x-y plane, z out of the page, angles counter-clockwise positive.
  *   - A joint angle q is the rotation of the distal segment relative to the proximal one;

@@ -1,4 +1,4 @@
-"""Can any plausible parameter set reproduce the paper's Table V? (issue 8; docs/calibration.md)
+"""Can any plausible parameter set reproduce the paper's Table V? (docs/calibration.md)
 
 >>> from biobiped import calibration
 >>> report = calibration.calibrate(budget=8)          # every hypothesis, 8 evaluations each
@@ -106,7 +106,7 @@ class Bound:
 #: values, Table III, Table IV and Section V as given, the ground damping alpha at 0.2 s/m).
 PARAMETERS = {
     "r_m": Bound(0.020, 0.045, 0.042, False, "m",
-                 "u-SEA pulley radius: issue 8's 20-45 mm (the paper gives none)"),
+                 "u-SEA pulley radius: the assumed 20-45 mm (the paper gives none)"),
     "knee_stretched": Bound(-26.0, -4.0, -10.0, False, "deg",
                             "stretched knee, ankle from the toe-under-hip constraint: the "
                             "feasible family at hip 3 deg (docs/parameters.md)"),
@@ -118,11 +118,11 @@ PARAMETERS = {
                               "point under a quarter of the weight"),
     "friction": Bound(0.5, 2.0, 1.0, True, "x 0.146 N m",
                       "u-SEA rotor Coulomb friction: 0.5-2x the datasheet no-load value "
-                      "(85.5 mA), issue 8"),
+                      "(85.5 mA)"),
     "efficiency": Bound(0.60, 0.85, 0.70, False, "1",
-                        "gearhead efficiency: issue 8's 0.6-0.85 (GP 32 C: about 0.7)"),
+                        "gearhead efficiency: the assumed 0.6-0.85 (GP 32 C: about 0.7)"),
     "leg_share": Bound(0.20, 0.40, 0.3168, False, "1",
-                       "the legs' share of the 10 kg: issue 8's 20-40 %; segment masses and "
+                       "the legs' share of the 10 kg: the assumed 20-40 %; segment masses and "
                        "inertias scale together, the trunk takes the rest"),
     "skew": Bound(0.35, 0.65, 0.5, False, "1",
                   "trajectory shape: the phase of the cycle at the bent posture "

@@ -19,8 +19,8 @@ __all__ = ["ApexHeightController", "plot_apex", "controller_model", "CONTROLLER_
            "as_model", "total_mass", "push_state", "BALANCE_POSTURE", "balance_model",
            "BalanceController"]
 
-#: The postures the controller was tuned on (issue 11), in degrees (hip, knee, ankle): the
-#: simulator's defaults before issue 8 put the foot under the hip. With the guide postures the
+#: The postures the controller was tuned on, in degrees (hip, knee, ankle), which put the
+#: foot under the hip (the simulator's defaults are the guide postures). With those the
 #: stretched ankle is at -56 deg, and the ankle wind-up no longer moves the apex (measured:
 #: 16 cm whatever the target), so the controller keeps its own model until it is retuned.
 CONTROLLER_POSTURES = {"stretched": (3.0, -10.0, -20.0), "bent": (20.0, -50.0, -2.0)}
@@ -183,12 +183,12 @@ def plot_apex(controller, ax=None, title=None):
     return fig
 
 
-# ---- locomotion in the plane (issue 22; docs/locomotion.md) ---------------------------------
+# ---- locomotion in the plane (docs/locomotion.md) -------------------------------------------
 
 def as_model(model=3, name: str = "model"):
     """A copy of ``model``: a :class:`biobiped.SimConfig`, or an experiment number (0..4) for
     ``biobiped.experiment(n)``. The controllers and the Gymnasium environment take their robot
-    this way, so that a model read from a file (issue 20) passes as a SimConfig."""
+    this way, so that a model read from a file passes as a SimConfig."""
     from . import sim
     if isinstance(model, sim.SimConfig):
         return model.copy()

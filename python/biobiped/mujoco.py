@@ -1,6 +1,6 @@
 """Export a simulator model to MuJoCo's MJCF, and map states between the two engines.
 
-The optional bridge of issue 21 (docs/mujoco.md). :func:`export` writes the MJCF of a
+The optional bridge to MuJoCo (docs/mujoco.md). :func:`export` writes the MJCF of a
 :class:`biobiped.SimConfig` as a string and needs only the standard library; :func:`load`,
 :func:`set_state` and the identities of ``tests/python/test_mujoco.py`` need the ``mujoco``
 package (``pip install "biobiped[mujoco]"``). ``import biobiped`` never imports this module,

@@ -50,7 +50,7 @@ for _field, _oname, _value, _odoc in _core.sim_options():
     OPTIONS.setdefault(_field, {})[_oname] = _value
     OPTION_DOCS.setdefault(_field, {})[_oname] = _odoc
 
-#: Readings of the attachment-point numbering (issue 8; docs/parameters.md): "near-first", AP1
+#: Readings of the attachment-point numbering (docs/parameters.md): "near-first", AP1
 #: the nearest to the joint axis (36.4 mm) and AP5 the farthest (66.5 mm), as
 #: ``presets.AP_RADIUS`` lists them; "far-first", the reverse (AP1 at 66.5 mm).
 AP_NUMBERINGS = ("near-first", "far-first")
@@ -391,7 +391,7 @@ def experiment(n: int = 3, preset=None, *, gear_model=None, ap_numbering="near-f
     the ground. ``preset`` replaces BioBiped1's structure defaults (see
     :func:`biobiped.presets.defaults`).
 
-    The readings of the paper that it leaves open (issue 8; docs/simulator.md), by name; None
+    The readings of the paper that it leaves open (docs/simulator.md), by name; None
     keeps the default (the first name):
 
     - ``gear_model``: "physical" (load / mu when the motor drives, mu times the load when it

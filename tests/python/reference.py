@@ -1,4 +1,4 @@
-"""Plain-numpy reference implementation of the actuator models (MODEL.md, paper eq. (3)-(19)).
+"""Plain-numpy reference implementation of the actuator models (docs/conventions.md, paper eq. (3)-(19)).
 
 Written from the paper's vector formulas, not from the C code: torques are cross products of
 the attachment point with the force vector (6)-(7), (16)-(19), lever arms are eq. (8), and the
@@ -60,7 +60,7 @@ def mono(k, r_m, fixed, attach, q0, q, theta=0.0):
 
 
 def biarticular(k, fixed, offset, attach, q0, q1, q2):
-    """Every output of a biarticular tendon, eq. (12)-(19) with MODEL.md's frames."""
+    """Every output of a biarticular tendon, eq. (12)-(19) with docs/conventions.md's frames."""
     q1, q2 = np.broadcast_arrays(np.asarray(q1, float), np.asarray(q2, float))
 
     def geometry(a1, a2):

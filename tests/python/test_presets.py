@@ -63,7 +63,7 @@ def test_bad_presets_raise():
 
 
 def test_sign_conventions_on_biobiped1():
-    """MODEL.md: knee extensor VAS tau > 0, flexor PL < 0; ankle SOL and GAS < 0, TA > 0."""
+    """docs/conventions.md: knee extensor VAS tau > 0, flexor PL < 0; ankle SOL and GAS < 0, TA > 0."""
     qk = np.radians(np.linspace(-85, -5, 17))
     qa = np.radians(np.linspace(-40, 30, 15))
     assert np.all(presets.vas().evaluate(qk, 3.0).tau_joint > 0)

@@ -8,8 +8,8 @@ Commands:
     biobiped hop, table5 ...       the paper's hopping experiments (Section V)
     biobiped optimize PROBLEM ...  design optimization on NLopt
     biobiped sweep --vary ...      the hopper over a grid of design parameters (NPZ, CSV, map)
-    biobiped calibrate [--budget N] fit every reading of the paper to Table V (issue 8)
-    biobiped export mjcf --experiment N -o robot.xml   the model as MuJoCo's MJCF (issue 21)
+    biobiped calibrate [--budget N] fit every reading of the paper to Table V
+    biobiped export mjcf --experiment N -o robot.xml   the model as MuJoCo's MJCF
     biobiped ablate [--experiment N] [--structures pl,ta,...] [--motors knee,ankle]
                                    every subset of the structures and motors, ranked: which
                                    are essential? (docs/ablation.md)

@@ -1,4 +1,4 @@
-"""``biobiped calibrate``: can any plausible parameter set reproduce Table V? (issue 8)
+"""``biobiped calibrate``: can any plausible parameter set reproduce Table V? (docs/calibration.md)
 
     biobiped calibrate [--budget N] [--json] [--out DIR] [--hypothesis G/A/U/R ...]
                        [--seed S] [--threads T]
@@ -88,7 +88,7 @@ def cmd_calibrate(args):
 
 def register(subparsers):
     c = subparsers.add_parser("calibrate", help="fit every structural hypothesis to Table V "
-                              "and say whether any reproduces it (issue 8)")
+                              "and say whether any reproduces it")
     c.add_argument("--budget", default=None, help="evaluations of runs 1-3 per hypothesis "
                    "(default: the full study's)")
     c.add_argument("--json", action="store_true", help="print the report as JSON")

@@ -1,4 +1,4 @@
-"""``biobiped export mjcf``: a simulator model as MuJoCo's MJCF (issue 21, docs/mujoco.md).
+"""``biobiped export mjcf``: a simulator model as MuJoCo's MJCF (docs/mujoco.md).
 
 Writing the file needs no mujoco package; ``--check`` compiles it with MuJoCo (the extra
 ``biobiped[mujoco]``)."""

@@ -55,7 +55,7 @@ static void test_table3(void) {
   BB_CHECK(bb_preset_leg(&p, 1, &l, msg, sizeof msg) == BB_ERR_NEGATIVE);
 }
 
-/* The sign conventions of MODEL.md on BioBiped1's geometry: extensors give tau > 0 at the knee,
+/* The sign conventions of docs/conventions.md on BioBiped1's geometry: extensors give tau > 0 at the knee,
  * flexors tau < 0; at the ankle the plantarflexors SOL and GAS give tau < 0, TA tau > 0. */
 static void test_signs(void) {
   bb_preset p;

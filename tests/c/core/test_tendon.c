@@ -25,7 +25,7 @@
 
 static double max_rel_cross = 0.0, max_rel_fd = 0.0;
 
-/* Independent geometry of a monoarticular tendon, straight from MODEL.md. */
+/* Independent geometry of a monoarticular tendon, straight from docs/conventions.md. */
 static void mono_reference(const bb_mono *m, double q, double theta, double *Ax, double *Ay,
                            double *Fx, double *Fy, double *dl) {
   const double c = cos(q), s = sin(q), c0 = cos(m->q0), s0 = sin(m->q0);
