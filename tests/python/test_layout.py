@@ -127,3 +127,23 @@ def test_every_package_is_installed():
     text = (PKG.parents[1] / "pyproject.toml").read_text()
     listed = set(re.findall(r'"(biobiped[\w.]*)"', text.split("packages =")[1].split("]")[0]))
     assert listed == {n for n in MODULES if is_package(n)}
+
+
+def test_comments_tell_no_history_and_point_nowhere_outside():
+    """Code comments say what is true now (history goes in commit messages and the
+    CHANGELOG), and no file points at a file outside the repository."""
+    root = pathlib.Path(__file__).resolve().parents[2]
+    history = re.compile(r"issue [0-9]+|[0-9]{4}-[0-9]{2}-[0-9]{2}")
+    outside = re.compile(r"MODEL\.md|\.\./shared")
+    bad = []
+    for top in ("csrc", "include", "python", "tests", "docs", "examples", "fuzzing",
+                "benchmarks"):
+        for p in (root / top).rglob("*"):
+            if not p.is_file() or p.suffix not in (".c", ".h", ".py", ".md", ".json", ".in"):
+                continue
+            text = p.read_text(errors="replace")
+            for n, line in enumerate(text.splitlines(), 1):
+                if outside.search(line) or (top in ("csrc", "include", "python")
+                                            and history.search(line)):
+                    bad.append(f"{p.relative_to(root)}:{n}: {line.strip()[:80]}")
+    assert not bad, "\n".join(bad)
