@@ -1,5 +1,6 @@
 """The hopping simulator through Python: configurations, results, errors, interruption, the GIL,
-and the paper's findings that hold with our defaults (the rest are discussed in README.md)."""
+and the paper's findings that hold with our defaults (the rest are discussed in docs/guide.md,
+"The paper's findings with our defaults")."""
 import os
 import signal
 import subprocess
