@@ -109,100 +109,85 @@ BB_INLINE void legs_kinematics(const bb_sim_model *m, const double *x, int nleg,
   }
 }
 
-/* The trunk on the boom or planar: its pose (the hip axis at (x, z), rotated by the pitch)
- * and its velocity in its own coordinates, the world velocity (xdot, zdot) of the hip axis
- * rotated into the trunk frame. X[0] is the pitch's rotation (on the boom the identity at
- * height z, as on the guide: the leg passes read X[0] only as the trunk's joint). */
-static BBS_NOINLINE void kinematics_free_root(const bb_sim_model *m, const double *xs, int nleg,
-                                              bbs_tree *t) {
+/* The trunk's pose and velocity, shared by bbs_tree_kinematics and bbs_foot_kinematics: its
+ * transform X0 (the joint's rotation and height), its world origin o and orientation (X0->c,
+ * X0->s), and its velocity v in its own coordinates. Returns the trunk's dof (-1: fixed).
+ * On the boom or planar the origin is the hip axis at (x, z), rotated by the pitch, and the
+ * velocity the world velocity (xdot, zdot) of the hip axis rotated into the trunk frame; X0
+ * is the pitch's rotation (on the boom the identity at height z, as on the guide: the leg
+ * passes read X[0] only as the trunk's joint). */
+BB_INLINE int trunk_pose(const bb_sim_model *m, const double *xs, bbs_plnr *X0, double o[2],
+                         double v[3]) {
   const double *q = xs, *qd = xs + m->nq;
-  const double z = q[BBS_TRUNK_Z], x = q[BBS_TRUNK_X];
-  const double zd = qd[BBS_TRUNK_Z], xd = qd[BBS_TRUNK_X];
+  X0->c = 1.0;
+  X0->s = 0.0;
+  if (m->trunk_mode >= BB_TRUNK_PLANAR) {
+    const double z = q[BBS_TRUNK_Z], x = q[BBS_TRUNK_X];
+    const double zd = qd[BBS_TRUNK_Z], xd = qd[BBS_TRUNK_X];
+    o[0] = x;
+    o[1] = z;
+    if (m->trunk_mode == BB_TRUNK_PLANAR) {
+      double s, c;
+      bbu_sincos_fast(q[BBS_TRUNK_PITCH], &s, &c);
+      X0->c = c;
+      X0->s = s;
+      X0->y = 0.0;
+      v[0] = qd[BBS_TRUNK_PITCH];
+      v[1] = c * xd + s * zd;
+      v[2] = -s * xd + c * zd;
+      return BBS_TRUNK_PITCH;
+    }
+    X0->y = z;
+    v[0] = 0.0;
+    v[1] = xd;
+    v[2] = zd;
+    return BBS_TRUNK_X;
+  }
+  o[0] = 0.0;
+  v[0] = v[1] = 0.0;
+  if (m->trunk_mode == BB_TRUNK_VERTICAL) {
+    X0->y = o[1] = q[0];
+    v[2] = qd[0];
+    return 0;
+  }
+  X0->y = o[1] = m->trunk_height;
+  v[2] = 0.0;
+  return -1;
+}
+
+/* The tree's trunk (trunk_pose) and then its legs. */
+BB_INLINE void tree_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_tree *t) {
   t->nleg = nleg;
   t->I[0] = body_inertia(m->trunk_mass, m->trunk_com[0], m->trunk_com[1], m->trunk_inertia);
-  if (m->trunk_mode == BB_TRUNK_PLANAR) {
-    double s, c;
-    bbu_sincos_fast(q[BBS_TRUNK_PITCH], &s, &c);
-    t->trunk_dof = BBS_TRUNK_PITCH;
-    t->X[0].c = c;
-    t->X[0].s = s;
-    t->X[0].y = 0.0;
-    t->v[0][0] = qd[BBS_TRUNK_PITCH];
-    t->v[0][1] = c * xd + s * zd;
-    t->v[0][2] = -s * xd + c * zd;
-  } else {
-    t->trunk_dof = BBS_TRUNK_X;
-    t->X[0].c = 1.0;
-    t->X[0].s = 0.0;
-    t->X[0].y = z;
-    t->v[0][0] = 0.0;
-    t->v[0][1] = xd;
-    t->v[0][2] = zd;
-  }
+  t->trunk_dof = trunk_pose(m, x, &t->X[0], t->o[0], t->v[0]);
   t->cphi[0] = t->X[0].c;
   t->sphi[0] = t->X[0].s;
-  t->o[0][0] = x;
-  t->o[0][1] = z;
-  legs_kinematics(m, xs, nleg, t);
+  legs_kinematics(m, x, nleg, t);
+}
+
+/* The boom or planar, apart: see tree_dynamics. */
+static BBS_NOINLINE void kinematics_free_root(const bb_sim_model *m, const double *xs, int nleg,
+                                              bbs_tree *t) {
+  tree_kinematics(m, xs, nleg, t);
 }
 
 void bbs_tree_kinematics(const bb_sim_model *m, const double *x, int nleg, bbs_tree *t) {
-  const double *q = x, *qd = x + m->nq;
-  if (m->trunk_mode >= BB_TRUNK_PLANAR) { /* the boom or planar, apart: see tree_dynamics */
+  if (m->trunk_mode >= BB_TRUNK_PLANAR) {
     kinematics_free_root(m, x, nleg, t);
     return;
   }
-  t->nleg = nleg;
-  /* Trunk. */
-  t->I[0] = body_inertia(m->trunk_mass, m->trunk_com[0], m->trunk_com[1], m->trunk_inertia);
-  t->X[0].c = 1.0;
-  t->X[0].s = 0.0;
-  if (m->trunk_mode == BB_TRUNK_VERTICAL) {
-    t->trunk_dof = 0;
-    t->X[0].y = q[0];
-    t->v[0][0] = 0.0;
-    t->v[0][1] = 0.0;
-    t->v[0][2] = qd[0];
-  } else {
-    t->trunk_dof = -1;
-    t->X[0].y = m->trunk_height;
-    t->v[0][0] = t->v[0][1] = t->v[0][2] = 0.0;
-  }
-  t->cphi[0] = 1.0;
-  t->sphi[0] = 0.0;
-  t->o[0][0] = 0.0;
-  t->o[0][1] = t->X[0].y;
-  legs_kinematics(m, x, nleg, t);
+  tree_kinematics(m, x, nleg, t);
 }
 
 void bbs_foot_kinematics(const bb_sim_model *m, const double *x, int l, bbs_foot *f) {
   const double *q = x, *qd = x + m->nq;
-  double cp = 1.0, sp = 0.0, o[2], v[3];
+  bbs_plnr X0;
+  double cp, sp, o[2], v[3];
   int b;
   /* bbs_tree_kinematics' trunk and the leg's bodies, in the same arithmetic. */
-  o[0] = 0.0;
-  v[0] = v[1] = 0.0;
-  if (m->trunk_mode >= BB_TRUNK_PLANAR) {
-    /* The boom or planar: the trunk's pose and velocity as kinematics_free_root has them. */
-    const double zd = qd[BBS_TRUNK_Z], xd = qd[BBS_TRUNK_X];
-    o[0] = q[BBS_TRUNK_X];
-    o[1] = q[BBS_TRUNK_Z];
-    if (m->trunk_mode == BB_TRUNK_PLANAR) {
-      bbu_sincos_fast(q[BBS_TRUNK_PITCH], &sp, &cp);
-      v[0] = qd[BBS_TRUNK_PITCH];
-      v[1] = cp * xd + sp * zd;
-      v[2] = -sp * xd + cp * zd;
-    } else {
-      v[1] = xd;
-      v[2] = zd;
-    }
-  } else if (m->trunk_mode == BB_TRUNK_VERTICAL) {
-    o[1] = q[0];
-    v[2] = qd[0];
-  } else {
-    o[1] = m->trunk_height;
-    v[2] = 0.0;
-  }
+  (void)trunk_pose(m, x, &X0, o, v);
+  cp = X0.c;
+  sp = X0.s;
   for (b = 0; b < BB_NSEG; b++) {
     const int d = bbs_q(m, l, b);
     const double ry = b == 0 ? 0.0 : (b == 1 ? -m->thigh_length[l] : -m->shank_length[l]);
