@@ -12,21 +12,9 @@
 
 #include "sim/bb_sim_internal.h"
 #include "bb_test.h"
+#include "bb_sim_test.h"
 
 #define DEG (3.14159265358979323846 / 180.0)
-
-static bb_sim_model model(int experiment) {
-  bb_sim_model m;
-  char msg[512];
-  BB_CHECK(bb_sim_default(&m, experiment, NULL, msg, sizeof msg) == BB_OK);
-  return m;
-}
-
-static void setup_ok(bb_sim_model *m) {
-  char msg[512];
-  int rc = bb_sim_setup(m, msg, sizeof msg);
-  BB_CHECK_MSG(rc == BB_OK, "setup: %s", msg);
-}
 
 static void test_fields_and_channels(void) {
   int i, j, n = bb_sim_nfield(), nc = bb_sim_nchannel();
@@ -57,7 +45,7 @@ static void test_field_ranges(void) {
   char msg[512];
   for (i = 0; i < bb_sim_nfield(); i++) {
     const bb_sim_field *f = bb_sim_field_at(i);
-    bb_sim_model m = model(3);
+    bb_sim_model m = tst_sim_model(3);
     double *v;
     if (f->kind != 'd') continue;
     v = (double *)((char *)&m + f->offset);
@@ -68,15 +56,15 @@ static void test_field_ranges(void) {
   }
   BB_CHECK(nd > 40);
   {
-    bb_sim_model m = model(3);
+    bb_sim_model m = tst_sim_model(3);
     m.motor_resistance[0][2] = 1e-200;
     BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE);
     BB_CHECK_MSG(strstr(msg, "motor_resistance[0][2]: must be >= ") == msg, "'%s'", msg);
-    m = model(3);
+    m = tst_sim_model(3);
     m.gravity = 4.9e-324; /* the body weight, a divisor of the ground-force metrics */
     BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE);
     BB_CHECK_MSG(strstr(msg, "gravity: must be 0 or >= ") == msg, "'%s'", msg);
-    m = model(3);
+    m = tst_sim_model(3);
     m.motor_kt[1][0] = 1e217;
     BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE);
     BB_CHECK_MSG(strstr(msg, "motor_kt[1][0]: must be <= ") == msg, "'%s'", msg);
@@ -86,14 +74,14 @@ static void test_field_ranges(void) {
 /* The per-state absolute tolerances: atol for positions, motor angles and deflections,
  * atol_rate atol for the speeds; and a looser speed tolerance lets run 4 take fewer steps. */
 static void test_tolerances(void) {
-  bb_sim_model m = model(4);
+  bb_sim_model m = tst_sim_model(4);
   double atol[BB_SIM_MAXSTATE];
   bb_sim_metrics a, b;
   char msg[512];
   int i, speeds = 0;
   m.atol = 2e-7;
   m.atol_rate = 37.0;
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   bbs_tolerances(&m, atol);
   for (i = 0; i < m.nstate; i++) {
     char name[64];
@@ -105,49 +93,49 @@ static void test_tolerances(void) {
     speeds += speed;
   }
   BB_CHECK(speeds == m.nq + 6);
-  m = model(4);
-  setup_ok(&m);
+  m = tst_sim_model(4);
+  tst_sim_setup_ok(&m);
   BB_CHECK(bb_sim_run(&m, NULL, 2.0, NULL, &a, NULL, NULL, NULL, msg, sizeof msg) == BB_OK);
   m.atol_rate = 1000.0;
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   BB_CHECK(bb_sim_run(&m, NULL, 2.0, NULL, &b, NULL, NULL, NULL, msg, sizeof msg) == BB_OK);
   printf("  run 4, 2 s: %ld steps at atol_rate 10 /s, %ld at 1000 /s\n", a.nsteps, b.nsteps);
   BB_CHECK(5 * b.nsteps < 4 * a.nsteps);
 }
 
 static void test_validation(void) {
-  bb_sim_model m = model(3);
+  bb_sim_model m = tst_sim_model(3);
   char msg[512];
   m.motor_kt[1][2] = -1.0;
   BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE);
   BB_CHECK_MSG(strncmp(msg, "motor_kt[1][2]: must be > 0", 27) == 0, "got '%s'", msg);
-  m = model(3);
+  m = tst_sim_model(3);
   m.ground_friction = NAN;
   BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_NONFINITE);
   BB_CHECK(strstr(msg, "ground_friction") != NULL);
-  m = model(3);
+  m = tst_sim_model(3);
   m.motor_efficiency[0][0] = 1.5;
   BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE && strstr(msg, "(0, 1]"));
-  m = model(4);
+  m = tst_sim_model(4);
   m.shank_length[0] = 0.3; /* no longer matches the GAS offset */
   BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_INVALID);
   BB_CHECK(strstr(msg, "legs[0].gas.offset") != NULL);
-  m = model(3);
+  m = tst_sim_model(3);
   m.legs[1].vas.k = -3.0;
   BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_NEGATIVE);
   BB_CHECK_MSG(strncmp(msg, "legs[1].vas.k", 13) == 0, "got '%s'", msg);
-  m = model(3);
+  m = tst_sim_model(3);
   m.integrator = 7;
   BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE);
-  m = model(1);
+  m = tst_sim_model(1);
   m.trunk_height = 0.0;
   BB_CHECK(bb_sim_setup(&m, msg, sizeof msg) == BB_ERR_RANGE);
   BB_CHECK(bb_sim_default(&m, 5, NULL, msg, sizeof msg) == BB_ERR_RANGE);
   /* A run needs a set-up model. */
-  m = model(3);
+  m = tst_sim_model(3);
   BB_CHECK(bb_sim_run(&m, NULL, 1.0, NULL, NULL, NULL, NULL, NULL, msg, sizeof msg) ==
            BB_ERR_INVALID);
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   BB_CHECK(bb_sim_run(&m, NULL, -1.0, NULL, NULL, NULL, NULL, NULL, msg, sizeof msg) ==
            BB_ERR_RANGE);
 }
@@ -161,9 +149,9 @@ static void test_setpoints(void) {
   double first[2][BB_NJOINT];
   for (rule = BB_SETPOINT_BALANCE; rule <= BB_SETPOINT_OWN; rule++)
     for (e = 0; e <= 4; e++) {
-      bb_sim_model m = model(e);
+      bb_sim_model m = tst_sim_model(e);
       m.setpoint_rule = rule;
-      setup_ok(&m);
+      tst_sim_setup_ok(&m);
       for (l = 0; l < BB_NLEG; l++)
         for (p = 0; p < 2; p++) {
           const double *q = p ? m.posture_bent[l] : m.posture_stretched[l];
@@ -207,7 +195,7 @@ static void test_stance_setpoints(void) {
   double worst = 0.0;
   for (i = 0; i < 3; i++)
     for (e = 3; e <= 5; e++) {
-      bb_sim_model m = model(e == 5 ? 3 : e);
+      bb_sim_model m = tst_sim_model(e == 5 ? 3 : e);
       double weight = m.trunk_mass;
       m.setpoint_rule = BB_SETPOINT_STANCE;
       m.stance_load = loads[i];
@@ -216,7 +204,7 @@ static void test_stance_setpoints(void) {
           m.posture_stretched[l][BB_HIP] += 0.3;
           m.posture_bent[l][BB_HIP] += 0.3;
         }
-      setup_ok(&m);
+      tst_sim_setup_ok(&m);
       for (l = 0; l < BB_NLEG; l++)
         for (j = 0; j < BB_NSEG; j++) weight += m.seg_mass[l][j];
       for (l = 0; l < BB_NLEG; l++)
@@ -262,7 +250,7 @@ static void test_stance_setpoints(void) {
  * straight under the hip axis in both, and bb_sim_guide_ankle solves the constraint for other
  * knee angles too; a knee that puts the ankle out of the toe's reach is refused. */
 static void test_guide_postures(void) {
-  bb_sim_model m = model(3);
+  bb_sim_model m = tst_sim_model(3);
   double x[2], y[2], q[BB_NJOINT], ankle;
   char msg[256];
   int l, p, k;
@@ -301,7 +289,7 @@ static void test_setpoint_without_pulley(void) {
   char msg[512], where[64];
   int i, l, j, rc;
   for (i = 0; i < 2; i++) {
-    m = model(4);
+    m = tst_sim_model(4);
     for (l = 0; l < BB_NLEG; l++) {
       if (js[i] == BB_KNEE)
         m.legs[l].vas.r_m = 0.0;
@@ -321,9 +309,9 @@ static void test_setpoint_without_pulley(void) {
       for (j = 0; j < BB_NJOINT; j++)
         BB_CHECK(isfinite(m.theta_stretched[l][j]) && isfinite(m.theta_bent[l][j]));
   }
-  m = model(4);
+  m = tst_sim_model(4);
   for (l = 0; l < BB_NLEG; l++) m.legs[l].vas.k = 0.0;
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   BB_CHECK(m.clamped_stretched[0][BB_KNEE] && m.clamped_bent[1][BB_KNEE]);
   BB_CHECK(bb_sim_initial_state(&m, x, msg, sizeof msg) == BB_OK);
   for (i = 0; i < m.nstate; i++) BB_CHECK_MSG(isfinite(x[i]), "x[%d] = %g", i, x[i]);
@@ -331,7 +319,7 @@ static void test_setpoint_without_pulley(void) {
 
 /* A passive, frictionless, contact-free, undamped model with every spring attached. */
 static bb_sim_model passive_model(void) {
-  bb_sim_model m = model(0);
+  bb_sim_model m = tst_sim_model(0);
   int l, j;
   m.trunk_mode = BB_TRUNK_FIXED;
   m.trunk_height = 0.8;
@@ -360,7 +348,7 @@ static void test_energy_conservation(void) {
     m.integrator = integ == 0 ? BB_INT_DP5 : BB_INT_ROSW;
     m.rtol = 1e-10;
     m.atol = 1e-12;
-    setup_ok(&m);
+    tst_sim_setup_ok(&m);
     BB_CHECK(bb_sim_initial_state(&m, x0, msg, sizeof msg) == BB_OK);
     /* Start away from equilibrium, with every spring and rotor moving (the u-SEA motors wound
      * up far enough not to reach theta = 0, where |theta| makes the force direction jump). */
@@ -427,7 +415,7 @@ static void test_winding_force_is_potential(void) {
   const double ths[6] = {-0.3, -0.004, -1e-4, 0.0, 0.0021, 0.2};
   char msg[512];
   int l = 1, j, i;
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   BB_CHECK(bb_sim_initial_state(&m, x, msg, sizeof msg) == BB_OK);
   for (i = 0; i < m.nstate; i++)
     if (i >= m.nq && i < 2 * m.nq) x[i] = 0.0;
@@ -465,7 +453,7 @@ static void test_energy_conservation_through_the_reversal(void) {
   double prev;
   m.rtol = 1e-10;
   m.atol = 1e-12;
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   BB_CHECK(bb_sim_initial_state(&m, x0, msg, sizeof msg) == BB_OK);
   for (l = 0; l < BB_NLEG; l++) {
     x0[bbs_q(&m, l, BB_KNEE)] = -80.0 * DEG;
@@ -510,7 +498,7 @@ static int count_calls(void *ctx, double t, double t_end) {
 static void test_winding_reversal_never_spins(void) {
   int band;
   for (band = 0; band < 2; band++) {
-    bb_sim_model m = model(3);
+    bb_sim_model m = tst_sim_model(3);
     bb_sim_metrics me;
     char msg[512];
     long calls = 0;
@@ -518,7 +506,7 @@ static void test_winding_reversal_never_spins(void) {
     m.posture_stretched[0][BB_KNEE] = -1.4;
     m.max_steps = 3000;
     if (band == 0) m.winding_band = 0.0;
-    setup_ok(&m);
+    tst_sim_setup_ok(&m);
     rc = bb_sim_run(&m, NULL, 0.5, NULL, &me, NULL, count_calls, &calls, msg, sizeof msg);
     BB_CHECK(me.nsteps + me.nrejected <= m.max_steps);
     BB_CHECK_MSG(calls >= (me.nsteps + me.nrejected) / 256, "%ld progress calls, %ld passes",
@@ -543,7 +531,7 @@ static double observed_order(int integrator, double h) {
   char msg[512];
   int i;
   m.integrator = integrator;
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   bb_sim_initial_state(&m, x0, msg, sizeof msg);
   for (i = 0; i < m.nq; i++) x0[m.nq + i] = 0.5 * sin(1.0 + i);
   m.h_fixed = h / 8;
@@ -571,7 +559,7 @@ static bb_sim_metrics run(bb_sim_model m, double duration) {
   bb_sim_metrics me;
   char msg[512];
   int rc;
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   rc = bb_sim_run(&m, NULL, duration, NULL, &me, NULL, NULL, NULL, msg, sizeof msg);
   BB_CHECK_MSG(rc == BB_OK, "%s", msg);
   return me;
@@ -594,7 +582,7 @@ static void test_convergence(void) {
   double worst_a = 0, worst_f = 0, worst_x = 0;
   for (g = 0; g < 2; g++)
   for (e = 1; e <= 4; e++) {
-    bb_sim_model m = model(e), half;
+    bb_sim_model m = tst_sim_model(e), half;
     const int loose = g == BB_GEAR_PHYSICAL && e >= 3;
     const double tol = loose ? 0.02 : 0.005, tolx = loose ? 0.035 : 0.01;
     m.gear_model = g;
@@ -651,7 +639,7 @@ static void test_convergence(void) {
 
 /* Standing still (no motion asked for) on the ground, the feet carry the weight. */
 static void test_standing(void) {
-  bb_sim_model m = model(3);
+  bb_sim_model m = tst_sim_model(3);
   bb_sim_output out;
   double buf[4 * 400];
   double *row, grf, weight;
@@ -661,7 +649,7 @@ static void test_standing(void) {
   int rc, l, s, ig = -1, i, nc = bb_sim_nchannel();
   (void)buf;
   m.period = 1e9; /* the desired motion stays at the stretched posture */
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   rows = 11;
   all = malloc(rows * (size_t)nc * sizeof(double));
   out.rate = 1.0;
@@ -690,12 +678,12 @@ static void test_standing(void) {
 
 /* Synchronous hopping with identical legs: the legs stay identical. */
 static void test_symmetry(void) {
-  bb_sim_model m = model(4);
+  bb_sim_model m = tst_sim_model(4);
   double x[BB_SIM_MAXSTATE];
   char msg[512];
   int j, rc;
   double worst = 0.0;
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   rc = bb_sim_run(&m, NULL, 3.0, NULL, NULL, x, NULL, NULL, msg, sizeof msg);
   BB_CHECK_MSG(rc == BB_OK, "%s", msg);
   for (j = 0; j < BB_NJOINT; j++) {
@@ -705,7 +693,7 @@ static void test_symmetry(void) {
   BB_CHECK_MSG(worst <= 1e-12, "legs differ by %g", worst);
   /* With a phase offset they do not. */
   m.phase[1] = 0.5;
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   rc = bb_sim_run(&m, NULL, 1.0, NULL, NULL, x, NULL, NULL, msg, sizeof msg);
   BB_CHECK_MSG(rc == BB_OK, "%s", msg);
   BB_CHECK(fabs(x[bbs_q(&m, 0, 1)] - x[bbs_q(&m, 1, 1)]) > 1e-3);
@@ -717,7 +705,7 @@ static int stop_at_half(void *ctx, double t, double t_end) {
 }
 
 static void test_failures(void) {
-  bb_sim_model m = model(3);
+  bb_sim_model m = tst_sim_model(3);
   bb_sim_metrics me;
   double x[BB_SIM_MAXSTATE];
   char msg[512];
@@ -725,27 +713,27 @@ static void test_failures(void) {
   /* An explicit step far beyond stability diverges, with when and where. */
   m.integrator = BB_INT_RK4;
   m.h_fixed = 0.02;
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   rc = bb_sim_run(&m, NULL, 5.0, NULL, &me, x, NULL, NULL, msg, sizeof msg);
   BB_CHECK(rc == BB_ERR_DIVERGED);
   BB_CHECK_MSG(strstr(msg, "diverged at t = ") != NULL && strstr(msg, "[") != NULL, "'%s'", msg);
   BB_CHECK(me.t_end < 5.0);
   /* A step budget. */
-  m = model(3);
+  m = tst_sim_model(3);
   m.max_steps = 100;
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   rc = bb_sim_run(&m, NULL, 5.0, NULL, &me, NULL, NULL, NULL, msg, sizeof msg);
   BB_CHECK(rc == BB_ERR_STEPSIZE && strstr(msg, "max_steps") != NULL);
   /* A smallest step the problem needs to go below. */
-  m = model(3);
+  m = tst_sim_model(3);
   m.h_min = 4e-3;
   m.h_max = 5e-3;
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   rc = bb_sim_run(&m, NULL, 5.0, NULL, &me, NULL, NULL, NULL, msg, sizeof msg);
   BB_CHECK(rc == BB_ERR_STEPSIZE && strstr(msg, "h_min") != NULL);
   /* Interruption by the progress callback. */
-  m = model(1);
-  setup_ok(&m);
+  m = tst_sim_model(1);
+  tst_sim_setup_ok(&m);
   rc = bb_sim_run(&m, NULL, 2.0, NULL, &me, x, stop_at_half, NULL, msg, sizeof msg);
   BB_CHECK(rc == BB_ERR_INTERRUPTED && me.t_end > 0.9 && me.t_end < 1.2);
   BB_CHECK(strstr(msg, "interrupted at t = ") != NULL);
@@ -753,7 +741,7 @@ static void test_failures(void) {
 
 /* Outputs: the sampled time series line up with the metrics, and capacity is respected. */
 static void test_outputs(void) {
-  bb_sim_model m = model(3);
+  bb_sim_model m = tst_sim_model(3);
   bb_sim_metrics me;
   const int nc = bb_sim_nchannel();
   double *buf = malloc(2001 * (size_t)nc * sizeof(double));
@@ -761,7 +749,7 @@ static void test_outputs(void) {
   bb_sim_output out;
   char msg[512], name[64];
   int rc, i, ie = -1, it = -1;
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   out.rate = 1000.0;
   out.buffer = buf;
   out.capacity = 2001;

@@ -15,6 +15,7 @@
 
 #include "sim/bb_sim_internal.h"
 #include "bb_test.h"
+#include "bb_sim_test.h"
 
 #define PI 3.14159265358979323846
 
@@ -471,7 +472,7 @@ static void test_demand_finite(void) {
     bb_sim_ctrl *c = bb_sim_data_ctrl(d);
     bb_sim_metrics me;
     double row[1024];
-    int l, j, rc, k, finite = 1;
+    int l, j, rc, finite;
     for (l = 0; l < BB_NLEG; l++)
       for (j = 0; j < BB_NJOINT; j++) {
         c->mode[l][j] = cases[i].mode;
@@ -480,13 +481,7 @@ static void test_demand_finite(void) {
       }
     rc = bb_sim_step(&m, d, 1e-3);
     BB_CHECK(bb_sim_data_metrics(&m, d, &me) == BB_OK && bb_sim_read(&m, d, row) == BB_OK);
-    for (k = 0; k < bb_sim_nchannel(); k++) {
-      char name[64];
-      const char *unit;
-      bb_sim_channel(k, name, sizeof name, &unit);
-      /* the budget's channels are NaN while it is off (sim.h: energy_budget) */
-      if (strncmp(name, "budget_", 7) != 0) finite &= isfinite(row[k]) != 0;
-    }
+    finite = tst_row_finite(row); /* the budget's channels are NaN while it is off */
     if (cases[i].ok) {
       BB_CHECK_MSG(rc == BB_OK, "case %zu: code %d (%s)", i, rc, bb_sim_data_error(d));
     } else {

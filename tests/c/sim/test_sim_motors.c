@@ -16,19 +16,7 @@
 
 #include "sim/bb_sim_internal.h"
 #include "bb_test.h"
-
-static bb_sim_model model(int experiment) {
-  bb_sim_model m;
-  char msg[512];
-  BB_CHECK(bb_sim_default(&m, experiment, NULL, msg, sizeof msg) == BB_OK);
-  return m;
-}
-
-static void setup_ok(bb_sim_model *m) {
-  char msg[512];
-  int rc = bb_sim_setup(m, msg, sizeof msg);
-  BB_CHECK_MSG(rc == BB_OK, "setup: %s", msg);
-}
+#include "bb_sim_test.h"
 
 /* Every motor of m direct, their structures (GLIL, VAS, SOL) detached. */
 static void make_direct(bb_sim_model *m) {
@@ -41,7 +29,7 @@ static void make_direct(bb_sim_model *m) {
 }
 
 static void test_names_and_refusals(void) {
-  bb_sim_model m = model(3);
+  bb_sim_model m = tst_sim_model(3);
   char msg[512];
   int v = -1;
   BB_CHECK(bb_sim_option_value("motor_mode", "none", &v, msg, sizeof msg) == BB_OK &&
@@ -60,13 +48,13 @@ static void test_names_and_refusals(void) {
   BB_CHECK_MSG(strstr(msg, "motor_mode[1][2]: a direct motor drives the ankle itself") &&
                strstr(msg, "detach its u-SEA sol"), "%s", msg);
   m.legs[1].enabled &= ~BB_MASK(BB_SOL);
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   BB_CHECK(m.all_sea == 0 && m.motor_kind[1][2] == BB_MOTOR_DIRECT && !m.legs_identical);
   /* A direct motor's set-points are the postures. */
   BB_CHECK(m.theta_stretched[1][2] == m.posture_stretched[1][2] &&
            m.theta_bent[1][2] == m.posture_bent[1][2]);
-  m = model(3);
-  setup_ok(&m);
+  m = tst_sim_model(3);
+  tst_sim_setup_ok(&m);
   BB_CHECK(m.all_sea == 1);
 }
 
@@ -82,7 +70,7 @@ static void mass_at(const bb_sim_model *m, const double *x, double mass[BBS_MAXQ
 static void test_armature(void) {
   int mode;
   for (mode = BB_TRUNK_FIXED; mode <= BB_TRUNK_BOOM; mode++) {
-    bb_sim_model s = model(mode == BB_TRUNK_FIXED ? 1 : 3), d;
+    bb_sim_model s = tst_sim_model(mode == BB_TRUNK_FIXED ? 1 : 3), d;
     double x[BB_SIM_MAXSTATE], ms[BBS_MAXQ][BBS_MAXQ], md[BBS_MAXQ][BBS_MAXQ], T = 0.0, Ts = 0.0;
     char msg[256];
     int i, k, l, j;
@@ -91,8 +79,8 @@ static void test_armature(void) {
     make_direct(&d);
     d.motor_mode[1][0] = BB_MOTOR_SEA; /* one left as it was: its diagonal unchanged */
     d.legs[1].enabled |= BB_MASK(BB_GLIL);
-    setup_ok(&s);
-    setup_ok(&d);
+    tst_sim_setup_ok(&s);
+    tst_sim_setup_ok(&d);
     BB_CHECK(bb_sim_initial_state(&d, x, msg, sizeof msg) == BB_OK);
     for (i = 0; i < d.nq; i++) {
       x[i] += 0.2 * sin(1.3 * i);
@@ -119,7 +107,7 @@ static void test_armature(void) {
 /* A passive direct-drive model: no voltage (kp = kd = 0), no back-EMF, no friction, efficiency
  * 1, held in the air with PL and TA: mechanical energy, armature included, is conserved. */
 static void test_direct_passive_conserves_energy(void) {
-  bb_sim_model m = model(2);
+  bb_sim_model m = tst_sim_model(2);
   double x0[BB_SIM_MAXSTATE], x1[BB_SIM_MAXSTATE], e0, e1;
   char msg[512];
   int l, j, i, rc;
@@ -133,7 +121,7 @@ static void test_direct_passive_conserves_energy(void) {
     }
   m.rtol = 1e-10;
   m.atol = 1e-12;
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   BB_CHECK(bb_sim_initial_state(&m, x0, msg, sizeof msg) == BB_OK);
   for (i = 0; i < m.nq; i++) x0[m.nq + i] = 0.8 * sin(1.0 + i);
   e0 = bb_sim_mechanical_energy(&m, x0);
@@ -156,7 +144,7 @@ static void test_direct_passive_conserves_energy(void) {
 static void test_direct_energy_balance(void) {
   int gear;
   for (gear = 0; gear < 2; gear++) {
-    bb_sim_model m = model(2);
+    bb_sim_model m = tst_sim_model(2);
     bbs_inputs in;
     bbs_eval e;
     double x[BB_SIM_MAXSTATE], y[BB_SIM_MAXSTATE], k[4][BB_SIM_MAXSTATE + 5], acc[5] = {0};
@@ -176,7 +164,7 @@ static void test_direct_energy_balance(void) {
          * differ by 0.08 %: its motors would make (k_t - k_v) i w out of nothing). */
         m.motor_kv[l][j] = m.motor_kt[l][j];
       }
-    setup_ok(&m);
+    tst_sim_setup_ok(&m);
     bbs_control_builtin(&in.ctrl);
     for (l = 0; l < BB_NLEG; l++)
       for (j = 0; j < BB_NJOINT; j++) {
@@ -239,7 +227,7 @@ static void test_direct_energy_balance(void) {
 /* BioBiped1 of run 3 with no motor at both ankles: SOL anchored at the stretched posture's
  * set-point, the rotors' states constant bit for bit, zero power and energy. */
 static void test_none_ankles(void) {
-  bb_sim_model m = model(3);
+  bb_sim_model m = tst_sim_model(3);
   double x0[BB_SIM_MAXSTATE], x1[BB_SIM_MAXSTATE], row[512];
   bb_sim_metrics met;
   bb_sim_output out;
@@ -251,7 +239,7 @@ static void test_none_ankles(void) {
   const int pw0 = bb_sim_channel_find("power[0][ankle]"),
             pw1 = bb_sim_channel_find("power[1][ankle]"), th = bb_sim_channel_find("theta[0][ankle]");
   for (l = 0; l < BB_NLEG; l++) m.motor_mode[l][BB_ANKLE] = BB_MOTOR_NONE;
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   BB_CHECK(m.legs_identical && !m.all_sea);
   BB_CHECK(bb_sim_initial_state(&m, x0, msg, sizeof msg) == BB_OK);
   for (l = 0; l < BB_NLEG; l++) {
@@ -292,12 +280,12 @@ static void test_none_ankles(void) {
 
 /* The rigid baseline: every motor direct, run 3's passive structures (PL, TA). */
 static void test_rigid_runs(void) {
-  bb_sim_model m = model(3);
+  bb_sim_model m = tst_sim_model(3);
   bb_sim_metrics met;
   char msg[512];
   int rc, l;
   make_direct(&m);
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   rc = bb_sim_run(&m, NULL, 3.0, NULL, &met, NULL, NULL, NULL, msg, sizeof msg);
   BB_CHECK_MSG(rc == BB_OK, "%s", msg);
   for (l = 0; l < BB_NLEG; l++) BB_CHECK(met.energy[l][BB_KNEE] > 0.0);

@@ -16,6 +16,7 @@
 
 #include "sim/bb_sim_internal.h"
 #include "bb_test.h"
+#include "bb_sim_test.h"
 
 static bb_sim_model model(int experiment) {
   bb_sim_model m;
@@ -324,7 +325,7 @@ static void test_reset_angle_range(void) {
   bb_sim_data *d = bb_sim_data_create(&m, msg, sizeof msg);
   double x0[BB_SIM_MAXSTATE], row[512];
   const int idx[2] = {bbs_th(&m, 0, BB_HIP), bbs_q(&m, 1, BB_KNEE)};
-  int k, i, c;
+  int k, i;
   for (k = 0; k < 2; k++) {
     BB_CHECK(bb_sim_state_name(&m, idx[k], name, sizeof name) == BB_OK);
     for (i = 0; i < 2; i++) {
@@ -341,13 +342,7 @@ static void test_reset_angle_range(void) {
         BB_CHECK_MSG(rc == BB_OK, "%s = %g: code %d '%s'", name, x0[idx[k]], rc,
                      bb_sim_data_error(d));
         BB_CHECK(bb_sim_read(&m, d, row) == BB_OK);
-        for (c = 0; c < bb_sim_nchannel(); c++) {
-          char ch[64];
-          const char *unit;
-          bb_sim_channel(c, ch, sizeof ch, &unit);
-          /* the budget's channels are NaN while it is off (sim.h: energy_budget) */
-          if (strncmp(ch, "budget_", 7) != 0) finite &= isfinite(row[c]) != 0;
-        }
+        finite &= tst_row_finite(row); /* the budget's channels are NaN while it is off */
         BB_CHECK_MSG(finite, "%s = %g: a channel is not finite", name, x0[idx[k]]);
       }
     }
