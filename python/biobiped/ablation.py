@@ -62,6 +62,18 @@ METRICS = ("energy.leg", "energy.hip", "energy.knee", "energy.ankle", "duty_fact
            "ground_clearance", "hop_height", "peak_grf", "max_voltage", "flights")
 
 
+def _check_names(names, what, known, noun, hint=""):
+    """ValueError unless every one of names is one of known, each once; the message starts
+    with what (an argument or a command-line option) and ends the list of known names with
+    hint."""
+    for s in names:
+        if not isinstance(s, str) or s not in known:
+            raise ValueError(f"{what}: {s!r} is not {noun}; known: {', '.join(known)}{hint}")
+    dup = sorted({s for s in names if names.count(s) > 1})
+    if dup:
+        raise ValueError(f"{what}: {', '.join(dup)} given twice")
+
+
 def _structures(structures):
     if isinstance(structures, str):
         structures = [s for s in structures.split(",") if s.strip()]
@@ -72,13 +84,7 @@ def _structures(structures):
                         f"{type(structures).__name__}") from None
     if not names:
         raise ValueError(f"structures: name at least one of {', '.join(STRUCTURES)}")
-    for s in names:
-        if not isinstance(s, str) or s not in STRUCTURES:
-            raise ValueError(f"structures: {s!r} is not a structure; known: "
-                             f"{', '.join(STRUCTURES)}")
-    dup = sorted({s for s in names if names.count(s) > 1})
-    if dup:
-        raise ValueError(f"structures: {', '.join(dup)} given twice")
+    _check_names(names, "structures", STRUCTURES, "a structure")
     return tuple(names)
 
 
@@ -92,12 +98,7 @@ def _motors(motors, config=None):
     except TypeError:
         raise TypeError(f"motors: expected a sequence of joint names, got "
                         f"{type(motors).__name__}") from None
-    for m in names:
-        if not isinstance(m, str) or m not in JOINTS:
-            raise ValueError(f"motors: {m!r} is not a joint's motor; known: {', '.join(JOINTS)}")
-    dup = sorted({m for m in names if names.count(m) > 1})
-    if dup:
-        raise ValueError(f"motors: {', '.join(dup)} given twice")
+    _check_names(names, "motors", JOINTS, "a joint's motor")
     if config is not None:
         modes = np.asarray(config.motor_mode)
         for m in names:

@@ -59,22 +59,13 @@ def cmd_ablate(args):
     from .. import ablation, batch
     from ..structures import STRUCTURES
     from ..structures import JOINTS
-    motors = [] if args.motors.strip().lower() == "none" else _names(args.motors, "--motors")
-    for m in motors:
-        if m not in JOINTS:
-            raise CLIError(f"--motors: {m!r} is not a joint's motor; known: {', '.join(JOINTS)} "
-                           f"(or none)")
-    dup = sorted({m for m in motors if motors.count(m) > 1})
-    if dup:
-        raise CLIError(f"--motors: {', '.join(dup)} given twice")
-    structures = _names(args.structures, "--structures")
-    for s in structures:
-        if s not in STRUCTURES:
-            raise CLIError(f"--structures: {s!r} is not a structure; known: "
-                           f"{', '.join(STRUCTURES)}")
-    dup = sorted({s for s in structures if structures.count(s) > 1})
-    if dup:
-        raise CLIError(f"--structures: {', '.join(dup)} given twice")
+    try:
+        motors = [] if args.motors.strip().lower() == "none" else _names(args.motors, "--motors")
+        ablation._check_names(motors, "--motors", JOINTS, "a joint's motor", " (or none)")
+        structures = _names(args.structures, "--structures")
+        ablation._check_names(structures, "--structures", STRUCTURES, "a structure")
+    except ValueError as e:
+        raise CLIError(str(e)) from None
     limit = args.max_runs if args.max_runs is not None else batch.MAX_RUNS
     if limit < 1:
         raise CLIError(f"--max-runs: expected an int >= 1, got {limit}")
