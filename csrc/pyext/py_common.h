@@ -16,6 +16,9 @@
 
 #include "biobiped/biobiped.h"
 
+/* The size of the extension's message buffers (a C error message and its context). */
+#define BBPY_ERRLEN 512
+
 /* ---- the result object (py_eval.c) -------------------------------------------------------- */
 
 extern PyTypeObject BBEvaluation_Type;

@@ -14,8 +14,6 @@
 
 #include "py_design.h"
 
-#define ERRLEN 512
-
 void bbpy_exc_store(bbpy_exc *e) {
   if (e->type == NULL) {
     PyErr_Fetch(&e->type, &e->value, &e->tb);
@@ -177,7 +175,7 @@ static int parse_options(PyObject *options, run_options *o) {
 
 /* Apply parsed options to a handle; ValueError naming the option on a refusal. */
 static int apply_options(bb_opt *h, const run_options *o) {
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   int rc;
 #define SET(flag, call, name)                                                                    \
   if (flag && (call) != BB_OK) {                                                               \
@@ -226,7 +224,7 @@ PyObject *bbpy_opt_run(const bb_opt_problem *p, const double *x0, PyObject *opti
   run_ctx ctx;
   bb_opt *h = NULL;
   bb_opt_result res;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   double *x = NULL;
   PyObject *d = NULL;
   int rc;
@@ -387,7 +385,7 @@ static PyObject *design_fit(PyObject *self, PyObject *args) {
   npy_intp npoint;
   bb_fit fit;
   bb_opt_problem prob;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   (void)self;
   if (!PyArg_ParseTuple(args, "OiOOOOOOOOOO", &ostruct, &quantity, &oq, &ob, &otarget, &oweights,
                         &ovary, &olo, &ohi, &ox0, &orad, &options))

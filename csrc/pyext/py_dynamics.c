@@ -20,8 +20,6 @@
 #include "core/bb_internal.h"
 #include "sim/bb_sim_internal.h"
 
-#define ERRLEN 512
-
 static PyObject *new_array(int nd, npy_intp d0, npy_intp d1, const double *src) {
   const npy_intp dims[2] = {d0, d1};
   PyArrayObject *a = (PyArrayObject *)PyArray_SimpleNew(nd, dims, NPY_DOUBLE);

@@ -15,7 +15,6 @@
 
 #include "py_design.h"
 
-#define ERRLEN 512
 /* The start design's own duty factor is the default limit; one that never touches the ground
  * (after metrics_skip) gives none to keep. The multi-start (design/hop_problem.py) says the
  * same. */
@@ -61,7 +60,7 @@ static int doubles(PyObject *obj, const char *name, double *out, size_t n) {
 
 /* The design variables named by the sequence names into h (h->n, h->var). 0 or -1. */
 static int parse_vars(PyObject *names, bb_hop *h) {
-  char msg[ERRLEN] = "";
+  char msg[BBPY_ERRLEN] = "";
   PyObject *seq = PySequence_Fast(names, "vary: expected a sequence of names");
   Py_ssize_t n, j;
   int rc;
@@ -95,7 +94,7 @@ static int parse_vars(PyObject *names, bb_hop *h) {
 /* A fresh simulation of the answer d["x"], independent of the optimizer's record, and the
  * problem's limits and start, into the result dict d. 0 or -1. */
 static int add_answer(PyObject *d, const bb_hop *h, bb_hop_point *answer) {
-  char msg[ERRLEN] = "";
+  char msg[BBPY_ERRLEN] = "";
   double xa[BB_HOP_MAXVAR];
   PyArrayObject *xarr = (PyArrayObject *)PyDict_GetItemString(d, "x");
   int rc;
@@ -126,7 +125,7 @@ static PyObject *hop_optimize(PyObject *self, PyObject *args) {
   PyObject *d = NULL, *lim[3];
   double duration, x0v[BB_HOP_MAXVAR], lim_v[3] = {0, 0, 0};
   int given[3], rc, objective = -1;
-  char msg[ERRLEN] = "";
+  char msg[BBPY_ERRLEN] = "";
   bb_sim_model model;
   bb_hop *h = NULL;
   bb_hop_point *answer = NULL;

@@ -13,8 +13,6 @@
 
 #include "py_common.h"
 
-#define ERRLEN 512
-
 static PyObject *model_load(PyObject *self, PyObject *args, PyObject *kwds) {
   static char *kw[] = {"text", "variant", NULL};
   PyObject *otext, *out = NULL, *fields = NULL, *legs = NULL, *info_b = NULL;
@@ -22,7 +20,7 @@ static PyObject *model_load(PyObject *self, PyObject *args, PyObject *kwds) {
   Py_ssize_t len;
   bb_sim_model *m;
   bb_model_info *info;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   int rc;
   (void)self;
   if (!PyArg_ParseTupleAndKeywords(args, kwds, "O|z", kw, &otext, &variant)) return NULL;
@@ -83,7 +81,7 @@ static PyObject *model_save(PyObject *self, PyObject *args, PyObject *kwds) {
   bb_sim_model *m;
   bb_model_info info;
   const bb_model_info *ip = NULL;
-  char msg[ERRLEN], *text = NULL;
+  char msg[BBPY_ERRLEN], *text = NULL;
   size_t len = 0;
   int rc;
   (void)self;

@@ -24,8 +24,6 @@
 
 #include "py_common.h"
 
-#define ERRLEN 512
-
 static PyObject *field_value(const bb_sim_model *m, const bb_sim_field *f) {
   const char *base = (const char *)m + f->offset;
   if (f->kind == 'i') return PyLong_FromLong(*(const int *)base);
@@ -192,7 +190,7 @@ static PyObject *sim_defaults(PyObject *self, PyObject *args, PyObject *kwds) {
   PyObject *pd = Py_None;
   bb_preset p;
   bb_sim_model m;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   (void)self;
   if (!PyArg_ParseTupleAndKeywords(args, kwds, "i|O", kw, &experiment, &pd)) return NULL;
   if (bbpy_preset_from_dict(pd, &p) < 0) return NULL;
@@ -357,7 +355,7 @@ PyObject *bbpy_metrics_dict(const bb_sim_metrics *me) {
 int bbpy_model_from_python(PyObject *fields, PyObject *legs, bb_sim_model *m) {
   PyObject *key, *value;
   Py_ssize_t pos = 0;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   int l, rc;
   if (!PyDict_Check(fields)) {
     PyErr_SetString(PyExc_TypeError, "fields: expected a dict");
@@ -403,7 +401,7 @@ int bbpy_model_from_python(PyObject *fields, PyObject *legs, bb_sim_model *m) {
 static int check_duration(const bb_sim_model *m, double duration) {
   const double most = bb_sim_max_duration(m);
   const int adaptive = m->integrator == BB_INT_ROSW || m->integrator == BB_INT_DP5;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   if (duration > most) {
     snprintf(msg, sizeof msg,
              "duration: %g s cannot finish within max_steps = %d steps of at most %s = %g s "
@@ -422,7 +420,7 @@ static int check_duration(const bb_sim_model *m, double duration) {
 static int check_rows(double duration, double rate, double runs, double max_bytes) {
   const double rows = rate > 0.0 ? floor(duration * rate + 1e-9) + 2.0 : 0.0;
   const double bytes = runs * rows * (double)bb_sim_nchannel() * (double)sizeof(double);
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   if (!(max_bytes >= 0.0)) {
     PyErr_SetString(PyExc_ValueError, "max_bytes: must be a number of bytes >= 0");
     return -1;
@@ -496,7 +494,7 @@ static PyObject *sim_run(PyObject *self, PyObject *args, PyObject *kwds) {
   progress_ctx pc;
   size_t nwritten = 0;
   npy_intp dims[2];
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   int rc, have_x0;
   (void)self;
   if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOdd|OOd", kw, &fields, &legs, &duration, &rate,
@@ -813,7 +811,7 @@ static PyObject *sim_state(PyObject *self, PyObject *args) {
   bb_sim_model m;
   npy_intp n;
   PyArrayObject *x;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   int i, rc;
   (void)self;
   if (!PyArg_ParseTuple(args, "OO", &fields, &legs)) return NULL;
@@ -971,7 +969,7 @@ static int simobj_init(BBSimObject *self, PyObject *args, PyObject *kwds) {
   static char *kw[] = {"fields", "legs", "rate", "groups", "max_bytes", NULL};
   PyObject *fields, *legs, *groups;
   double rate, max_bytes = DEFAULT_MAX_BYTES;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOdO!|d", kw, &fields, &legs, &rate,
                                    &PyTuple_Type, &groups, &max_bytes))
     return -1;
@@ -1088,7 +1086,7 @@ static int fill_ctrl(bb_sim_ctrl *out, const double *v, const double *th, const 
         return -1;
       }
       if ((ht && fabs(th[k]) > BB_MAX_ANGLE) || (thd && fabs(thd[k]) > BB_MAX_RATE)) {
-        char msg[ERRLEN];
+        char msg[BBPY_ERRLEN];
         const int angle = ht && fabs(th[k]) > BB_MAX_ANGLE;
         snprintf(msg, sizeof msg, "%s[%d][%d]: must lie within +-%g %s (got %g)",
                  angle ? "theta_desired" : "thetadot_desired", l, j,
@@ -1154,7 +1152,7 @@ static PyObject *simobj_set_trajectory(BBSimObject *self, PyObject *args) {
   bb_sim_trajectory *tr = NULL;
   PyObject *cap = NULL;
   bb_sim_ctrl *c;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   int l, j;
   if (!PyArg_ParseTuple(args, "O|OdO", &ot, &oth, &period, &omask) || simobj_ready(self) < 0)
     return NULL;
@@ -1295,7 +1293,7 @@ static PyObject *simobj_builtin_reference(BBSimObject *self, PyObject *args) {
     return NULL;
   }
   if (bb_sim_builtin_reference(&self->m, t, th, thd) != BB_OK) {
-    char msg[ERRLEN];
+    char msg[BBPY_ERRLEN];
     snprintf(msg, sizeof msg, "t: must lie within +-%g s, the longest run of this model "
              "(got %g)", bb_sim_max_duration(&self->m), t);
     PyErr_SetString(PyExc_ValueError, msg);
@@ -1309,7 +1307,7 @@ static PyObject *simobj_builtin_reference(BBSimObject *self, PyObject *args) {
  * trajectory table (read-only, shared). Stepping either leaves the other unchanged. */
 static PyObject *simobj_copy(BBSimObject *self, PyObject *noargs) {
   BBSimObject *c;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   (void)noargs;
   if (simobj_ready(self) < 0) return NULL;
   c = (BBSimObject *)Py_TYPE(self)->tp_alloc(Py_TYPE(self), 0);
