@@ -1009,6 +1009,14 @@ static PyObject *simobj_reset(BBSimObject *self, PyObject *args) {
   Py_RETURN_NONE;
 }
 
+/* A time argument t of the Simulator's methods: finite. 0, or -1 with ValueError. */
+static int check_time(double t) {
+  if (isfinite(t)) return 0;
+  PyErr_SetString(PyExc_ValueError, isnan(t) ? "t: must be a finite time [s] (got nan)"
+                                             : "t: must be a finite time [s] (got inf)");
+  return -1;
+}
+
 /* advance(t) -> (rc, code, message): step to time t without the GIL; Ctrl-C and a progress
  * callable (t, t_end) -> stop? are honoured about ten times a second. */
 static PyObject *simobj_advance(BBSimObject *self, PyObject *args) {
@@ -1017,11 +1025,7 @@ static PyObject *simobj_advance(BBSimObject *self, PyObject *args) {
   progress_ctx pc;
   int rc;
   if (!PyArg_ParseTuple(args, "d|O", &target, &cb) || simobj_ready(self) < 0) return NULL;
-  if (!isfinite(target)) {
-    PyErr_SetString(PyExc_ValueError, isnan(target) ? "t: must be a finite time [s] (got nan)"
-                                                 : "t: must be a finite time [s] (got inf)");
-    return NULL;
-  }
+  if (check_time(target) < 0) return NULL;
   dt = target - bb_sim_data_time(self->d);
   if (!(dt > 0.0)) return Py_BuildValue("(iss)", 0, "BB_OK", "");
   if (simobj_reserve(self, target) < 0) return NULL;
@@ -1287,11 +1291,7 @@ static PyObject *simobj_result(BBSimObject *self, PyObject *noargs) {
 static PyObject *simobj_builtin_reference(BBSimObject *self, PyObject *args) {
   double t, th[BB_NLEG][BB_NJOINT], thd[BB_NLEG][BB_NJOINT];
   if (!PyArg_ParseTuple(args, "d", &t) || simobj_ready(self) < 0) return NULL;
-  if (!isfinite(t)) {
-    PyErr_SetString(PyExc_ValueError, isnan(t) ? "t: must be a finite time [s] (got nan)"
-                                                 : "t: must be a finite time [s] (got inf)");
-    return NULL;
-  }
+  if (check_time(t) < 0) return NULL;
   if (bb_sim_builtin_reference(&self->m, t, th, thd) != BB_OK) {
     char msg[BBPY_ERRLEN];
     snprintf(msg, sizeof msg, "t: must lie within +-%g s, the longest run of this model "
