@@ -81,41 +81,40 @@ static int set_field(bb_sim_model *m, const bb_sim_field *f, PyObject *v) {
   }
 }
 
-static PyObject *sim_fields(PyObject *self, PyObject *noargs) {
+/* A list of one item per field (BB_SIM_FIELDS' order), each built by item (NULL: an error). */
+static PyObject *field_list(PyObject *(*item)(const bb_sim_field *f)) {
   PyObject *list = PyList_New(0);
   int i;
-  (void)self;
-  (void)noargs;
   if (list == NULL) return NULL;
-  for (i = 0; i < bb_sim_nfield(); i++) {
-    const bb_sim_field *f = bb_sim_field_at(i);
-    if (bbpy_append(list, Py_BuildValue("(sCiiss)", f->name, f->kind, f->rows, f->cols, f->unit,
-                                        f->doc)) < 0) {
+  for (i = 0; i < bb_sim_nfield(); i++)
+    if (bbpy_append(list, item(bb_sim_field_at(i))) < 0) {
       Py_DECREF(list);
       return NULL;
     }
-  }
   return list;
+}
+
+static PyObject *field_item(const bb_sim_field *f) {
+  return Py_BuildValue("(sCiiss)", f->name, f->kind, f->rows, f->cols, f->unit, f->doc);
+}
+
+static PyObject *sim_fields(PyObject *self, PyObject *noargs) {
+  (void)self;
+  (void)noargs;
+  return field_list(field_item);
 }
 
 /* sim_field_rules() -> [(name, rule, lo, hi, json), ...]: each field's valid range and its
  * place in a model file (BB_SIM_FIELDS' columns; rule "any", "pos", "nonneg" or "unit"). */
-static PyObject *sim_field_rules(PyObject *self, PyObject *noargs) {
+static PyObject *field_rule_item(const bb_sim_field *f) {
   static const char *const rules[] = {"any", "pos", "nonneg", "unit"};
-  PyObject *list = PyList_New(0);
-  int i;
+  return Py_BuildValue("(ssdds)", f->name, rules[f->rule & 3], f->lo, f->hi, f->json);
+}
+
+static PyObject *sim_field_rules(PyObject *self, PyObject *noargs) {
   (void)self;
   (void)noargs;
-  if (list == NULL) return NULL;
-  for (i = 0; i < bb_sim_nfield(); i++) {
-    const bb_sim_field *f = bb_sim_field_at(i);
-    if (bbpy_append(list, Py_BuildValue("(ssdds)", f->name, rules[f->rule & 3], f->lo, f->hi,
-                                        f->json)) < 0) {
-      Py_DECREF(list);
-      return NULL;
-    }
-  }
-  return list;
+  return field_list(field_rule_item);
 }
 
 static PyObject *sim_channels(PyObject *self, PyObject *noargs) {
