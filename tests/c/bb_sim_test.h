@@ -25,6 +25,19 @@ static inline void tst_sim_setup_ok(bb_sim_model *m) {
   BB_CHECK_MSG(rc == BB_OK, "setup: %s", msg);
 }
 
+/* Start x (an initial state of m) away from equilibrium with every link, spring and rotor
+ * moving: the joints' speeds set, the motors' angles moved and their speeds set (the u-SEA
+ * motors wound up far enough not to reach theta = 0, where |theta| makes the force direction
+ * jump). */
+static inline void tst_sim_perturb(const bb_sim_model *m, double *x) {
+  int i;
+  for (i = 0; i < m->nq; i++) x[m->nq + i] = 0.8 * sin(1.0 + i);
+  for (i = 0; i < BB_NMOTOR; i++) {
+    x[2 * m->nq + i] += i % 3 ? 0.4 : 0.2 * cos(2.0 + i);
+    x[2 * m->nq + 6 + i] = 0.5 * sin(3.0 + i);
+  }
+}
+
 /* Whether channel k is one of the energy budget's (budget_*), NaN while the budget is off
  * (sim.h: energy_budget). */
 static inline int tst_budget_channel(int k) {

@@ -344,19 +344,13 @@ static void test_energy_conservation(void) {
     bb_sim_model m = passive_model();
     double x0[BB_SIM_MAXSTATE], x1[BB_SIM_MAXSTATE], e0, e1;
     char msg[512];
-    int rc, i;
+    int rc;
     m.integrator = integ == 0 ? BB_INT_DP5 : BB_INT_ROSW;
     m.rtol = 1e-10;
     m.atol = 1e-12;
     tst_sim_setup_ok(&m);
     BB_CHECK(bb_sim_initial_state(&m, x0, msg, sizeof msg) == BB_OK);
-    /* Start away from equilibrium, with every spring and rotor moving (the u-SEA motors wound
-     * up far enough not to reach theta = 0, where |theta| makes the force direction jump). */
-    for (i = 0; i < m.nq; i++) x0[m.nq + i] = 0.8 * sin(1.0 + i);
-    for (i = 0; i < BB_NMOTOR; i++) {
-      x0[2 * m.nq + i] += i % 3 ? 0.4 : 0.2 * cos(2.0 + i);
-      x0[2 * m.nq + 6 + i] = 0.5 * sin(3.0 + i);
-    }
+    tst_sim_perturb(&m, x0); /* away from equilibrium, every spring and rotor moving */
     e0 = bb_sim_mechanical_energy(&m, x0);
     rc = bb_sim_run(&m, x0, 2.0, NULL, NULL, x1, NULL, NULL, msg, sizeof msg);
     BB_CHECK_MSG(rc == BB_OK, "%s", msg);

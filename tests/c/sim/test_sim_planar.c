@@ -22,6 +22,7 @@
 
 #include "sim/bb_sim_internal.h"
 #include "bb_test.h"
+#include "bb_sim_test.h"
 
 #define DEG (3.14159265358979323846 / 180.0)
 
@@ -31,12 +32,6 @@ static bb_sim_model model(int experiment, int trunk_mode) {
   BB_CHECK(bb_sim_default(&m, experiment, NULL, msg, sizeof msg) == BB_OK);
   m.trunk_mode = trunk_mode;
   return m;
-}
-
-static void setup_ok(bb_sim_model *m) {
-  char msg[512];
-  const int rc = bb_sim_setup(m, msg, sizeof msg);
-  BB_CHECK_MSG(rc == BB_OK, "setup: %s", msg);
 }
 
 /* A passive, frictionless, undamped model with every spring attached: no voltage, no
@@ -151,7 +146,7 @@ static void test_tree_is_lagrangian(void) {
       bb_sim_model m = model(mode == BB_TRUNK_FIXED ? 1 : 3, mode);
       double x[BB_SIM_MAXSTATE], xr[BB_SIM_MAXSTATE], bias[BBS_MAXQ], bias0[BBS_MAXQ];
       double mass[BBS_MAXQ][BBS_MAXQ], fext[BBS_NBODY][3], T = 0.0, Tfd;
-      const int nq = (setup_ok(&m), m.nq);
+      const int nq = (tst_sim_setup_ok(&m), m.nq);
       BB_CHECK(nq == 6 + (mode == BB_TRUNK_VERTICAL ? 1 : mode == BB_TRUNK_BOOM ? 2
                           : mode == BB_TRUNK_PLANAR ? 3 : 0));
       some_state(&m, x, (unsigned)k);
@@ -286,7 +281,7 @@ static void test_planar_drop_conserves_energy(void) {
     int i, rc;
     m.rtol = rtols[r];
     m.atol = rtols[r] * 1e-2;
-    setup_ok(&m);
+    tst_sim_setup_ok(&m);
     BB_CHECK(bb_sim_initial_state(&m, x0, msg, sizeof msg) == BB_OK);
     x0[BBS_TRUNK_Z] += 0.05;
     x0[BBS_TRUNK_PITCH] = 0.05;
@@ -327,18 +322,14 @@ static void test_free_flight_momentum(void) {
   bb_sim_model m = passive_model(BB_TRUNK_PLANAR);
   double x0[BB_SIM_MAXSTATE], x1[BB_SIM_MAXSTATE], p0[3], p1[3];
   char msg[512];
-  int i, k;
+  int k;
   m.gravity = 0.0;
   m.ground_enabled = 0;
   m.rtol = 1e-10;
   m.atol = 1e-12;
-  setup_ok(&m);
+  tst_sim_setup_ok(&m);
   BB_CHECK(bb_sim_initial_state(&m, x0, msg, sizeof msg) == BB_OK);
-  for (i = 0; i < m.nq; i++) x0[m.nq + i] = 0.8 * sin(1.0 + i);
-  for (i = 0; i < BB_NMOTOR; i++) {
-    x0[2 * m.nq + i] += i % 3 ? 0.4 : 0.2 * cos(2.0 + i);
-    x0[2 * m.nq + 6 + i] = 0.5 * sin(3.0 + i);
-  }
+  tst_sim_perturb(&m, x0);
   momentum(&m, x0, p0);
   BB_CHECK_MSG(bb_sim_run(&m, x0, 1.0, NULL, NULL, x1, NULL, NULL, msg, sizeof msg) == BB_OK,
                "%s", msg);
@@ -404,7 +395,7 @@ static void test_boom(void) {
     /* Legs that push backwards and forwards: the alternate gait. */
     m.phase[1] = 0.5;
     if (!fric) m.ground_friction = 0.0;
-    setup_ok(&m);
+    tst_sim_setup_ok(&m);
     BB_CHECK(m.nq == 8 && bb_sim_initial_state(&m, x0, msg, sizeof msg) == BB_OK);
     buf = run_out(&m, x0, 2.0, 20000.0, &rows, &me, x1);
     BB_CHECK(rows > 1000 && me.nflights > 0);
@@ -510,8 +501,8 @@ static void test_planar_standing(void) {
   double t_pass[3], worst, x0[BB_SIM_MAXSTATE], tau, tau_rigid;
   char msg[512];
   int i;
-  setup_ok(&guide);
-  setup_ok(&m);
+  tst_sim_setup_ok(&guide);
+  tst_sim_setup_ok(&m);
   /* (a) From the initial state. */
   d = bb_sim_data_create(&m, msg, sizeof msg);
   BB_CHECK_MSG(d != NULL, "%s", msg);
