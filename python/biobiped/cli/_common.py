@@ -29,6 +29,18 @@ def out_dir(path):
     return path
 
 
+def load_model_option(name, option="--model"):
+    """The model file or shipped model ``name`` (:func:`biobiped.model.load_model`) given by
+    ``option``; CLIError naming the option if it is missing or cannot be read."""
+    from ..model import load_model
+    try:
+        return load_model(name)
+    except FileNotFoundError:
+        raise CLIError(f"{option}: no model file or shipped model {name!r}") from None
+    except (OSError, ValueError) as e:
+        raise CLIError(f"{option}: {e}") from None
+
+
 def need_matplotlib():
     """CLIError unless matplotlib can be imported."""
     if importlib.util.find_spec("matplotlib") is None:

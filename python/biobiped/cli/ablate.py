@@ -24,8 +24,8 @@ import json
 import os
 import sys
 
-from ._common import (CLIError, add_batch_args, check_batch_args, need_matplotlib, out_dir,
-                      plain, scheduler_executor)
+from ._common import (CLIError, add_batch_args, check_batch_args, load_model_option,
+                      need_matplotlib, out_dir, plain, scheduler_executor)
 
 #: Seconds to wait for a Dask scheduler (--scheduler-timeout).
 SCHEDULER_TIMEOUT = 3.0
@@ -40,12 +40,7 @@ def _names(text, option):
 
 def _load(model, experiment):
     from ..model import load_model
-    try:
-        base = load_model(model)
-    except FileNotFoundError:
-        raise CLIError(f"--model: no model file or shipped model {model!r}") from None
-    except (OSError, ValueError) as e:
-        raise CLIError(f"--model: {e}") from None
+    base = load_model_option(model)
     if experiment is None:
         return base, base
     variant = f"run{experiment}"

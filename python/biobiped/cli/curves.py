@@ -25,7 +25,8 @@ import os
 import numpy as np
 
 from .. import curves
-from ._common import CLIError, need_matplotlib as _need_matplotlib, out_dir as _out_dir, plain
+from ._common import (CLIError, load_model_option, need_matplotlib as _need_matplotlib,
+                      out_dir as _out_dir, plain)
 
 FORMATS = ("png", "pdf", "svg")
 
@@ -124,13 +125,7 @@ def write_structure_figures(out_dir, model, name, leg=None, formats=("png",), po
 
 
 def _structure(args, formats, points, out):
-    from ..model import load_model
-    try:
-        model = load_model(args.model or "biobiped1")
-    except FileNotFoundError:
-        raise CLIError(f"--model: no model file or shipped model {args.model!r}") from None
-    except (OSError, ValueError) as e:
-        raise CLIError(f"--model: {e}") from None
+    model = load_model_option(args.model or "biobiped1")
     try:
         summary = write_structure_figures(out, model, args.structure, args.leg, formats, points)
     except ValueError as e:
