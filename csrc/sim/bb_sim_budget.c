@@ -64,10 +64,7 @@ void bbs_budget_store_mask(unsigned char mask[BB_SIM_NBUDGET]) {
 /* The elastic part k z^n of the normal contact force at height y (0 above the ground). */
 static inline double normal_spring(const bb_sim_model *m, double y) {
   if (!(m->ground_enabled && y < 0.0)) return 0.0;
-  {
-    const double z = -y;
-    return m->ground_stiffness * (m->ground_exponent == 1.5 ? z * sqrt(z) : pow(z, m->ground_exponent));
-  }
+  return m->ground_stiffness * bbs_ground_zn(m, -y);
 }
 
 void bbs_budget_rates(const bb_sim_model *m, const bbs_inputs *in, double t, const double *x,
@@ -214,9 +211,7 @@ void bbs_budget_stores(const bb_sim_model *m, const double *x, double *b) {
       const double sl = x[bbs_slip(m, l, c)];
       double pos[2], E = 0.5 * m->ground_tangent_stiffness * sl * sl;
       bbs_point_state(&tr, 3 + 3 * l, c == 0 ? m->heel[l] : m->toe[l], pos, NULL);
-      if (m->ground_enabled && pos[1] < 0.0)
-        E += m->ground_stiffness * pow(-pos[1], m->ground_exponent + 1.0) /
-             (m->ground_exponent + 1.0);
+      E += bbs_ground_elastic(m, pos[1]);
       b[IC(ground_elastic, l, c)] = E;
     }
     b[IL(link_kinetic, l)] = b[IL(link_potential, l)] = 0.0;

@@ -17,8 +17,7 @@ void bbs_contact_force(const bb_sim_model *m, const double pos[2], const double 
   double fn = 0.0, ft;
   if (m->ground_enabled && pos[1] < 0.0) {
     const double z = -pos[1], zdot = -vel[1];
-    const double zn = m->ground_exponent == 1.5 ? z * sqrt(z) : pow(z, m->ground_exponent);
-    fn = m->ground_stiffness * zn * (1.0 + 1.5 * m->ground_alpha * zdot);
+    fn = m->ground_stiffness * bbs_ground_zn(m, z) * (1.0 + 1.5 * m->ground_alpha * zdot);
     if (fn < 0.0) fn = 0.0;
   }
   ft = -m->ground_tangent_stiffness * s - m->ground_tangent_damping * vel[0];

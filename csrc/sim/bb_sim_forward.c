@@ -316,9 +316,7 @@ double bb_sim_mechanical_energy(const bb_sim_model *m, const double *x) {
       double pos[2];
       const double s = x[bbs_slip(m, l, c)];
       bbs_point_state(&tr, 3 + 3 * l, c == 0 ? m->heel[l] : m->toe[l], pos, NULL);
-      if (m->ground_enabled && pos[1] < 0.0)
-        E += m->ground_stiffness * pow(-pos[1], m->ground_exponent + 1.0) /
-             (m->ground_exponent + 1.0);
+      E += bbs_ground_elastic(m, pos[1]);
       E += 0.5 * m->ground_tangent_stiffness * s * s;
     }
   }

@@ -331,6 +331,19 @@ void bbs_ltdl_solve(double l[BBS_MAXQ][BBS_MAXQ], int n, const int *lambda, doub
 
 /* ---- ground contact (bb_sim_contact.c) ---------------------------------------------------- */
 
+/* z^n of the Hunt-Crossley normal force k z^n (1 + 1.5 alpha zdot) for a penetration z > 0
+ * (n = ground_exponent; the default 1.5 without pow). */
+static inline double bbs_ground_zn(const bb_sim_model *m, double z) {
+  return m->ground_exponent == 1.5 ? z * sqrt(z) : pow(z, m->ground_exponent);
+}
+
+/* The energy of the normal ground spring at a contact point at height y [J]:
+ * k (-y)^(n+1) / (n+1) below a ground, else 0. */
+static inline double bbs_ground_elastic(const bb_sim_model *m, double y) {
+  if (!(m->ground_enabled && y < 0.0)) return 0.0;
+  return m->ground_stiffness * pow(-y, m->ground_exponent + 1.0) / (m->ground_exponent + 1.0);
+}
+
 /* Force f of the ground on a contact point at pos with velocity vel (world frame) and the rate
  * sdot of its tangential deflection s. */
 void bbs_contact_force(const bb_sim_model *m, const double pos[2], const double vel[2],
