@@ -24,8 +24,6 @@
 
 #include "py_common.h"
 
-#define ERRLEN 512
-
 static PyObject *field_value(const bb_sim_model *m, const bb_sim_field *f) {
   const char *base = (const char *)m + f->offset;
   if (f->kind == 'i') return PyLong_FromLong(*(const int *)base);
@@ -83,41 +81,40 @@ static int set_field(bb_sim_model *m, const bb_sim_field *f, PyObject *v) {
   }
 }
 
-static PyObject *sim_fields(PyObject *self, PyObject *noargs) {
+/* A list of one item per field (BB_SIM_FIELDS' order), each built by item (NULL: an error). */
+static PyObject *field_list(PyObject *(*item)(const bb_sim_field *f)) {
   PyObject *list = PyList_New(0);
   int i;
-  (void)self;
-  (void)noargs;
   if (list == NULL) return NULL;
-  for (i = 0; i < bb_sim_nfield(); i++) {
-    const bb_sim_field *f = bb_sim_field_at(i);
-    if (bbpy_append(list, Py_BuildValue("(sCiiss)", f->name, f->kind, f->rows, f->cols, f->unit,
-                                        f->doc)) < 0) {
+  for (i = 0; i < bb_sim_nfield(); i++)
+    if (bbpy_append(list, item(bb_sim_field_at(i))) < 0) {
       Py_DECREF(list);
       return NULL;
     }
-  }
   return list;
+}
+
+static PyObject *field_item(const bb_sim_field *f) {
+  return Py_BuildValue("(sCiiss)", f->name, f->kind, f->rows, f->cols, f->unit, f->doc);
+}
+
+static PyObject *sim_fields(PyObject *self, PyObject *noargs) {
+  (void)self;
+  (void)noargs;
+  return field_list(field_item);
 }
 
 /* sim_field_rules() -> [(name, rule, lo, hi, json), ...]: each field's valid range and its
  * place in a model file (BB_SIM_FIELDS' columns; rule "any", "pos", "nonneg" or "unit"). */
-static PyObject *sim_field_rules(PyObject *self, PyObject *noargs) {
+static PyObject *field_rule_item(const bb_sim_field *f) {
   static const char *const rules[] = {"any", "pos", "nonneg", "unit"};
-  PyObject *list = PyList_New(0);
-  int i;
+  return Py_BuildValue("(ssdds)", f->name, rules[f->rule & 3], f->lo, f->hi, f->json);
+}
+
+static PyObject *sim_field_rules(PyObject *self, PyObject *noargs) {
   (void)self;
   (void)noargs;
-  if (list == NULL) return NULL;
-  for (i = 0; i < bb_sim_nfield(); i++) {
-    const bb_sim_field *f = bb_sim_field_at(i);
-    if (bbpy_append(list, Py_BuildValue("(ssdds)", f->name, rules[f->rule & 3], f->lo, f->hi,
-                                        f->json)) < 0) {
-      Py_DECREF(list);
-      return NULL;
-    }
-  }
-  return list;
+  return field_list(field_rule_item);
 }
 
 static PyObject *sim_channels(PyObject *self, PyObject *noargs) {
@@ -192,7 +189,7 @@ static PyObject *sim_defaults(PyObject *self, PyObject *args, PyObject *kwds) {
   PyObject *pd = Py_None;
   bb_preset p;
   bb_sim_model m;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   (void)self;
   if (!PyArg_ParseTupleAndKeywords(args, kwds, "i|O", kw, &experiment, &pd)) return NULL;
   if (bbpy_preset_from_dict(pd, &p) < 0) return NULL;
@@ -357,7 +354,7 @@ PyObject *bbpy_metrics_dict(const bb_sim_metrics *me) {
 int bbpy_model_from_python(PyObject *fields, PyObject *legs, bb_sim_model *m) {
   PyObject *key, *value;
   Py_ssize_t pos = 0;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   int l, rc;
   if (!PyDict_Check(fields)) {
     PyErr_SetString(PyExc_TypeError, "fields: expected a dict");
@@ -403,7 +400,7 @@ int bbpy_model_from_python(PyObject *fields, PyObject *legs, bb_sim_model *m) {
 static int check_duration(const bb_sim_model *m, double duration) {
   const double most = bb_sim_max_duration(m);
   const int adaptive = m->integrator == BB_INT_ROSW || m->integrator == BB_INT_DP5;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   if (duration > most) {
     snprintf(msg, sizeof msg,
              "duration: %g s cannot finish within max_steps = %d steps of at most %s = %g s "
@@ -422,7 +419,7 @@ static int check_duration(const bb_sim_model *m, double duration) {
 static int check_rows(double duration, double rate, double runs, double max_bytes) {
   const double rows = rate > 0.0 ? floor(duration * rate + 1e-9) + 2.0 : 0.0;
   const double bytes = runs * rows * (double)bb_sim_nchannel() * (double)sizeof(double);
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   if (!(max_bytes >= 0.0)) {
     PyErr_SetString(PyExc_ValueError, "max_bytes: must be a number of bytes >= 0");
     return -1;
@@ -496,7 +493,7 @@ static PyObject *sim_run(PyObject *self, PyObject *args, PyObject *kwds) {
   progress_ctx pc;
   size_t nwritten = 0;
   npy_intp dims[2];
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   int rc, have_x0;
   (void)self;
   if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOdd|OOd", kw, &fields, &legs, &duration, &rate,
@@ -813,7 +810,7 @@ static PyObject *sim_state(PyObject *self, PyObject *args) {
   bb_sim_model m;
   npy_intp n;
   PyArrayObject *x;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   int i, rc;
   (void)self;
   if (!PyArg_ParseTuple(args, "OO", &fields, &legs)) return NULL;
@@ -971,7 +968,7 @@ static int simobj_init(BBSimObject *self, PyObject *args, PyObject *kwds) {
   static char *kw[] = {"fields", "legs", "rate", "groups", "max_bytes", NULL};
   PyObject *fields, *legs, *groups;
   double rate, max_bytes = DEFAULT_MAX_BYTES;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   if (!PyArg_ParseTupleAndKeywords(args, kwds, "OOdO!|d", kw, &fields, &legs, &rate,
                                    &PyTuple_Type, &groups, &max_bytes))
     return -1;
@@ -1011,6 +1008,14 @@ static PyObject *simobj_reset(BBSimObject *self, PyObject *args) {
   Py_RETURN_NONE;
 }
 
+/* A time argument t of the Simulator's methods: finite. 0, or -1 with ValueError. */
+static int check_time(double t) {
+  if (isfinite(t)) return 0;
+  PyErr_SetString(PyExc_ValueError, isnan(t) ? "t: must be a finite time [s] (got nan)"
+                                             : "t: must be a finite time [s] (got inf)");
+  return -1;
+}
+
 /* advance(t) -> (rc, code, message): step to time t without the GIL; Ctrl-C and a progress
  * callable (t, t_end) -> stop? are honoured about ten times a second. */
 static PyObject *simobj_advance(BBSimObject *self, PyObject *args) {
@@ -1019,11 +1024,7 @@ static PyObject *simobj_advance(BBSimObject *self, PyObject *args) {
   progress_ctx pc;
   int rc;
   if (!PyArg_ParseTuple(args, "d|O", &target, &cb) || simobj_ready(self) < 0) return NULL;
-  if (!isfinite(target)) {
-    PyErr_SetString(PyExc_ValueError, isnan(target) ? "t: must be a finite time [s] (got nan)"
-                                                 : "t: must be a finite time [s] (got inf)");
-    return NULL;
-  }
+  if (check_time(target) < 0) return NULL;
   dt = target - bb_sim_data_time(self->d);
   if (!(dt > 0.0)) return Py_BuildValue("(iss)", 0, "BB_OK", "");
   if (simobj_reserve(self, target) < 0) return NULL;
@@ -1088,7 +1089,7 @@ static int fill_ctrl(bb_sim_ctrl *out, const double *v, const double *th, const 
         return -1;
       }
       if ((ht && fabs(th[k]) > BB_MAX_ANGLE) || (thd && fabs(thd[k]) > BB_MAX_RATE)) {
-        char msg[ERRLEN];
+        char msg[BBPY_ERRLEN];
         const int angle = ht && fabs(th[k]) > BB_MAX_ANGLE;
         snprintf(msg, sizeof msg, "%s[%d][%d]: must lie within +-%g %s (got %g)",
                  angle ? "theta_desired" : "thetadot_desired", l, j,
@@ -1154,7 +1155,7 @@ static PyObject *simobj_set_trajectory(BBSimObject *self, PyObject *args) {
   bb_sim_trajectory *tr = NULL;
   PyObject *cap = NULL;
   bb_sim_ctrl *c;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   int l, j;
   if (!PyArg_ParseTuple(args, "O|OdO", &ot, &oth, &period, &omask) || simobj_ready(self) < 0)
     return NULL;
@@ -1289,13 +1290,9 @@ static PyObject *simobj_result(BBSimObject *self, PyObject *noargs) {
 static PyObject *simobj_builtin_reference(BBSimObject *self, PyObject *args) {
   double t, th[BB_NLEG][BB_NJOINT], thd[BB_NLEG][BB_NJOINT];
   if (!PyArg_ParseTuple(args, "d", &t) || simobj_ready(self) < 0) return NULL;
-  if (!isfinite(t)) {
-    PyErr_SetString(PyExc_ValueError, isnan(t) ? "t: must be a finite time [s] (got nan)"
-                                                 : "t: must be a finite time [s] (got inf)");
-    return NULL;
-  }
+  if (check_time(t) < 0) return NULL;
   if (bb_sim_builtin_reference(&self->m, t, th, thd) != BB_OK) {
-    char msg[ERRLEN];
+    char msg[BBPY_ERRLEN];
     snprintf(msg, sizeof msg, "t: must lie within +-%g s, the longest run of this model "
              "(got %g)", bb_sim_max_duration(&self->m), t);
     PyErr_SetString(PyExc_ValueError, msg);
@@ -1309,7 +1306,7 @@ static PyObject *simobj_builtin_reference(BBSimObject *self, PyObject *args) {
  * trajectory table (read-only, shared). Stepping either leaves the other unchanged. */
 static PyObject *simobj_copy(BBSimObject *self, PyObject *noargs) {
   BBSimObject *c;
-  char msg[ERRLEN];
+  char msg[BBPY_ERRLEN];
   (void)noargs;
   if (simobj_ready(self) < 0) return NULL;
   c = (BBSimObject *)Py_TYPE(self)->tp_alloc(Py_TYPE(self), 0);
